@@ -1,0 +1,30 @@
+# Two commands set everything up on a fresh machine: `make demo` and `make test`.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+PIP    := $(PY) -m pip
+
+.PHONY: demo test install install-test lint bench clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet --upgrade pip
+
+install: $(PY)
+	$(PIP) install --quiet -e .
+
+install-test: $(PY)
+	$(PIP) install --quiet -e ".[test]"
+
+demo: install
+	$(PY) -m benchmarks.planners --quick
+
+test: install-test
+	$(PY) -m ruff check .
+	$(PY) -m pytest -n 2 -q
+
+bench: install
+	$(PY) -m benchmarks.planners
+
+clean:
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache

@@ -1,0 +1,54 @@
+"""Exact grid path planners on a costmap, built around MLB A* (Multi-Landmark Bidirectional A*).
+
+>>> import numpy as np, planners
+>>> cm = planners.Costmap.from_occupancy(np.zeros((20, 20), bool))
+>>> planners.plan(cm, (0, 0), (19, 19)).path.shape
+(20, 2)
+"""
+
+from .coords import cell_to_world, world_to_cell
+from .cost_model import CostModel
+from .costmap import FREE, INSCRIBED, LETHAL, UNKNOWN, Costmap, Nav2Inflation, ThesisInflation
+from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
+from .landmarks import Landmarks
+from .planning import (
+    PLANNERS,
+    astar,
+    bidirectional_astar,
+    dijkstra,
+    distance_field,
+    mlb_astar,
+    plan,
+    to_csgraph,
+)
+from .result import PlanResult
+from .smoothing import smooth_path
+
+__all__ = [
+    "FREE",
+    "INSCRIBED",
+    "LETHAL",
+    "PLANNERS",
+    "UNKNOWN",
+    "CostModel",
+    "Costmap",
+    "CostmapError",
+    "InvalidCellError",
+    "LandmarkError",
+    "Landmarks",
+    "Nav2Inflation",
+    "NoPathError",
+    "PlanResult",
+    "PlanningError",
+    "ThesisInflation",
+    "astar",
+    "bidirectional_astar",
+    "cell_to_world",
+    "dijkstra",
+    "distance_field",
+    "mlb_astar",
+    "plan",
+    "smooth_path",
+    "to_csgraph",
+    "world_to_cell",
+]

@@ -1,0 +1,131 @@
+"""The prepared search graph of a costmap under a cost model (private).
+
+Built once per (costmap, cost model) and cached: flat cost values, the allowed-move bit
+masks, connected components, and reusable search workspaces.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import weakref
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import ndimage
+
+from .cost_model import CostModel
+from .costmap import Costmap
+
+# Direction d: (drow, dcol). Orthogonal first, then diagonal.
+DIRECTIONS = np.array(
+    [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)], dtype=np.int64
+)
+STEPS = np.array([1.0] * 4 + [math.sqrt(2.0)] * 4, dtype=np.float64)
+
+
+def move_masks(passable: NDArray[np.bool_], corner_cutting: bool) -> NDArray[np.uint8]:
+    """uint8 grid: bit d set when the move in DIRECTIONS[d] is allowed from the cell."""
+    h, w = passable.shape
+    pad = np.zeros((h + 2, w + 2), dtype=bool)
+    pad[1:-1, 1:-1] = passable
+
+    def shifted(dr: int, dc: int) -> NDArray[np.bool_]:
+        return pad[1 + dr : h + 1 + dr, 1 + dc : w + 1 + dc]
+
+    masks = np.zeros((h, w), dtype=np.uint8)
+    for d, (dr, dc) in enumerate(DIRECTIONS):
+        ok = passable & shifted(dr, dc)
+        if dr != 0 and dc != 0 and not corner_cutting:
+            ok = ok & shifted(dr, 0) & shifted(0, dc)
+        masks |= ok.astype(np.uint8) << np.uint8(d)
+    return masks
+
+
+@dataclass
+class Workspace:
+    """Per-query arrays reused across queries; ``qid`` stamps make resets O(1)."""
+
+    n: int
+    qid: int = 0
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+    def __post_init__(self) -> None:
+        n = self.n
+        self.g = (np.empty(n), np.empty(n))
+        self.par = (np.empty(n, np.int64), np.empty(n, np.int64))
+        self.stamp = (np.zeros(n, np.int32), np.zeros(n, np.int32))
+        self.closed = (np.zeros(n, np.int32), np.zeros(n, np.int32))
+        self.pot = np.empty(n)
+        self.pot_stamp = np.zeros(n, np.int32)
+        self.heap_capacity = 0
+        self.grow_heaps(4 * n + 64)
+
+    def grow_heaps(self, capacity: int) -> None:
+        self.heap_capacity = capacity
+        self.heap_keys = (np.empty(capacity), np.empty(capacity))
+        self.heap_vals = (np.empty(capacity, np.int64), np.empty(capacity, np.int64))
+
+    def next_qid(self) -> int:
+        self.qid += 1
+        if self.qid >= 2**31 - 1:
+            for a in (*self.stamp, *self.closed, self.pot_stamp):
+                a.fill(0)
+            self.qid = 1
+        return self.qid
+
+
+class GridGraph:
+    """Flat arrays of a costmap's 8-connected graph under one cost model."""
+
+    def __init__(self, costmap: Costmap, model: CostModel) -> None:
+        self.costmap = costmap
+        self.model = model
+        h, w = costmap.shape
+        self.shape = (h, w)
+        self.width = w
+        self.n = h * w
+        self.passable = model.passable(costmap)
+        self.passable_flat = self.passable.ravel()
+        self.cval = model.cell_values(costmap).ravel()
+        self.nbr = move_masks(self.passable, model.corner_cutting).ravel()
+        self.offsets = DIRECTIONS[:, 0] * w + DIRECTIONS[:, 1]
+        self.steps = STEPS
+        # Without corner cutting, 8-connected moves connect exactly the 4-connected regions.
+        structure = np.ones((3, 3), bool) if model.corner_cutting else None
+        labels, count = ndimage.label(self.passable, structure=structure)
+        self.labels = labels.ravel()
+        self.n_components = int(count)
+        self._workspace: Workspace | None = None
+        self.landmarks: dict[tuple, object] = {}
+        self.lock = threading.Lock()
+
+    @property
+    def workspace(self) -> Workspace:
+        if self._workspace is None:
+            self._workspace = Workspace(self.n)
+        return self._workspace
+
+    def largest_component(self) -> int:
+        """Label of the largest connected region (0 if nothing is passable)."""
+        if self.n_components == 0:
+            return 0
+        counts = np.bincount(self.labels, minlength=self.n_components + 1)
+        counts[0] = 0
+        return int(np.argmax(counts))
+
+
+_CACHE: weakref.WeakKeyDictionary[Costmap, dict[CostModel, GridGraph]] = weakref.WeakKeyDictionary()
+_CACHE_LOCK = threading.Lock()
+
+
+def graph_for(costmap: Costmap, model: CostModel) -> GridGraph:
+    """The cached graph of ``costmap`` under ``model`` (built on first use)."""
+    with _CACHE_LOCK:
+        per_map = _CACHE.setdefault(costmap, {})
+        g = per_map.get(model)
+        if g is None:
+            g = GridGraph(costmap, model)
+            per_map[model] = g
+        return g

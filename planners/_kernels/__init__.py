@@ -1,0 +1,1 @@
+"""numba kernels of the planners. Private: the public API never exposes them."""

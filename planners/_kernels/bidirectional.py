@@ -1,0 +1,253 @@
+"""Compiled bidirectional searches: the exact one (average potentials) and the thesis's.
+
+Graph arrays as in :mod:`.search`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .heap import heap_pop, heap_push
+from .search import MODE_LANDMARKS, MODE_NONE, STATUS_FOUND, STATUS_HEAP_FULL, STATUS_NO_PATH, octile
+
+
+@njit(cache=True, nogil=True, inline="always")
+def average_potential(v, s, t, W, mode, table, ds, dt):  # pragma: no cover - compiled
+    """(pi_t(v) - pi_s(v)) / 2 with pi_x = max(octile, landmark bound) to or from x."""
+    if mode == MODE_NONE:
+        return 0.0
+    ht = octile(v, t, W)
+    hs = octile(v, s, W)
+    if mode == MODE_LANDMARKS:
+        row = table[v]
+        lt = 0.0
+        ls = 0.0
+        for k in range(row.shape[0]):
+            a = row[k]
+            x = a - dt[k]
+            if x < 0.0:
+                x = -x
+            if x > lt:
+                lt = x
+            y = a - ds[k]
+            if y < 0.0:
+                y = -y
+            if y > ls:
+                ls = y
+        if lt > ht:
+            ht = lt
+        if ls > hs:
+            hs = ls
+    return 0.5 * (ht - hs)
+
+
+@njit(cache=True, nogil=True)
+def bidir_search(cval, nbr, offs, steps, W, alpha, beta, s, t, mode, table, ds, dt, factor,
+                 gf, gr, parf, parr, stf, str_, pot, sp, qid,
+                 hkf, hvf, hkr, hvr):  # pragma: no cover - compiled
+    """Bidirectional search with consistent average potentials.
+
+    Forward keys are gf + factor * p(v), reverse keys gr - factor * p(v), with
+    p = (pi_t - pi_s) / 2. The search stops when top_f + top_r >= mu, the best
+    start-goal cost seen so far; mu is updated whenever a label improves at a cell the
+    other side has labelled. Labels are corrected when they improve (stale heap entries
+    are skipped), which keeps the rule sound when factor > 1: the result is at most
+    factor * optimum. Returns (mu, meet, expansions, status).
+    """
+    ha = 0.5 * alpha
+    capf = hkf.shape[0]
+    capr = hkr.shape[0]
+    stf[s] = qid
+    gf[s] = 0.0
+    parf[s] = -1
+    str_[t] = qid
+    gr[t] = 0.0
+    parr[t] = -1
+    sp[s] = qid
+    pot[s] = factor * average_potential(s, s, t, W, mode, table, ds, dt)
+    sp[t] = qid
+    pot[t] = factor * average_potential(t, s, t, W, mode, table, ds, dt)
+    nf = heap_push(hkf, hvf, 0, pot[s], s)
+    nr = heap_push(hkr, hvr, 0, -pot[t], t)
+    mu = np.inf
+    meet = -1
+    if s == t:
+        return 0.0, s, 0, STATUS_FOUND
+    expansions = 0
+    while nf > 0 and nr > 0:
+        kf = hkf[0]
+        kr = hkr[0]
+        if kf + kr >= mu:
+            break
+        if kf <= kr:
+            u = hvf[0]
+            nf = heap_pop(hkf, hvf, nf)
+            gu = gf[u]
+            if kf != gu + pot[u]:
+                continue
+            expansions += 1
+            cu = cval[u]
+            m = nbr[u]
+            for d in range(8):
+                if not (m >> d) & 1:
+                    continue
+                v = u + offs[d]
+                cv = cval[v]
+                ng = gu + steps[d] * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+                if stf[v] != qid:
+                    stf[v] = qid
+                elif ng >= gf[v]:
+                    continue
+                gf[v] = ng
+                parf[v] = u
+                if sp[v] != qid:
+                    sp[v] = qid
+                    pot[v] = factor * average_potential(v, s, t, W, mode, table, ds, dt)
+                if nf >= capf:
+                    return mu, meet, expansions, STATUS_HEAP_FULL
+                nf = heap_push(hkf, hvf, nf, ng + pot[v], v)
+                if str_[v] == qid:
+                    c = ng + gr[v]
+                    if c < mu:
+                        mu = c
+                        meet = v
+        else:
+            u = hvr[0]
+            nr = heap_pop(hkr, hvr, nr)
+            gu = gr[u]
+            if kr != gu - pot[u]:
+                continue
+            expansions += 1
+            cu = cval[u]
+            m = nbr[u]
+            for d in range(8):
+                if not (m >> d) & 1:
+                    continue
+                v = u + offs[d]
+                cv = cval[v]
+                ng = gu + steps[d] * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+                if str_[v] != qid:
+                    str_[v] = qid
+                elif ng >= gr[v]:
+                    continue
+                gr[v] = ng
+                parr[v] = u
+                if sp[v] != qid:
+                    sp[v] = qid
+                    pot[v] = factor * average_potential(v, s, t, W, mode, table, ds, dt)
+                if nr >= capr:
+                    return mu, meet, expansions, STATUS_HEAP_FULL
+                nr = heap_push(hkr, hvr, nr, ng - pot[v], v)
+                if stf[v] == qid:
+                    c = ng + gf[v]
+                    if c < mu:
+                        mu = c
+                        meet = v
+    if meet < 0:
+        return np.inf, -1, expansions, STATUS_NO_PATH
+    return mu, meet, expansions, STATUS_FOUND
+
+
+@njit(cache=True, nogil=True)
+def thesis_search(cval, nbr, offs, steps, W, alpha, beta, s, t, table, ds, dt, costs,
+                  gf, gr, parf, parr, stf, str_, cf, cr, qid,
+                  hkf, hvf, hkr, hvr):  # pragma: no cover - compiled
+    """The thesis's MLB A* as published (not optimal).
+
+    Heuristic max(landmark bound, Euclidean) * (1 + 5 C[v] / 255); forward and backward
+    searches alternate one expansion each, with closed sets, and stop at the first cell
+    that both have closed. ``cf``/``cr`` hold the closed stamps. Returns
+    (cost via meet, meet, expansions, status).
+    """
+    ha = 0.5 * alpha
+    capf = hkf.shape[0]
+    capr = hkr.shape[0]
+    stf[s] = qid
+    gf[s] = 0.0
+    parf[s] = -1
+    str_[t] = qid
+    gr[t] = 0.0
+    parr[t] = -1
+    if s == t:
+        return 0.0, s, 0, STATUS_FOUND
+    nf = heap_push(hkf, hvf, 0, 0.0, s)
+    nr = heap_push(hkr, hvr, 0, 0.0, t)
+    expansions = 0
+    forward = True
+    while nf > 0 or nr > 0:
+        if forward and nf == 0:
+            forward = False
+        if not forward and nr == 0:
+            forward = True
+        if forward:
+            u = hvf[0]
+            nf = heap_pop(hkf, hvf, nf)
+            if cf[u] == qid:
+                forward = False
+                continue
+            cf[u] = qid
+            expansions += 1
+            if cr[u] == qid:
+                return gf[u] + gr[u], u, expansions, STATUS_FOUND
+            gu = gf[u]
+            tgt = t
+            dd = dt
+        else:
+            u = hvr[0]
+            nr = heap_pop(hkr, hvr, nr)
+            if cr[u] == qid:
+                forward = True
+                continue
+            cr[u] = qid
+            expansions += 1
+            if cf[u] == qid:
+                return gf[u] + gr[u], u, expansions, STATUS_FOUND
+            gu = gr[u]
+            tgt = s
+            dd = ds
+        cu = cval[u]
+        m = nbr[u]
+        for d in range(8):
+            if not (m >> d) & 1:
+                continue
+            v = u + offs[d]
+            cv = cval[v]
+            ng = gu + steps[d] * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+            if forward:
+                if cf[v] == qid:
+                    continue
+                if stf[v] == qid and ng >= gf[v]:
+                    continue
+                stf[v] = qid
+                gf[v] = ng
+                parf[v] = u
+            else:
+                if cr[v] == qid:
+                    continue
+                if str_[v] == qid and ng >= gr[v]:
+                    continue
+                str_[v] = qid
+                gr[v] = ng
+                parr[v] = u
+            rv = v // W
+            rt = tgt // W
+            dx = float((v - rv * W) - (tgt - rt * W))
+            dy = float(rv - rt)
+            h = np.sqrt(dx * dx + dy * dy)
+            row = table[v]
+            for k in range(row.shape[0]):
+                x = abs(row[k] - dd[k])
+                if x > h:
+                    h = x
+            h *= 1.0 + 5.0 * costs[v] / 255.0
+            if forward:
+                if nf >= capf:
+                    return np.inf, -1, expansions, STATUS_HEAP_FULL
+                nf = heap_push(hkf, hvf, nf, ng + h, v)
+            else:
+                if nr >= capr:
+                    return np.inf, -1, expansions, STATUS_HEAP_FULL
+                nr = heap_push(hkr, hvr, nr, ng + h, v)
+        forward = not forward
+    return np.inf, -1, expansions, STATUS_NO_PATH

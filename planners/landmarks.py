@@ -1,0 +1,299 @@
+"""Landmark tables for MLB A*: exact cost from a few landmarks to every cell.
+
+Computed once per costmap and cost model (Dijkstra from each landmark), reused by every
+query, and savable to a ``.npz`` file so the preprocessing can be skipped. The table is
+stored cell-major, shape (H * W, L) float64, so one heuristic evaluation reads one
+contiguous row.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy import ndimage
+
+from . import _graph
+from ._kernels.search import STATUS_HEAP_FULL, dijkstra_field
+from .cost_model import CostModel
+from .costmap import Costmap
+from .errors import CostmapError, LandmarkError
+
+__all__ = ["STRATEGIES", "Landmarks", "distance_fields"]
+
+STRATEGIES = ("sectors", "farthest", "thesis")
+_FORMAT_VERSION = 1
+
+
+def _field(graph: _graph.GridGraph, sources: NDArray[np.int64]) -> NDArray[np.float64]:
+    dist = np.empty(graph.n)
+    cap = 4 * graph.n + 64
+    while True:
+        keys = np.empty(cap)
+        vals = np.empty(cap, np.int64)
+        _, status = dijkstra_field(
+            graph.cval, graph.nbr, graph.offsets, graph.steps, graph.model.alpha,
+            graph.model.beta, sources, dist, keys, vals,
+        )
+        if status != STATUS_HEAP_FULL:
+            return dist
+        cap *= 2
+
+
+def distance_fields(
+    graph: _graph.GridGraph, sources: list[int], threads: int | None = None
+) -> list[NDArray[np.float64]]:
+    """One single-source cost field per source (flat), run on ``threads`` threads."""
+    if threads is None:
+        threads = os.cpu_count() or 1
+    threads = max(1, min(int(threads), len(sources)))
+    srcs = [np.array([s], dtype=np.int64) for s in sources]
+    if threads == 1:
+        return [_field(graph, s) for s in srcs]
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        return list(pool.map(lambda s: _field(graph, s), srcs))
+
+
+def _snap(graph: _graph.GridGraph, cells: list[tuple[int, int]]) -> list[int]:
+    """Nearest cell of the largest connected region to each cell (Euclidean); flat, unique."""
+    main = graph.labels.reshape(graph.shape) == graph.largest_component()
+    _, (ri, ci) = ndimage.distance_transform_edt(~main, return_indices=True)
+    out: list[int] = []
+    for r, c in cells:
+        f = int(ri[r, c]) * graph.width + int(ci[r, c])
+        if f not in out:
+            out.append(f)
+    return out
+
+
+def _select(graph: _graph.GridGraph, count: int, strategy: str, threads: int | None) -> tuple[
+    list[int], dict[int, NDArray[np.float64]]
+]:
+    """Landmark cells (flat) and any fields already computed for them."""
+    h, w = graph.shape
+    if strategy == "thesis":
+        return _snap(graph, [(0, 0), (0, w - 1), (h - 1, 0), (h - 1, w - 1), (h // 2, w // 2)]), {}
+    centre = _snap(graph, [(h // 2, w // 2)])[0]
+    f0 = _field(graph, np.array([centre], dtype=np.int64))
+    reach = np.flatnonzero(np.isfinite(f0))
+    chosen: list[int] = []
+    fields: dict[int, NDArray[np.float64]] = {}
+    if strategy == "sectors":
+        r0, c0 = divmod(centre, w)
+        rr, cc = np.divmod(reach, w)
+        ang = np.arctan2(rr - r0, cc - c0)
+        sector = np.floor((ang + np.pi) / (2 * np.pi) * count).astype(np.int64) % count
+        fr = f0[reach]
+        for k in range(count):
+            sel = np.flatnonzero(sector == k)
+            if len(sel) == 0:
+                continue
+            cand = int(reach[sel[np.argmax(fr[sel])]])
+            if cand not in chosen:
+                chosen.append(cand)
+    # Farthest-point selection for "farthest" and to fill sectors that came up empty.
+    mind = f0.copy() if not chosen else None
+    if len(chosen) < count and chosen:
+        mind = np.full(graph.n, np.inf)
+        for cell, f in zip(chosen, distance_fields(graph, chosen, threads), strict=True):
+            fields[cell] = f
+            np.minimum(mind, f, out=mind)
+    while len(chosen) < min(count, len(reach)):
+        m = np.where(np.isfinite(mind), mind, -1.0)
+        cand = int(np.argmax(m))
+        if m[cand] <= 0.0:
+            break
+        chosen.append(cand)
+        f = _field(graph, np.array([cand], dtype=np.int64))
+        fields[cand] = f
+        np.minimum(mind, f, out=mind)
+    return chosen, fields
+
+
+class Landmarks:
+    """Exact cost tables from landmark cells to every cell, for one costmap and cost model.
+
+    Build with :meth:`build`, or :meth:`load` a saved file. ``mlb_astar`` builds (and
+    caches per costmap object) the default tables when none are given.
+
+    Attributes
+    ----------
+    cells : ndarray of int64, shape (L, 2)
+        Landmark cells ``(row, col)``.
+    table : ndarray of float64, shape (H * W, L)
+        ``table[r * W + c, k]`` is the cost between landmark k and cell (r, c); inf where
+        unreachable. Read-only.
+    strategy : str
+        How the cells were chosen.
+    seconds : float
+        Build time [s] (selection and tables).
+    """
+
+    def __init__(
+        self,
+        cells: NDArray[np.int64],
+        table: NDArray[np.float64],
+        *,
+        shape: tuple[int, int],
+        model: CostModel,
+        fingerprint: str,
+        strategy: str,
+        seconds: float = 0.0,
+    ) -> None:
+        self.cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        self.table = np.ascontiguousarray(table, dtype=np.float64)
+        self.table.flags.writeable = False
+        self.shape = (int(shape[0]), int(shape[1]))
+        self.model = model
+        self.fingerprint = fingerprint
+        self.strategy = strategy
+        self.seconds = float(seconds)
+
+    def __repr__(self) -> str:
+        return (
+            f"Landmarks(count={self.count}, strategy={self.strategy!r}, shape={self.shape}, "
+            f"{self.nbytes / 2**20:.1f} MiB)"
+        )
+
+    @property
+    def count(self) -> int:
+        """Number of landmarks L."""
+        return int(self.cells.shape[0])
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the table [bytes]: 8 x cells x landmarks."""
+        return int(self.table.nbytes)
+
+    @classmethod
+    def build(
+        cls,
+        costmap: Costmap,
+        cost_model: CostModel | None = None,
+        *,
+        count: int = 16,
+        strategy: str = "sectors",
+        cells: ArrayLike | None = None,
+        threads: int | None = None,
+    ) -> Landmarks:
+        """Select landmarks and compute their tables.
+
+        Parameters
+        ----------
+        costmap : Costmap
+        cost_model : CostModel, optional
+            Default ``CostModel.thesis()``.
+        count : int
+            Number of landmarks for ``"sectors"`` and ``"farthest"`` (default 16).
+        strategy : {"sectors", "farthest", "thesis"}
+            ``"sectors"``: the cell farthest (by path cost) from the centre in each of
+            ``count`` angle sectors around it. ``"farthest"``: farthest-point selection by
+            path cost. ``"thesis"``: the four corners and the centre, each snapped to the
+            nearest cell of the largest connected region.
+        cells : array_like of int, shape (L, 2), optional
+            Explicit landmark cells (overrides ``strategy``); each must be passable.
+        threads : int, optional
+            Threads for the Dijkstra runs (default: all cores).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from planners import Costmap
+        >>> cm = Costmap.from_occupancy(np.zeros((40, 60), bool))
+        >>> Landmarks.build(cm, count=4).table.shape
+        (2400, 4)
+        """
+        if not isinstance(costmap, Costmap):
+            raise CostmapError(f"costmap must be a planners.Costmap, got {type(costmap).__name__}")
+        model = cost_model if cost_model is not None else CostModel.thesis()
+        if not isinstance(model, CostModel):
+            raise CostmapError(f"cost_model must be a CostModel, got {type(model).__name__}")
+        t0 = time.perf_counter()
+        graph = _graph.graph_for(costmap, model)
+        if graph.n_components == 0:
+            raise LandmarkError("the costmap has no passable cell to place a landmark on")
+        fields: dict[int, NDArray[np.float64]] = {}
+        if cells is not None:
+            rc = np.asarray(cells)
+            if rc.ndim != 2 or rc.shape[1] != 2 or rc.shape[0] < 1 or not np.issubdtype(
+                rc.dtype, np.integer
+            ):
+                raise LandmarkError(f"cells must be an (L, 2) integer array, got {rc.shape} {rc.dtype}")
+            h, w = graph.shape
+            flat: list[int] = []
+            for r, c in rc.tolist():
+                if not (0 <= r < h and 0 <= c < w) or not graph.passable[r, c]:
+                    raise LandmarkError(f"landmark cell ({r}, {c}) is outside the grid or impassable")
+                flat.append(r * w + c)
+            strategy = "explicit"
+        else:
+            if strategy not in STRATEGIES:
+                raise LandmarkError(f"unknown landmark strategy {strategy!r}; choose one of {STRATEGIES}")
+            if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
+                raise LandmarkError(f"count must be an int >= 1, got {count!r}")
+            flat, fields = _select(graph, int(count), strategy, threads)
+        missing = [f for f in flat if f not in fields]
+        for cell, f in zip(missing, distance_fields(graph, missing, threads), strict=True):
+            fields[cell] = f
+        table = np.empty((graph.n, len(flat)))
+        for k, cell in enumerate(flat):
+            table[:, k] = fields[cell]
+        rc_out = np.array([divmod(f, graph.width) for f in flat], dtype=np.int64)
+        return cls(
+            rc_out, table, shape=graph.shape, model=model, fingerprint=costmap.fingerprint(),
+            strategy=strategy, seconds=time.perf_counter() - t0,
+        )
+
+    def check(self, costmap: Costmap, model: CostModel) -> None:
+        """Raise LandmarkError unless these tables belong to ``costmap`` under ``model``."""
+        if self.shape != costmap.shape:
+            raise LandmarkError(f"landmarks are for a {self.shape} grid, the costmap is {costmap.shape}")
+        if self.model != model:
+            raise LandmarkError(f"landmarks were built for {self.model}, the query uses {model}")
+        if self.fingerprint != costmap.fingerprint():
+            raise LandmarkError("landmarks were built for a costmap with other costs")
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write the tables to a ``.npz`` file (written to a temporary name, then renamed)."""
+        p = Path(path)
+        if p.suffix != ".npz":
+            p = p.with_suffix(p.suffix + ".npz")
+        tmp = p.with_name(p.name + ".tmp.npz")
+        m = self.model
+        np.savez(
+            tmp, version=_FORMAT_VERSION, cells=self.cells, table=self.table,
+            shape=np.array(self.shape), fingerprint=np.array(self.fingerprint),
+            strategy=np.array(self.strategy),
+            model=np.array([m.alpha, m.beta, m.corner_cutting, m.allow_unknown, m.unknown_cost],
+                           dtype=np.float64),
+        )
+        os.replace(tmp, p)
+        return p
+
+    @classmethod
+    def load(
+        cls, path: str | os.PathLike[str], costmap: Costmap, cost_model: CostModel | None = None
+    ) -> Landmarks:
+        """Read tables saved by :meth:`save` and check they fit ``costmap`` and ``cost_model``."""
+        model = cost_model if cost_model is not None else CostModel.thesis()
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                if int(z["version"]) != _FORMAT_VERSION:
+                    raise LandmarkError(f"{path}: landmark file version {int(z['version'])} is not supported")
+                mv = z["model"]
+                saved = CostModel(alpha=float(mv[0]), beta=float(mv[1]), corner_cutting=bool(mv[2]),
+                                  allow_unknown=bool(mv[3]), unknown_cost=int(mv[4]))
+                lm = cls(z["cells"], z["table"], shape=tuple(z["shape"].tolist()), model=saved,
+                         fingerprint=str(z["fingerprint"]), strategy=str(z["strategy"]))
+        except LandmarkError:
+            raise
+        except (OSError, KeyError, ValueError, EOFError) as e:
+            raise LandmarkError(f"{path}: not a readable landmark file ({e})") from e
+        if lm.table.shape != (lm.shape[0] * lm.shape[1], lm.count):
+            raise LandmarkError(f"{path}: table shape {lm.table.shape} does not match its grid")
+        lm.check(costmap, model)
+        return lm
