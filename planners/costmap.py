@@ -50,7 +50,9 @@ class ThesisInflation:
 
     def __post_init__(self) -> None:
         if not isinstance(self.radius, (int, np.integer)) or isinstance(self.radius, bool):
-            raise CostmapError(f"inflation radius must be an int number of cells, got {self.radius!r}")
+            raise CostmapError(
+                f"inflation radius must be an int number of cells, got {self.radius!r}"
+            )
         if self.radius < 0:
             raise CostmapError(f"inflation radius must be >= 0 cells, got {self.radius}")
         if not np.isfinite(self.inscribed_radius) or self.inscribed_radius < 0:
@@ -175,7 +177,9 @@ class Costmap:
             raise CostmapError(f"costmap of {c.size} cells is too large (max 2**31 - 2)")
         res = float(self.resolution)
         if not np.isfinite(res) or res <= 0:
-            raise CostmapError(f"resolution must be a finite number > 0 m/cell, got {self.resolution!r}")
+            raise CostmapError(
+                f"resolution must be a finite number > 0 m/cell, got {self.resolution!r}"
+            )
         try:
             ox, oy = (float(v) for v in self.origin)
         except (TypeError, ValueError):
@@ -220,7 +224,8 @@ class Costmap:
             inflation = ThesisInflation()
         if not isinstance(inflation, (ThesisInflation, Nav2Inflation)):
             raise CostmapError(
-                f"inflation must be ThesisInflation or Nav2Inflation, got {type(inflation).__name__}"
+                "inflation must be ThesisInflation or Nav2Inflation, "
+                f"got {type(inflation).__name__}"
             )
         costs = inflate(occ, inflation, float(resolution))
         if unknown is not None:
@@ -250,7 +255,9 @@ class Costmap:
         if img.ndim == 3:
             img = img[..., :3].mean(axis=2)
         if img.ndim != 2:
-            raise CostmapError(f"image must be 2-D grey or (H, W, 3|4) colour, got shape {img.shape}")
+            raise CostmapError(
+                f"image must be 2-D grey or (H, W, 3|4) colour, got shape {img.shape}"
+            )
         return cls.from_occupancy(
             np.flipud(img < 128), resolution=resolution, origin=origin, inflation=inflation
         )

@@ -36,8 +36,16 @@ def _field(graph: _graph.GridGraph, sources: NDArray[np.int64]) -> NDArray[np.fl
         keys = np.empty(cap)
         vals = np.empty(cap, np.int64)
         _, status = dijkstra_field(
-            graph.cval, graph.nbr, graph.offsets, graph.steps, graph.model.alpha,
-            graph.model.beta, sources, dist, keys, vals,
+            graph.cval,
+            graph.nbr,
+            graph.offsets,
+            graph.steps,
+            graph.model.alpha,
+            graph.model.beta,
+            sources,
+            dist,
+            keys,
+            vals,
         )
         if status != STATUS_HEAP_FULL:
             return dist
@@ -70,9 +78,9 @@ def _snap(graph: _graph.GridGraph, cells: list[tuple[int, int]]) -> list[int]:
     return out
 
 
-def _select(graph: _graph.GridGraph, count: int, strategy: str, threads: int | None) -> tuple[
-    list[int], dict[int, NDArray[np.float64]]
-]:
+def _select(
+    graph: _graph.GridGraph, count: int, strategy: str, threads: int | None
+) -> tuple[list[int], dict[int, NDArray[np.float64]]]:
     """Landmark cells (flat) and any fields already computed for them."""
     h, w = graph.shape
     if strategy == "thesis":
@@ -219,20 +227,29 @@ class Landmarks:
         fields: dict[int, NDArray[np.float64]] = {}
         if cells is not None:
             rc = np.asarray(cells)
-            if rc.ndim != 2 or rc.shape[1] != 2 or rc.shape[0] < 1 or not np.issubdtype(
-                rc.dtype, np.integer
+            if (
+                rc.ndim != 2
+                or rc.shape[1] != 2
+                or rc.shape[0] < 1
+                or not np.issubdtype(rc.dtype, np.integer)
             ):
-                raise LandmarkError(f"cells must be an (L, 2) integer array, got {rc.shape} {rc.dtype}")
+                raise LandmarkError(
+                    f"cells must be an (L, 2) integer array, got {rc.shape} {rc.dtype}"
+                )
             h, w = graph.shape
             flat: list[int] = []
             for r, c in rc.tolist():
                 if not (0 <= r < h and 0 <= c < w) or not graph.passable[r, c]:
-                    raise LandmarkError(f"landmark cell ({r}, {c}) is outside the grid or impassable")
+                    raise LandmarkError(
+                        f"landmark cell ({r}, {c}) is outside the grid or impassable"
+                    )
                 flat.append(r * w + c)
             strategy = "explicit"
         else:
             if strategy not in STRATEGIES:
-                raise LandmarkError(f"unknown landmark strategy {strategy!r}; choose one of {STRATEGIES}")
+                raise LandmarkError(
+                    f"unknown landmark strategy {strategy!r}; choose one of {STRATEGIES}"
+                )
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
                 raise LandmarkError(f"count must be an int >= 1, got {count!r}")
             flat, fields = _select(graph, int(count), strategy, threads)
@@ -244,14 +261,21 @@ class Landmarks:
             table[:, k] = fields[cell]
         rc_out = np.array([divmod(f, graph.width) for f in flat], dtype=np.int64)
         return cls(
-            rc_out, table, shape=graph.shape, model=model, fingerprint=costmap.fingerprint(),
-            strategy=strategy, seconds=time.perf_counter() - t0,
+            rc_out,
+            table,
+            shape=graph.shape,
+            model=model,
+            fingerprint=costmap.fingerprint(),
+            strategy=strategy,
+            seconds=time.perf_counter() - t0,
         )
 
     def check(self, costmap: Costmap, model: CostModel) -> None:
         """Raise LandmarkError unless these tables belong to ``costmap`` under ``model``."""
         if self.shape != costmap.shape:
-            raise LandmarkError(f"landmarks are for a {self.shape} grid, the costmap is {costmap.shape}")
+            raise LandmarkError(
+                f"landmarks are for a {self.shape} grid, the costmap is {costmap.shape}"
+            )
         if self.model != model:
             raise LandmarkError(f"landmarks were built for {self.model}, the query uses {model}")
         if self.fingerprint != costmap.fingerprint():
@@ -265,11 +289,17 @@ class Landmarks:
         tmp = p.with_name(p.name + ".tmp.npz")
         m = self.model
         np.savez(
-            tmp, version=_FORMAT_VERSION, cells=self.cells, table=self.table,
-            shape=np.array(self.shape), fingerprint=np.array(self.fingerprint),
+            tmp,
+            version=_FORMAT_VERSION,
+            cells=self.cells,
+            table=self.table,
+            shape=np.array(self.shape),
+            fingerprint=np.array(self.fingerprint),
             strategy=np.array(self.strategy),
-            model=np.array([m.alpha, m.beta, m.corner_cutting, m.allow_unknown, m.unknown_cost],
-                           dtype=np.float64),
+            model=np.array(
+                [m.alpha, m.beta, m.corner_cutting, m.allow_unknown, m.unknown_cost],
+                dtype=np.float64,
+            ),
         )
         os.replace(tmp, p)
         return p
@@ -283,12 +313,25 @@ class Landmarks:
         try:
             with np.load(path, allow_pickle=False) as z:
                 if int(z["version"]) != _FORMAT_VERSION:
-                    raise LandmarkError(f"{path}: landmark file version {int(z['version'])} is not supported")
+                    raise LandmarkError(
+                        f"{path}: landmark file version {int(z['version'])} is not supported"
+                    )
                 mv = z["model"]
-                saved = CostModel(alpha=float(mv[0]), beta=float(mv[1]), corner_cutting=bool(mv[2]),
-                                  allow_unknown=bool(mv[3]), unknown_cost=int(mv[4]))
-                lm = cls(z["cells"], z["table"], shape=tuple(z["shape"].tolist()), model=saved,
-                         fingerprint=str(z["fingerprint"]), strategy=str(z["strategy"]))
+                saved = CostModel(
+                    alpha=float(mv[0]),
+                    beta=float(mv[1]),
+                    corner_cutting=bool(mv[2]),
+                    allow_unknown=bool(mv[3]),
+                    unknown_cost=int(mv[4]),
+                )
+                lm = cls(
+                    z["cells"],
+                    z["table"],
+                    shape=tuple(z["shape"].tolist()),
+                    model=saved,
+                    fingerprint=str(z["fingerprint"]),
+                    strategy=str(z["strategy"]),
+                )
         except LandmarkError:
             raise
         except (OSError, KeyError, ValueError, EOFError) as e:

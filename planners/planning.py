@@ -12,7 +12,7 @@ from collections.abc import Callable, Sequence
 from typing import Any, Literal
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from . import _graph
 from ._kernels.bidirectional import bidir_search, thesis_search
@@ -132,14 +132,17 @@ def _weight(heuristic_weight: float) -> float:
     return max(w, 1.0 + TIE_BREAK)
 
 
-def _prepare(costmap: Any, start: Cell, goal: Cell, cost_model: Any, frame: Frame,
-             smoothing_threshold: float) -> tuple[Costmap, CostModel, _graph.GridGraph, int, int, float]:
+def _prepare(
+    costmap: Any, start: Cell, goal: Cell, cost_model: Any, frame: Frame, smoothing_threshold: float
+) -> tuple[Costmap, CostModel, _graph.GridGraph, int, int, float]:
     cm = _as_costmap(costmap)
     model = _as_model(cost_model)
     if not isinstance(smoothing_threshold, (int, float, np.integer, np.floating)) or not (
         math.isfinite(smoothing_threshold) and smoothing_threshold >= 0
     ):
-        raise ValueError(f"smoothing_threshold must be finite and >= 0, got {smoothing_threshold!r}")
+        raise ValueError(
+            f"smoothing_threshold must be finite and >= 0, got {smoothing_threshold!r}"
+        )
     t0 = time.perf_counter()
     graph = _graph.graph_for(cm, model)
     s = _cell("start", start, cm, graph, frame)
@@ -152,30 +155,59 @@ def _prepare(costmap: Any, start: Cell, goal: Cell, cost_model: Any, frame: Fram
     return cm, model, graph, s, t, time.perf_counter() - t0
 
 
-def _finish(name: str, cm: Costmap, model: CostModel, graph: _graph.GridGraph,
-            flat: NDArray[np.int64], expansions: int, t_start: float, prep: float,
-            smoothing_threshold: float) -> PlanResult:
+def _finish(
+    name: str,
+    cm: Costmap,
+    model: CostModel,
+    graph: _graph.GridGraph,
+    flat: NDArray[np.int64],
+    expansions: int,
+    t_start: float,
+    prep: float,
+    smoothing_threshold: float,
+) -> PlanResult:
     w = graph.width
     cost = path_cost(flat, graph.cval, w, model.alpha, model.beta)
     rc = np.stack(np.divmod(flat, w), axis=1)
-    keep = smooth(rc, w, graph.passable_flat, graph.cval, float(smoothing_threshold),
-                  model.corner_cutting)
     seconds = time.perf_counter() - t_start
+    keep = smooth(
+        rc, w, graph.passable_flat, graph.cval, float(smoothing_threshold), model.corner_cutting
+    )
+    smoothing_seconds = time.perf_counter() - t_start - seconds
     steps = np.abs(np.diff(rc, axis=0)).sum(axis=1)
     length = float(np.count_nonzero(steps == 1) + math.sqrt(2.0) * np.count_nonzero(steps == 2))
     return PlanResult(
-        planner=name, path=rc, waypoints=rc[keep], cost=float(cost),
-        length=length * cm.resolution, max_cost=int(cm.costs.ravel()[flat].max()),
-        expansions=int(expansions), seconds=seconds, preprocessing_seconds=prep,
-        resolution=cm.resolution, origin=cm.origin,
+        planner=name,
+        path=rc,
+        waypoints=rc[keep],
+        cost=float(cost),
+        length=length * cm.resolution,
+        max_cost=int(cm.costs.ravel()[flat].max()),
+        expansions=int(expansions),
+        seconds=seconds,
+        smoothing_seconds=smoothing_seconds,
+        preprocessing_seconds=prep,
+        resolution=cm.resolution,
+        origin=cm.origin,
     )
 
 
-def _run_uni(name: str, mode: int, costmap: Any, start: Cell, goal: Cell, cost_model: Any,
-             frame: Frame, smoothing_threshold: float, factor: float,
-             landmarks: Landmarks | None = None, prep_extra: float = 0.0) -> PlanResult:
-    cm, model, graph, s, t, prep = _prepare(costmap, start, goal, cost_model, frame,
-                                            smoothing_threshold)
+def _run_uni(
+    name: str,
+    mode: int,
+    costmap: Any,
+    start: Cell,
+    goal: Cell,
+    cost_model: Any,
+    frame: Frame,
+    smoothing_threshold: float,
+    factor: float,
+    landmarks: Landmarks | None = None,
+    prep_extra: float = 0.0,
+) -> PlanResult:
+    cm, model, graph, s, t, prep = _prepare(
+        costmap, start, goal, cost_model, frame, smoothing_threshold
+    )
     table, dt = _EMPTY_TABLE, _EMPTY_ROW
     if landmarks is not None:
         table, dt = landmarks.table, landmarks.table[t]
@@ -184,27 +216,58 @@ def _run_uni(name: str, mode: int, costmap: Any, start: Cell, goal: Cell, cost_m
         t0 = time.perf_counter()
         while True:
             qid = ws.next_qid()
-            g_t, expansions, status = uni_search(
-                graph.cval, graph.nbr, graph.offsets, graph.steps, graph.width, model.alpha,
-                model.beta, s, t, mode, table, dt, factor, ws.g[0], ws.par[0], ws.stamp[0],
-                ws.pot, qid, ws.heap_keys[0], ws.heap_vals[0],
+            _g_t, expansions, status = uni_search(
+                graph.cval,
+                graph.nbr,
+                graph.offsets,
+                graph.steps,
+                graph.width,
+                model.alpha,
+                model.beta,
+                s,
+                t,
+                mode,
+                table,
+                dt,
+                factor,
+                ws.g[0],
+                ws.par[0],
+                ws.stamp[0],
+                ws.pot,
+                qid,
+                ws.heap_keys[0],
+                ws.heap_vals[0],
             )
             if status != STATUS_HEAP_FULL:
                 break
             ws.grow_heaps(2 * ws.heap_capacity)
         if status == STATUS_NO_PATH:
-            raise NoPathError(f"goal {divmod(t, graph.width)} is unreachable from {divmod(s, graph.width)}")
+            raise NoPathError(
+                f"goal {divmod(t, graph.width)} is unreachable from {divmod(s, graph.width)}"
+            )
         flat = trace(ws.par[0], t)
-    return _finish(name, cm, model, graph, flat, expansions, t0, prep + prep_extra,
-                   smoothing_threshold)
+    return _finish(
+        name, cm, model, graph, flat, expansions, t0, prep + prep_extra, smoothing_threshold
+    )
 
 
-def _run_bi(name: str, mode: int, costmap: Any, start: Cell, goal: Cell, cost_model: Any,
-            frame: Frame, smoothing_threshold: float, factor: float,
-            landmarks: Landmarks | None = None, prep_extra: float = 0.0,
-            thesis: bool = False) -> PlanResult:
-    cm, model, graph, s, t, prep = _prepare(costmap, start, goal, cost_model, frame,
-                                            smoothing_threshold)
+def _run_bi(
+    name: str,
+    mode: int,
+    costmap: Any,
+    start: Cell,
+    goal: Cell,
+    cost_model: Any,
+    frame: Frame,
+    smoothing_threshold: float,
+    factor: float,
+    landmarks: Landmarks | None = None,
+    prep_extra: float = 0.0,
+    thesis: bool = False,
+) -> PlanResult:
+    cm, model, graph, s, t, prep = _prepare(
+        costmap, start, goal, cost_model, frame, smoothing_threshold
+    )
     table, ds, dt = _EMPTY_TABLE, _EMPTY_ROW, _EMPTY_ROW
     if landmarks is not None:
         table, ds, dt = landmarks.table, landmarks.table[s], landmarks.table[t]
@@ -215,26 +278,74 @@ def _run_bi(name: str, mode: int, costmap: Any, start: Cell, goal: Cell, cost_mo
             qid = ws.next_qid()
             if thesis:
                 _, meet, expansions, status = thesis_search(
-                    graph.cval, graph.nbr, graph.offsets, graph.steps, graph.width, model.alpha,
-                    model.beta, s, t, table, ds, dt, graph.cval, ws.g[0], ws.g[1], ws.par[0],
-                    ws.par[1], ws.stamp[0], ws.stamp[1], ws.closed[0], ws.closed[1], qid,
-                    ws.heap_keys[0], ws.heap_vals[0], ws.heap_keys[1], ws.heap_vals[1],
+                    graph.cval,
+                    graph.nbr,
+                    graph.offsets,
+                    graph.steps,
+                    graph.width,
+                    model.alpha,
+                    model.beta,
+                    s,
+                    t,
+                    table,
+                    ds,
+                    dt,
+                    graph.cval,
+                    ws.g[0],
+                    ws.g[1],
+                    ws.par[0],
+                    ws.par[1],
+                    ws.stamp[0],
+                    ws.stamp[1],
+                    ws.closed[0],
+                    ws.closed[1],
+                    qid,
+                    ws.heap_keys[0],
+                    ws.heap_vals[0],
+                    ws.heap_keys[1],
+                    ws.heap_vals[1],
                 )
             else:
                 _, meet, expansions, status = bidir_search(
-                    graph.cval, graph.nbr, graph.offsets, graph.steps, graph.width, model.alpha,
-                    model.beta, s, t, mode, table, ds, dt, factor, ws.g[0], ws.g[1], ws.par[0],
-                    ws.par[1], ws.stamp[0], ws.stamp[1], ws.pot, ws.pot_stamp, qid,
-                    ws.heap_keys[0], ws.heap_vals[0], ws.heap_keys[1], ws.heap_vals[1],
+                    graph.cval,
+                    graph.nbr,
+                    graph.offsets,
+                    graph.steps,
+                    graph.width,
+                    model.alpha,
+                    model.beta,
+                    s,
+                    t,
+                    mode,
+                    table,
+                    ds,
+                    dt,
+                    factor,
+                    ws.g[0],
+                    ws.g[1],
+                    ws.par[0],
+                    ws.par[1],
+                    ws.stamp[0],
+                    ws.stamp[1],
+                    ws.pot,
+                    ws.pot_stamp,
+                    qid,
+                    ws.heap_keys[0],
+                    ws.heap_vals[0],
+                    ws.heap_keys[1],
+                    ws.heap_vals[1],
                 )
             if status != STATUS_HEAP_FULL:
                 break
             ws.grow_heaps(2 * ws.heap_capacity)
         if status == STATUS_NO_PATH:
-            raise NoPathError(f"goal {divmod(t, graph.width)} is unreachable from {divmod(s, graph.width)}")
+            raise NoPathError(
+                f"goal {divmod(t, graph.width)} is unreachable from {divmod(s, graph.width)}"
+            )
         flat = join(ws.par[0], ws.par[1], meet)
-    return _finish(name, cm, model, graph, flat, expansions, t0, prep + prep_extra,
-                   smoothing_threshold)
+    return _finish(
+        name, cm, model, graph, flat, expansions, t0, prep + prep_extra, smoothing_threshold
+    )
 
 
 def dijkstra(
@@ -280,8 +391,9 @@ def dijkstra(
     >>> round(dijkstra(cm, (0, 0), (9, 9), cost_model="uniform").cost, 4)
     12.7279
     """
-    return _run_uni("dijkstra", MODE_NONE, costmap, start, goal, cost_model, frame,
-                    smoothing_threshold, 1.0)
+    return _run_uni(
+        "dijkstra", MODE_NONE, costmap, start, goal, cost_model, frame, smoothing_threshold, 1.0
+    )
 
 
 def astar(
@@ -307,8 +419,17 @@ def astar(
     >>> astar(cm, (0, 0), (9, 9)).path.shape
     (10, 2)
     """
-    return _run_uni("astar", MODE_OCTILE, costmap, start, goal, cost_model, frame,
-                    smoothing_threshold, _weight(heuristic_weight))
+    return _run_uni(
+        "astar",
+        MODE_OCTILE,
+        costmap,
+        start,
+        goal,
+        cost_model,
+        frame,
+        smoothing_threshold,
+        _weight(heuristic_weight),
+    )
 
 
 def bidirectional_astar(
@@ -333,15 +454,27 @@ def bidirectional_astar(
     >>> round(bidirectional_astar(cm, (0, 0), (9, 9), cost_model="uniform").cost, 4)
     12.7279
     """
-    return _run_bi("bidirectional_astar", MODE_OCTILE, costmap, start, goal, cost_model, frame,
-                   smoothing_threshold, _weight(heuristic_weight))
+    return _run_bi(
+        "bidirectional_astar",
+        MODE_OCTILE,
+        costmap,
+        start,
+        goal,
+        cost_model,
+        frame,
+        smoothing_threshold,
+        _weight(heuristic_weight),
+    )
 
 
-def _landmarks_for(cm: Costmap, model: CostModel, landmarks: Landmarks | None,
-                   key: tuple) -> tuple[Landmarks, float]:
+def _landmarks_for(
+    cm: Costmap, model: CostModel, landmarks: Landmarks | None, key: tuple
+) -> tuple[Landmarks, float]:
     if landmarks is not None:
         if not isinstance(landmarks, Landmarks):
-            raise TypeError(f"landmarks must be a planners.Landmarks, got {type(landmarks).__name__}")
+            raise TypeError(
+                f"landmarks must be a planners.Landmarks, got {type(landmarks).__name__}"
+            )
         landmarks.check(cm, model)
         return landmarks, 0.0
     graph = _graph.graph_for(cm, model)
@@ -415,13 +548,36 @@ def mlb_astar(
         if heuristic_weight != 1.0:
             raise ValueError("variant='thesis' has its own heuristic; leave heuristic_weight at 1")
         lm, prep = _landmarks_for(cm, model, None, ("thesis", 5))
-        return _run_bi("mlb_astar[thesis]", MODE_LANDMARKS, cm, start, goal, model, frame,
-                       smoothing_threshold, 1.0, lm, prep, thesis=True)
+        return _run_bi(
+            "mlb_astar[thesis]",
+            MODE_LANDMARKS,
+            cm,
+            start,
+            goal,
+            model,
+            frame,
+            smoothing_threshold,
+            1.0,
+            lm,
+            prep,
+            thesis=True,
+        )
     if variant != "exact":
         raise ValueError(f"variant must be 'exact' or 'thesis', got {variant!r}")
     lm, prep = _landmarks_for(cm, model, landmarks, (DEFAULT_STRATEGY, DEFAULT_LANDMARKS))
-    return _run_bi("mlb_astar", MODE_LANDMARKS, cm, start, goal, model, frame,
-                   smoothing_threshold, factor, lm, prep)
+    return _run_bi(
+        "mlb_astar",
+        MODE_LANDMARKS,
+        cm,
+        start,
+        goal,
+        model,
+        frame,
+        smoothing_threshold,
+        factor,
+        lm,
+        prep,
+    )
 
 
 PLANNERS: dict[str, Callable[..., PlanResult]] = {
@@ -482,8 +638,18 @@ def distance_field(
     cap = 4 * graph.n + 64
     while True:
         keys, vals = np.empty(cap), np.empty(cap, np.int64)
-        _, status = dijkstra_field(graph.cval, graph.nbr, graph.offsets, graph.steps, model.alpha,
-                                   model.beta, np.array([s], np.int64), dist, keys, vals)
+        _, status = dijkstra_field(
+            graph.cval,
+            graph.nbr,
+            graph.offsets,
+            graph.steps,
+            model.alpha,
+            model.beta,
+            np.array([s], np.int64),
+            dist,
+            keys,
+            vals,
+        )
         if status != STATUS_HEAP_FULL:
             return dist.reshape(graph.shape)
         cap *= 2
@@ -510,11 +676,14 @@ def to_csgraph(costmap: Costmap, cost_model: CostModel | str | None = None) -> A
         u = idx[(graph.nbr >> d) & 1 == 1]
         v = u + graph.offsets[d]
         cu, cv = graph.cval[u], graph.cval[v]
-        data.append(graph.steps[d] * (1 + model.alpha * (cu + cv) / 2 + model.beta * np.abs(cu - cv)))
+        data.append(
+            graph.steps[d] * (1 + model.alpha * (cu + cv) / 2 + model.beta * np.abs(cu - cv))
+        )
         rows.append(u)
         cols.append(v)
     return csr_matrix(
-        (np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))), shape=(graph.n, graph.n)
+        (np.concatenate(data), (np.concatenate(rows), np.concatenate(cols))),
+        shape=(graph.n, graph.n),
     )
 
 

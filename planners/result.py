@@ -41,7 +41,10 @@ class PlanResult:
     expansions : int
         Nodes expanded by the search (both directions for bidirectional planners).
     seconds : float
-        Wall time of the search and path extraction [s], excluding preprocessing.
+        Wall time of the search and path extraction [s], excluding preprocessing and
+        smoothing: the query time the benchmarks report.
+    smoothing_seconds : float
+        Wall time of the line-of-sight smoothing [s].
     preprocessing_seconds : float
         Time spent in this call building landmark tables or the graph [s] (0 when cached).
     resolution : float
@@ -58,6 +61,7 @@ class PlanResult:
     max_cost: int
     expansions: int
     seconds: float
+    smoothing_seconds: float
     preprocessing_seconds: float
     resolution: float
     origin: tuple[float, float]

@@ -56,7 +56,9 @@ def smooth_path(
     model = cost_model if cost_model is not None else CostModel.thesis()
     p = np.asarray(path)
     if p.ndim != 2 or p.shape[1] != 2 or not np.issubdtype(p.dtype, np.integer):
-        raise CostmapError(f"path must be an (N, 2) array of integer cells, got {p.shape} {p.dtype}")
+        raise CostmapError(
+            f"path must be an (N, 2) array of integer cells, got {p.shape} {p.dtype}"
+        )
     if not math.isfinite(threshold) or threshold < 0:
         raise CostmapError(f"threshold must be finite and >= 0, got {threshold!r}")
     h, w = costmap.shape

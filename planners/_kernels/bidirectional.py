@@ -9,7 +9,14 @@ import numpy as np
 from numba import njit
 
 from .heap import heap_pop, heap_push
-from .search import MODE_LANDMARKS, MODE_NONE, STATUS_FOUND, STATUS_HEAP_FULL, STATUS_NO_PATH, octile
+from .search import (
+    MODE_LANDMARKS,
+    MODE_NONE,
+    STATUS_FOUND,
+    STATUS_HEAP_FULL,
+    STATUS_NO_PATH,
+    octile,
+)
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -43,9 +50,35 @@ def average_potential(v, s, t, W, mode, table, ds, dt):  # pragma: no cover - co
 
 
 @njit(cache=True, nogil=True)
-def bidir_search(cval, nbr, offs, steps, W, alpha, beta, s, t, mode, table, ds, dt, factor,
-                 gf, gr, parf, parr, stf, str_, pot, sp, qid,
-                 hkf, hvf, hkr, hvr):  # pragma: no cover - compiled
+def bidir_search(
+    cval,
+    nbr,
+    offs,
+    steps,
+    W,
+    alpha,
+    beta,
+    s,
+    t,
+    mode,
+    table,
+    ds,
+    dt,
+    factor,
+    gf,
+    gr,
+    parf,
+    parr,
+    stf,
+    str_,
+    pot,
+    sp,
+    qid,
+    hkf,
+    hvf,
+    hkr,
+    hvr,
+):  # pragma: no cover - compiled
     """Bidirectional search with consistent average potentials.
 
     Forward keys are gf + factor * p(v), reverse keys gr - factor * p(v), with
@@ -150,9 +183,34 @@ def bidir_search(cval, nbr, offs, steps, W, alpha, beta, s, t, mode, table, ds, 
 
 
 @njit(cache=True, nogil=True)
-def thesis_search(cval, nbr, offs, steps, W, alpha, beta, s, t, table, ds, dt, costs,
-                  gf, gr, parf, parr, stf, str_, cf, cr, qid,
-                  hkf, hvf, hkr, hvr):  # pragma: no cover - compiled
+def thesis_search(
+    cval,
+    nbr,
+    offs,
+    steps,
+    W,
+    alpha,
+    beta,
+    s,
+    t,
+    table,
+    ds,
+    dt,
+    costs,
+    gf,
+    gr,
+    parf,
+    parr,
+    stf,
+    str_,
+    cf,
+    cr,
+    qid,
+    hkf,
+    hvf,
+    hkr,
+    hvr,
+):  # pragma: no cover - compiled
     """The thesis's MLB A* as published (not optimal).
 
     Heuristic max(landmark bound, Euclidean) * (1 + 5 C[v] / 255); forward and backward

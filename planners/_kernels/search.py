@@ -5,8 +5,8 @@ The kernels take flat arrays only. A graph is given by:
   nbr   uint8[N]    bit d set when the move in direction d is allowed from that cell,
   offs  int64[8]    flat-index offset of direction d,
   steps float64[8]  step length of direction d [cells].
-Edge weight u -> v in direction d: steps[d] * (1 + ha * (cval[u] + cval[v]) + beta * |cval[u] - cval[v]|)
-with ha = alpha / 2.
+Edge weight u -> v in direction d:
+  steps[d] * (1 + ha * (cval[u] + cval[v]) + beta * |cval[u] - cval[v]|), ha = alpha / 2.
 """
 
 from __future__ import annotations
@@ -65,8 +65,28 @@ def heuristic(v, t, W, mode, table, dt):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def uni_search(cval, nbr, offs, steps, W, alpha, beta, s, t, mode, table, dt, factor,
-               g, par, st, hc, qid, hk, hv):  # pragma: no cover - compiled
+def uni_search(
+    cval,
+    nbr,
+    offs,
+    steps,
+    W,
+    alpha,
+    beta,
+    s,
+    t,
+    mode,
+    table,
+    dt,
+    factor,
+    g,
+    par,
+    st,
+    hc,
+    qid,
+    hk,
+    hv,
+):  # pragma: no cover - compiled
     """Best-first search from s to t with keys g + factor * h (factor >= 1).
 
     Dijkstra (mode 0), A* (octile) or ALT (landmarks and octile). Labels are corrected when

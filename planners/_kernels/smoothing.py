@@ -14,6 +14,10 @@ def line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting):  # 
     <= theta / 2; without corner cutting a diagonal step also needs both cells beside it
     passable.
     """
+    i0 = r0 * W + c0
+    i1 = r1 * W + c1
+    if not (passable[i0] and passable[i1]) or cval[i0] > theta or cval[i1] > theta:
+        return False
     dr = abs(r1 - r0)
     dc = abs(c1 - c0)
     sr = 1 if r1 > r0 else -1
@@ -64,8 +68,17 @@ def smooth(path_rc, W, passable, cval, theta, corner_cutting):  # pragma: no cov
     k = 1
     a = 0
     for i in range(1, n - 1):
-        if not line_of_sight(path_rc[a, 0], path_rc[a, 1], path_rc[i + 1, 0], path_rc[i + 1, 1],
-                             W, passable, cval, theta, corner_cutting):
+        if not line_of_sight(
+            path_rc[a, 0],
+            path_rc[a, 1],
+            path_rc[i + 1, 0],
+            path_rc[i + 1, 1],
+            W,
+            passable,
+            cval,
+            theta,
+            corner_cutting,
+        ):
             keep[k] = i
             k += 1
             a = i
