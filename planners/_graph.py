@@ -15,6 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from ._kernels.search import STATUS_HEAP_FULL, bucket_field
 from .cost_model import CostModel
 from .costmap import Costmap
 
@@ -54,7 +55,7 @@ class Workspace:
     def __post_init__(self) -> None:
         n = self.n
         self.g = (np.empty(n), np.empty(n))
-        self.par = (np.empty(n, np.int64), np.empty(n, np.int64))
+        self.par = (np.empty(n, np.int32), np.empty(n, np.int32))
         self.stamp = (np.zeros(n, np.int32), np.zeros(n, np.int32))
         self.closed = (np.zeros(n, np.int32), np.zeros(n, np.int32))
         self.pot = np.empty(n)
@@ -65,7 +66,7 @@ class Workspace:
     def grow_heaps(self, capacity: int) -> None:
         self.heap_capacity = capacity
         self.heap_keys = (np.empty(capacity), np.empty(capacity))
-        self.heap_vals = (np.empty(capacity, np.int64), np.empty(capacity, np.int64))
+        self.heap_vals = (np.empty(capacity, np.int32), np.empty(capacity, np.int32))
 
     def next_qid(self) -> int:
         self.qid += 1
@@ -129,3 +130,39 @@ def graph_for(costmap: Costmap, model: CostModel) -> GridGraph:
             g = GridGraph(costmap, model)
             per_map[model] = g
         return g
+
+
+def cost_field(
+    graph: GridGraph, sources: NDArray[np.int64], out: NDArray[np.float64] | None = None
+) -> NDArray[np.float64]:
+    """Flat float64 cost from the nearest of ``sources`` (flat cells) to every cell; inf if none.
+
+    Written into ``out`` (float64[N], contiguous) when given.
+    """
+    model = graph.model
+    cmax = float(graph.cval[graph.passable_flat].max()) if graph.n_components else 0.0
+    widest = math.sqrt(2.0) * (1.0 + model.alpha * cmax + model.beta * cmax)
+    nbuckets = int(widest) + 2
+    head = np.empty(nbuckets, np.int32)
+    dist = np.empty(graph.n) if out is None else out
+    cap = 4 * graph.n + 64
+    while True:
+        node, key, nxt = np.empty(cap, np.int32), np.empty(cap), np.empty(cap, np.int32)
+        _, status = bucket_field(
+            graph.cval,
+            graph.nbr,
+            graph.offsets,
+            graph.steps,
+            model.alpha,
+            model.beta,
+            sources,
+            dist,
+            nbuckets,
+            head,
+            node,
+            key,
+            nxt,
+        )
+        if status != STATUS_HEAP_FULL:
+            return dist
+        cap *= 2

@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage
 
 from . import _graph
-from ._kernels.search import STATUS_HEAP_FULL, dijkstra_field
+from ._kernels.tables import interleave
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import CostmapError, LandmarkError
@@ -29,41 +29,31 @@ STRATEGIES = ("sectors", "farthest", "thesis")
 _FORMAT_VERSION = 1
 
 
-def _field(graph: _graph.GridGraph, sources: NDArray[np.int64]) -> NDArray[np.float64]:
-    dist = np.empty(graph.n)
-    cap = 4 * graph.n + 64
-    while True:
-        keys = np.empty(cap)
-        vals = np.empty(cap, np.int64)
-        _, status = dijkstra_field(
-            graph.cval,
-            graph.nbr,
-            graph.offsets,
-            graph.steps,
-            graph.model.alpha,
-            graph.model.beta,
-            sources,
-            dist,
-            keys,
-            vals,
-        )
-        if status != STATUS_HEAP_FULL:
-            return dist
-        cap *= 2
-
-
 def distance_fields(
-    graph: _graph.GridGraph, sources: list[int], threads: int | None = None
-) -> list[NDArray[np.float64]]:
-    """One single-source cost field per source (flat), run on ``threads`` threads."""
+    graph: _graph.GridGraph,
+    sources: list[int],
+    threads: int | None = None,
+    out: NDArray[np.float64] | None = None,
+) -> NDArray[np.float64]:
+    """Single-source cost fields, one row per source, shape (len(sources), N), on threads."""
+    if out is None:
+        out = np.empty((len(sources), graph.n))
+    if not sources:
+        return out
     if threads is None:
         threads = os.cpu_count() or 1
     threads = max(1, min(int(threads), len(sources)))
-    srcs = [np.array([s], dtype=np.int64) for s in sources]
+
+    def one(k: int) -> None:
+        _graph.cost_field(graph, np.array([sources[k]], dtype=np.int64), out=out[k])
+
     if threads == 1:
-        return [_field(graph, s) for s in srcs]
-    with ThreadPoolExecutor(max_workers=threads) as pool:
-        return list(pool.map(lambda s: _field(graph, s), srcs))
+        for k in range(len(sources)):
+            one(k)
+    else:
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            list(pool.map(one, range(len(sources))))
+    return out
 
 
 def _snap(graph: _graph.GridGraph, cells: list[tuple[int, int]]) -> list[int]:
@@ -86,7 +76,7 @@ def _select(
     if strategy == "thesis":
         return _snap(graph, [(0, 0), (0, w - 1), (h - 1, 0), (h - 1, w - 1), (h // 2, w // 2)]), {}
     centre = _snap(graph, [(h // 2, w // 2)])[0]
-    f0 = _field(graph, np.array([centre], dtype=np.int64))
+    f0 = _graph.cost_field(graph, np.array([centre], dtype=np.int64))
     reach = np.flatnonzero(np.isfinite(f0))
     chosen: list[int] = []
     fields: dict[int, NDArray[np.float64]] = {}
@@ -116,7 +106,7 @@ def _select(
         if m[cand] <= 0.0:
             break
         chosen.append(cand)
-        f = _field(graph, np.array([cand], dtype=np.int64))
+        f = _graph.cost_field(graph, np.array([cand], dtype=np.int64))
         fields[cand] = f
         np.minimum(mind, f, out=mind)
     return chosen, fields
@@ -253,12 +243,17 @@ class Landmarks:
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
                 raise LandmarkError(f"count must be an int >= 1, got {count!r}")
             flat, fields = _select(graph, int(count), strategy, threads)
-        missing = [f for f in flat if f not in fields]
-        for cell, f in zip(missing, distance_fields(graph, missing, threads), strict=True):
-            fields[cell] = f
-        table = np.empty((graph.n, len(flat)))
+        rows = np.empty((len(flat), graph.n))
+        missing = [k for k, cell in enumerate(flat) if cell not in fields]
         for k, cell in enumerate(flat):
-            table[:, k] = fields[cell]
+            if cell in fields:
+                rows[k] = fields[cell]
+        if len(missing) == len(flat):
+            distance_fields(graph, flat, threads, out=rows)
+        elif missing:
+            rows[missing] = distance_fields(graph, [flat[k] for k in missing], threads)
+        table = np.empty((graph.n, len(flat)))
+        interleave(rows, table)
         rc_out = np.array([divmod(f, graph.width) for f in flat], dtype=np.int64)
         return cls(
             rc_out,

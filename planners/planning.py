@@ -22,7 +22,6 @@ from ._kernels.search import (
     MODE_OCTILE,
     STATUS_HEAP_FULL,
     STATUS_NO_PATH,
-    dijkstra_field,
     join,
     path_cost,
     trace,
@@ -634,25 +633,7 @@ def distance_field(
     model = _as_model(cost_model)
     graph = _graph.graph_for(cm, model)
     s = _cell("source", source, cm, graph, frame)
-    dist = np.empty(graph.n)
-    cap = 4 * graph.n + 64
-    while True:
-        keys, vals = np.empty(cap), np.empty(cap, np.int64)
-        _, status = dijkstra_field(
-            graph.cval,
-            graph.nbr,
-            graph.offsets,
-            graph.steps,
-            model.alpha,
-            model.beta,
-            np.array([s], np.int64),
-            dist,
-            keys,
-            vals,
-        )
-        if status != STATUS_HEAP_FULL:
-            return dist.reshape(graph.shape)
-        cap *= 2
+    return _graph.cost_field(graph, np.array([s], np.int64)).reshape(graph.shape)
 
 
 def to_csgraph(costmap: Costmap, cost_model: CostModel | str | None = None) -> Any:

@@ -135,45 +135,6 @@ def uni_search(
 
 
 @njit(cache=True, nogil=True)
-def dijkstra_field(cval, nbr, offs, steps, alpha, beta, sources, dist, hk, hv):  # pragma: no cover
-    """Fill dist (float64[N]) with the cost from the nearest source; unreached cells get inf.
-
-    Returns (expansions, status).
-    """
-    ha = 0.5 * alpha
-    cap = hk.shape[0]
-    for i in range(dist.shape[0]):
-        dist[i] = np.inf
-    n = 0
-    for i in range(sources.shape[0]):
-        s = sources[i]
-        dist[s] = 0.0
-        n = heap_push(hk, hv, n, 0.0, s)
-    expansions = 0
-    while n > 0:
-        k = hk[0]
-        u = hv[0]
-        n = heap_pop(hk, hv, n)
-        if k != dist[u]:
-            continue
-        expansions += 1
-        cu = cval[u]
-        m = nbr[u]
-        for d in range(8):
-            if not (m >> d) & 1:
-                continue
-            v = u + offs[d]
-            cv = cval[v]
-            ng = k + steps[d] * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
-            if ng < dist[v]:
-                dist[v] = ng
-                if n >= cap:
-                    return expansions, STATUS_HEAP_FULL
-                n = heap_push(hk, hv, n, ng, v)
-    return expansions, STATUS_FOUND
-
-
-@njit(cache=True, nogil=True)
 def trace(par, end):  # pragma: no cover - compiled
     """Flat cells from the root of the parent chain to ``end`` (root first)."""
     count = 0
@@ -230,3 +191,69 @@ def path_cost(path, cval, W, alpha, beta):  # pragma: no cover - compiled
         cv = cval[v]
         total += step * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
     return total
+
+
+@njit(cache=True, nogil=True)
+def bucket_field(
+    cval, nbr, offs, steps, alpha, beta, sources, dist, nbuckets, head, pnode, pkey, pnext
+):  # pragma: no cover - compiled
+    """Fill dist (float64[N]) with the cost from the nearest source; inf where unreached.
+
+    Dijkstra on a circular bucket queue of width 1 (Dinitz's rule).
+
+    Every edge weight is >= 1, so relaxing a cell of bucket floor(key) only reaches later
+    buckets: the cells of one bucket can be settled in any order and the result is exact.
+    ``nbuckets`` must exceed the largest edge weight + 1. Returns (expansions, status).
+    """
+    ha = 0.5 * alpha
+    cap = pnode.shape[0]
+    for i in range(dist.shape[0]):
+        dist[i] = np.inf
+    for b in range(nbuckets):
+        head[b] = -1
+    used = 0
+    pending = 0
+    for i in range(sources.shape[0]):
+        s = sources[i]
+        dist[s] = 0.0
+        pnode[used] = s
+        pkey[used] = 0.0
+        pnext[used] = head[0]
+        head[0] = used
+        used += 1
+        pending += 1
+    expansions = 0
+    b = 0
+    while pending > 0:
+        slot = b % nbuckets
+        e = head[slot]
+        if e < 0:
+            b += 1
+            continue
+        head[slot] = pnext[e]
+        pending -= 1
+        u = pnode[e]
+        k = pkey[e]
+        if k != dist[u]:
+            continue
+        expansions += 1
+        cu = cval[u]
+        m = nbr[u]
+        for d in range(8):
+            if not (m >> d) & 1:
+                continue
+            v = u + offs[d]
+            cv = cval[v]
+            ng = k + steps[d] * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+            if ng < dist[v]:
+                dist[v] = ng
+                if used >= cap:
+                    return expansions, STATUS_HEAP_FULL
+                nb = np.int64(ng) % nbuckets
+                pnode[used] = v
+                pkey[used] = ng
+                pnext[used] = head[nb]
+                head[nb] = used
+                used += 1
+                pending += 1
+    return expansions, STATUS_FOUND
