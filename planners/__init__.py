@@ -10,17 +10,9 @@ from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
 from .costmap import FREE, INSCRIBED, LETHAL, UNKNOWN, Costmap, Nav2Inflation, ThesisInflation
 from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
+from .graphs import distance_field, to_csgraph
 from .landmarks import Landmarks
-from .planning import (
-    PLANNERS,
-    astar,
-    bidirectional_astar,
-    dijkstra,
-    distance_field,
-    mlb_astar,
-    plan,
-    to_csgraph,
-)
+from .planning import PLANNERS, astar, bidirectional_astar, dijkstra, mlb_astar, plan
 from .result import PlanResult
 from .smoothing import smooth_path
 

@@ -51,6 +51,8 @@ class PlanResult:
         Cell size [m/cell] of the costmap.
     origin : tuple of float
         World position [m] of the costmap's cell (0, 0) lower-left corner.
+    searched : ndarray of bool, shape (H, W), or None
+        With ``record_search=True``: the cells the search labelled (both directions).
     """
 
     planner: str
@@ -65,6 +67,7 @@ class PlanResult:
     preprocessing_seconds: float
     resolution: float
     origin: tuple[float, float]
+    searched: NDArray[np.bool_] | None = None
 
     def __post_init__(self) -> None:
         for name in ("path", "waypoints"):

@@ -1,0 +1,296 @@
+"""The private core every planner runs through: validation, the kernel call, the result.
+
+Public planners (:mod:`planners.planning`) are thin wrappers over :func:`run`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _graph
+from ._kernels.bidirectional import bidir_search, thesis_search
+from ._kernels.search import STATUS_HEAP_FULL, STATUS_NO_PATH, join, path_cost, trace, uni_search
+from ._kernels.smoothing import smooth
+from .cost_model import CostModel
+from .costmap import INSCRIBED, LETHAL, UNKNOWN, Costmap
+from .errors import CostmapError, InvalidCellError, NoPathError
+from .landmarks import Landmarks
+from .result import PlanResult
+
+#: Heap keys are g + (1 + TIE_BREAK) * h: among equal f the deeper node goes first, which
+#: cuts expansions several-fold on grids; the cost stays within a relative TIE_BREAK of optimal.
+TIE_BREAK = 1e-10
+
+Cell = Sequence[float] | NDArray[Any]
+Frame = Literal["cell", "world"]
+_EMPTY_TABLE = np.zeros((1, 1))
+_EMPTY_ROW = np.zeros(1)
+
+
+def as_costmap(costmap: Costmap | NDArray[np.uint8]) -> Costmap:
+    if isinstance(costmap, Costmap):
+        return costmap
+    if isinstance(costmap, np.ndarray):
+        return Costmap(costmap)
+    raise CostmapError(
+        f"costmap must be a planners.Costmap or a 2-D uint8 array, got {type(costmap).__name__}"
+    )
+
+
+def as_model(cost_model: CostModel | str | None) -> CostModel:
+    if cost_model is None:
+        return CostModel.thesis()
+    if isinstance(cost_model, str):
+        return CostModel.preset(cost_model)
+    if isinstance(cost_model, CostModel):
+        return cost_model
+    raise CostmapError(
+        f"cost_model must be a CostModel or 'thesis'/'uniform', got {type(cost_model).__name__}"
+    )
+
+
+def describe(cost: int) -> str:
+    if cost == LETHAL:
+        return "cost 254, lethal"
+    if cost == INSCRIBED:
+        return "cost 253, inscribed"
+    if cost == UNKNOWN:
+        return "cost 255, unknown"
+    return f"cost {cost}"
+
+
+def cell_index(
+    name: str, value: Cell, costmap: Costmap, graph: _graph.GridGraph, frame: Frame
+) -> int:
+    """Validate a start or goal and return its flat index."""
+    a = np.asarray(value)
+    if a.shape != (2,) or a.dtype == np.bool_ or not np.issubdtype(a.dtype, np.number):
+        raise InvalidCellError(f"{name} must be a pair of numbers, got {value!r}")
+    if frame == "world":
+        if not np.all(np.isfinite(a)):
+            raise InvalidCellError(f"{name} {tuple(a.tolist())} m is not finite")
+        r, c = (int(v) for v in costmap.world_to_cell(a.astype(np.float64)))
+        where = f"{name} (x={float(a[0]):g} m, y={float(a[1]):g} m) -> cell ({r}, {c})"
+    elif frame == "cell":
+        if not np.issubdtype(a.dtype, np.integer):
+            if not np.all(np.isfinite(a)) or not np.all(a == np.round(a)):
+                raise InvalidCellError(
+                    f"{name} {tuple(a.tolist())} must be integer (row, col); "
+                    "pass frame='world' for (x, y) in metres"
+                )
+        r, c = int(a[0]), int(a[1])
+        where = f"{name} cell ({r}, {c})"
+    else:
+        raise InvalidCellError(f"frame must be 'cell' or 'world', got {frame!r}")
+    h, w = costmap.shape
+    if not (0 <= r < h and 0 <= c < w):
+        raise InvalidCellError(f"{where} is outside the {h} x {w} grid")
+    if not graph.passable[r, c]:
+        raise InvalidCellError(
+            f"{where} is on an impassable cell ({describe(int(costmap.costs[r, c]))})"
+        )
+    return r * w + c
+
+
+def weight_factor(heuristic_weight: float) -> float:
+    if isinstance(heuristic_weight, bool) or not isinstance(
+        heuristic_weight, (int, float, np.integer, np.floating)
+    ):
+        raise ValueError(f"heuristic_weight must be a number >= 1, got {heuristic_weight!r}")
+    w = float(heuristic_weight)
+    if not math.isfinite(w) or w < 1.0:
+        raise ValueError(f"heuristic_weight must be finite and >= 1, got {heuristic_weight!r}")
+    return max(w, 1.0 + TIE_BREAK)
+
+
+@dataclass
+class Query:
+    """A validated query: the costmap, cost model, its graph and the flat start and goal."""
+
+    costmap: Costmap
+    model: CostModel
+    graph: _graph.GridGraph
+    start: int
+    goal: int
+    prep_seconds: float
+    smoothing_threshold: float
+    record_search: bool
+
+
+def prepare(
+    costmap: Any,
+    start: Cell,
+    goal: Cell,
+    *,
+    cost_model: Any = None,
+    frame: Frame = "cell",
+    smoothing_threshold: float = 0.0,
+    record_search: bool = False,
+) -> Query:
+    """Validate the common arguments of every planner and find the graph (cached)."""
+    cm = as_costmap(costmap)
+    model = as_model(cost_model)
+    if (
+        isinstance(smoothing_threshold, bool)
+        or not isinstance(smoothing_threshold, (int, float, np.integer, np.floating))
+        or not (math.isfinite(smoothing_threshold) and smoothing_threshold >= 0)
+    ):
+        raise ValueError(
+            f"smoothing_threshold must be finite and >= 0, got {smoothing_threshold!r}"
+        )
+    t0 = time.perf_counter()
+    graph = _graph.graph_for(cm, model)
+    s = cell_index("start", start, cm, graph, frame)
+    t = cell_index("goal", goal, cm, graph, frame)
+    if graph.labels[s] != graph.labels[t]:
+        raise NoPathError(
+            f"goal {divmod(t, graph.width)} cannot be reached from start "
+            f"{divmod(s, graph.width)}: they lie in different connected regions"
+        )
+    return Query(
+        cm,
+        model,
+        graph,
+        s,
+        t,
+        time.perf_counter() - t0,
+        float(smoothing_threshold),
+        bool(record_search),
+    )
+
+
+def run(
+    q: Query,
+    name: str,
+    kind: Literal["uni", "bi", "thesis"],
+    mode: int,
+    factor: float,
+    landmarks: Landmarks | None = None,
+    prep_seconds: float = 0.0,
+) -> PlanResult:
+    """Run one kernel on the graph's workspace and build the result."""
+    graph, model, s, t = q.graph, q.model, q.start, q.goal
+    table, ds, dt = _EMPTY_TABLE, _EMPTY_ROW, _EMPTY_ROW
+    if landmarks is not None:
+        table, ds, dt = landmarks.table, landmarks.table[s], landmarks.table[t]
+    gargs = (
+        graph.cval,
+        graph.nbr,
+        graph.offsets,
+        graph.steps,
+        graph.width,
+        model.alpha,
+        model.beta,
+        s,
+        t,
+    )
+    ws = graph.workspace
+    with ws.lock:
+        t0 = time.perf_counter()
+        while True:
+            qid = ws.next_qid()
+            heaps = (ws.heap_keys[0], ws.heap_vals[0], ws.heap_keys[1], ws.heap_vals[1])
+            if kind == "uni":
+                _, expansions, status = uni_search(
+                    *gargs,
+                    mode,
+                    table,
+                    dt,
+                    factor,
+                    ws.g[0],
+                    ws.par[0],
+                    ws.stamp[0],
+                    ws.pot,
+                    qid,
+                    *heaps[:2],
+                )
+            elif kind == "bi":
+                _, meet, expansions, status = bidir_search(
+                    *gargs,
+                    mode,
+                    table,
+                    ds,
+                    dt,
+                    factor,
+                    *ws.g,
+                    *ws.par,
+                    *ws.stamp,
+                    ws.pot,
+                    ws.pot_stamp,
+                    qid,
+                    *heaps,
+                )
+            else:
+                _, meet, expansions, status = thesis_search(
+                    *gargs,
+                    table,
+                    ds,
+                    dt,
+                    graph.cval,
+                    *ws.g,
+                    *ws.par,
+                    *ws.stamp,
+                    *ws.closed,
+                    qid,
+                    *heaps,
+                )
+            if status != STATUS_HEAP_FULL:
+                break
+            ws.grow_heaps(2 * ws.heap_capacity)
+        if status == STATUS_NO_PATH:
+            raise NoPathError(
+                f"goal {divmod(t, graph.width)} is unreachable from {divmod(s, graph.width)}"
+            )
+        flat = trace(ws.par[0], t) if kind == "uni" else join(ws.par[0], ws.par[1], meet)
+        searched = None
+        if q.record_search:
+            searched = ws.stamp[0] == qid
+            if kind != "uni":
+                searched |= ws.stamp[1] == qid
+            searched = searched.reshape(graph.shape)
+    return finish(q, name, flat, expansions, t0, q.prep_seconds + prep_seconds, searched)
+
+
+def finish(
+    q: Query,
+    name: str,
+    flat: NDArray[np.int64],
+    expansions: int,
+    t_start: float,
+    prep: float,
+    searched: NDArray[np.bool_] | None,
+) -> PlanResult:
+    """Cost, cells and smoothing of a found path, as a :class:`PlanResult`."""
+    graph, model, cm = q.graph, q.model, q.costmap
+    w = graph.width
+    cost = path_cost(flat, graph.cval, w, model.alpha, model.beta)
+    rc = np.stack(np.divmod(flat, w), axis=1)
+    seconds = time.perf_counter() - t_start
+    keep = smooth(
+        rc, w, graph.passable_flat, graph.cval, q.smoothing_threshold, model.corner_cutting
+    )
+    smoothing_seconds = time.perf_counter() - t_start - seconds
+    steps = np.abs(np.diff(rc, axis=0)).sum(axis=1)
+    length = float(np.count_nonzero(steps == 1) + math.sqrt(2.0) * np.count_nonzero(steps == 2))
+    return PlanResult(
+        planner=name,
+        path=rc,
+        waypoints=rc[keep],
+        cost=float(cost),
+        length=length * cm.resolution,
+        max_cost=int(cm.costs.ravel()[flat].max()),
+        expansions=int(expansions),
+        seconds=seconds,
+        smoothing_seconds=smoothing_seconds,
+        preprocessing_seconds=prep,
+        resolution=cm.resolution,
+        origin=cm.origin,
+        searched=searched,
+    )
