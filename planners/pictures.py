@@ -1,0 +1,163 @@
+"""Pictures of costmaps and planner paths as numpy RGB arrays (no pygame, no matplotlib).
+
+Images put north up: image row 0 is the costmap's last row (largest y). Colours of the
+planners are the thesis's: MLB A* red, A* green, Dijkstra blue, bidirectional A* magenta.
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .costmap import INSCRIBED, LETHAL, UNKNOWN, Costmap
+from .result import PlanResult
+
+__all__ = [
+    "PLANNER_COLOURS",
+    "costmap_rgb",
+    "draw_marker",
+    "draw_polyline",
+    "plan_picture",
+    "save_png",
+    "tint",
+]
+
+Colour = tuple[int, int, int]
+
+PLANNER_COLOURS: dict[str, Colour] = {
+    "mlb_astar": (220, 30, 30),
+    "astar": (20, 150, 40),
+    "dijkstra": (30, 70, 220),
+    "bidirectional_astar": (200, 0, 200),
+    "mlb_astar[thesis]": (245, 140, 0),
+}
+
+
+def costmap_rgb(costmap: Costmap, *, scale: int = 1) -> NDArray[np.uint8]:
+    """An RGB picture of the costmap: free white, the graded band from pale to deep amber,
+    inscribed dark grey, lethal black, unknown blue-grey. Shape (H*scale, W*scale, 3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cm = Costmap.from_occupancy(np.eye(4, dtype=bool))
+    >>> costmap_rgb(cm, scale=2).shape
+    (8, 8, 3)
+    """
+    c = costmap.costs
+    t = (c.astype(np.float32) / 252.0)[..., None]
+    band = (1 - t) * np.array([255, 246, 214], np.float32) + t * np.array(
+        [214, 120, 30], np.float32
+    )
+    img = np.where(c[..., None] == 0, np.float32(255), band)
+    img[c == INSCRIBED] = (90, 90, 90)
+    img[c == LETHAL] = (20, 20, 20)
+    img[c == UNKNOWN] = (150, 160, 175)
+    img = np.flipud(img.astype(np.uint8))
+    if scale > 1:
+        img = np.repeat(np.repeat(img, scale, axis=0), scale, axis=1)
+    return np.ascontiguousarray(img)
+
+
+def _pixels(shape: tuple[int, int], cells: NDArray[np.int64], scale: int) -> NDArray[np.int64]:
+    """Pixel (row, col) of cell centres in an image of ``shape`` (north up)."""
+    h = shape[0] // scale
+    rows = (h - 1 - cells[:, 0]) * scale + scale // 2
+    cols = cells[:, 1] * scale + scale // 2
+    return np.stack([rows, cols], axis=1)
+
+
+def tint(
+    img: NDArray[np.uint8], mask: ArrayLike, colour: Colour, alpha: float = 0.35, *, scale: int = 1
+) -> None:
+    """Blend ``colour`` into the pixels of the cells where ``mask`` (H, W) is True, in place."""
+    m = np.flipud(np.asarray(mask, dtype=bool))
+    if scale > 1:
+        m = np.repeat(np.repeat(m, scale, axis=0), scale, axis=1)
+    sel = img[m].astype(np.float32)
+    img[m] = (sel * (1 - alpha) + np.asarray(colour, np.float32) * alpha).astype(np.uint8)
+
+
+def draw_polyline(
+    img: NDArray[np.uint8], cells: ArrayLike, colour: Colour, *, width: int = 1, scale: int = 1
+) -> None:
+    """Draw straight segments through cells ``(row, col)``, ``width`` pixels wide, in place."""
+    pts = _pixels(img.shape[:2], np.asarray(cells, dtype=np.int64).reshape(-1, 2), scale)
+    if len(pts) == 0:
+        return
+    segs = [pts[:1]]
+    for a, b in itertools.pairwise(pts):
+        n = int(max(abs(b - a).max(), 1))
+        t = np.linspace(0.0, 1.0, n + 1)[:, None]
+        segs.append(np.rint(a + (b - a) * t).astype(np.int64))
+    p = np.concatenate(segs)
+    r = width // 2
+    h, w = img.shape[:2]
+    for dr in range(-r, width - r):
+        for dc in range(-r, width - r):
+            q = p + np.array([dr, dc])
+            ok = (q[:, 0] >= 0) & (q[:, 0] < h) & (q[:, 1] >= 0) & (q[:, 1] < w)
+            img[q[ok, 0], q[ok, 1]] = colour
+
+
+def draw_marker(
+    img: NDArray[np.uint8], cell: ArrayLike, colour: Colour, *, radius: int = 4, scale: int = 1
+) -> None:
+    """Draw a filled disc of ``radius`` pixels at a cell, in place."""
+    ((pr, pc),) = _pixels(img.shape[:2], np.asarray(cell, dtype=np.int64).reshape(1, 2), scale)
+    h, w = img.shape[:2]
+    rr, cc = np.ogrid[:h, :w]
+    img[(rr - pr) ** 2 + (cc - pc) ** 2 <= radius**2] = colour
+
+
+def plan_picture(
+    costmap: Costmap,
+    results: Sequence[PlanResult],
+    *,
+    scale: int = 1,
+    width: int = 2,
+    show_searched: bool = False,
+    waypoints: bool = False,
+) -> NDArray[np.uint8]:
+    """The costmap with each result's path in its planner's colour, start green, goal red.
+
+    ``show_searched`` tints the cells each search labelled (results made with
+    ``record_search=True``). ``waypoints`` draws the smoothed polyline instead of the path.
+
+    Examples
+    --------
+    >>> import numpy as np, planners
+    >>> cm = Costmap.from_occupancy(np.zeros((30, 30), bool))
+    >>> r = planners.plan(cm, (2, 2), (27, 20))
+    >>> plan_picture(cm, [r], scale=2).shape
+    (60, 60, 3)
+    """
+    img = costmap_rgb(costmap, scale=scale)
+    for r in results:
+        colour = PLANNER_COLOURS.get(r.planner, (0, 0, 0))
+        if show_searched and r.searched is not None:
+            tint(img, r.searched, colour, 0.3, scale=scale)
+    for r in results:
+        colour = PLANNER_COLOURS.get(r.planner, (0, 0, 0))
+        draw_polyline(img, r.waypoints if waypoints else r.path, colour, width=width, scale=scale)
+    if results:
+        draw_marker(img, results[0].path[0], (0, 170, 0), radius=max(3, 2 * width), scale=scale)
+        draw_marker(img, results[0].path[-1], (200, 0, 0), radius=max(3, 2 * width), scale=scale)
+    return img
+
+
+def save_png(img: NDArray[np.uint8], path: str | os.PathLike[str]) -> Path:
+    """Write an RGB uint8 image to a PNG file (via a temporary name, then renamed)."""
+    from PIL import Image
+
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    tmp = p.with_name(p.name + ".tmp")
+    Image.fromarray(np.ascontiguousarray(img, dtype=np.uint8), "RGB").save(tmp, format="PNG")
+    os.replace(tmp, p)
+    return p
