@@ -9,6 +9,7 @@
 from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
 from .costmap import FREE, INSCRIBED, LETHAL, UNKNOWN, Costmap, Nav2Inflation, ThesisInflation
+from .dstar_lite import DStarLite
 from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
 from .graphs import distance_field, to_csgraph
 from .landmarks import Landmarks
@@ -25,6 +26,7 @@ __all__ = [
     "CostModel",
     "Costmap",
     "CostmapError",
+    "DStarLite",
     "InvalidCellError",
     "LandmarkError",
     "Landmarks",

@@ -133,8 +133,12 @@ def prepare(
     frame: Frame = "cell",
     smoothing_threshold: float = 0.0,
     record_search: bool = False,
+    check_connected: bool = True,
 ) -> Query:
-    """Validate the common arguments of every planner and find the graph (cached)."""
+    """Validate the common arguments of every planner and find the graph (cached).
+
+    With ``check_connected`` a goal outside the start's connected region is a NoPathError.
+    """
     cm = as_costmap(costmap)
     model = as_model(cost_model)
     if (
@@ -149,7 +153,7 @@ def prepare(
     graph = _graph.graph_for(cm, model)
     s = cell_index("start", start, cm, graph, frame)
     t = cell_index("goal", goal, cm, graph, frame)
-    if graph.labels[s] != graph.labels[t]:
+    if check_connected and graph.labels[s] != graph.labels[t]:
         raise NoPathError(
             f"goal {divmod(t, graph.width)} cannot be reached from start "
             f"{divmod(s, graph.width)}: they lie in different connected regions"

@@ -88,6 +88,8 @@ class Nav2Inflation:
 
 
 Inflation = ThesisInflation | Nav2Inflation
+#: The thesis GUI's default: radius 5 cells.
+DEFAULT_INFLATION = ThesisInflation()
 
 
 def _validate_grid(name: str, grid: ArrayLike) -> NDArray[np.bool_]:
@@ -192,6 +194,10 @@ class Costmap:
         object.__setattr__(self, "resolution", res)
         object.__setattr__(self, "origin", (ox, oy))
 
+    def __reduce__(self) -> tuple:
+        # Rebuild through __init__ so an unpickled costmap is read-only again.
+        return (type(self), (np.array(self.costs), self.resolution, self.origin))
+
     @classmethod
     def from_occupancy(
         cls,
@@ -199,7 +205,7 @@ class Costmap:
         *,
         resolution: float = 0.05,
         origin: tuple[float, float] = (0.0, 0.0),
-        inflation: Inflation | None = None,
+        inflation: Inflation | None = DEFAULT_INFLATION,
         unknown: ArrayLike | None = None,
     ) -> Costmap:
         """Build a costmap from an occupancy grid (True = occupied).
@@ -210,8 +216,9 @@ class Costmap:
             True where a cell is occupied (lethal, 254).
         resolution, origin
             As for :class:`Costmap`.
-        inflation : ThesisInflation or Nav2Inflation, optional
-            How free cells near obstacles are graded. Default ``ThesisInflation(radius=5)``.
+        inflation : ThesisInflation or Nav2Inflation or None
+            How free cells near obstacles are graded. Default ``ThesisInflation(radius=5)``;
+            None for no band (obstacles 254, every other cell 0).
         unknown : array_like of bool, optional
             True where a cell is unknown (255); unknown cells do not inflate.
 
@@ -221,7 +228,7 @@ class Costmap:
         """
         occ = _validate_grid("occupancy", occupancy)
         if inflation is None:
-            inflation = ThesisInflation()
+            inflation = ThesisInflation(radius=0)
         if not isinstance(inflation, (ThesisInflation, Nav2Inflation)):
             raise CostmapError(
                 "inflation must be ThesisInflation or Nav2Inflation, "
@@ -244,7 +251,7 @@ class Costmap:
         *,
         resolution: float = 0.05,
         origin: tuple[float, float] = (0.0, 0.0),
-        inflation: Inflation | None = None,
+        inflation: Inflation | None = DEFAULT_INFLATION,
     ) -> Costmap:
         """Build a costmap from a grey image as the thesis's GUI did: a pixel < 128 is an obstacle.
 

@@ -228,8 +228,10 @@ def mlb_astar(
     >>> occ = np.zeros((30, 40), bool); occ[5:25, 20] = True
     >>> cm = Costmap.from_occupancy(occ, inflation=None)
     >>> r = mlb_astar(cm, (15, 2), (15, 37))
-    >>> r.path[0].tolist(), r.path[-1].tolist(), r.cost == dijkstra(cm, (15, 2), (15, 37)).cost
-    ([15, 2], [15, 37], True)
+    >>> r.path[0].tolist(), r.path[-1].tolist(), round(r.cost, 6)
+    ([15, 2], [15, 37], 43.284271)
+    >>> abs(r.cost - dijkstra(cm, (15, 2), (15, 37)).cost) < 1e-9
+    True
     """
     factor = _core.weight_factor(heuristic_weight)
     if variant not in ("exact", "thesis"):
