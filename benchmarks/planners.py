@@ -26,6 +26,7 @@ from scipy.sparse.csgraph import dijkstra as scipy_dijkstra
 from tqdm import tqdm
 
 import planners
+from benchmarks._report import check, markdown
 from planners import Costmap, CostModel, Landmarks, ThesisInflation
 from planners.movingai import read_map
 
@@ -296,16 +297,6 @@ def landmark_sweep(bm: BenchMap, repeats: int) -> list[list[str]]:
             ]
         )
     return rows
-
-
-def markdown(header: list[str], rows: list[list[str]]) -> str:
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(out)
-
-
-def check(label: str, ok: bool, detail: str) -> str:
-    return f"- [{'x' if ok else ' '}] {label}: {detail}"
 
 
 def main(argv: list[str] | None = None) -> int:

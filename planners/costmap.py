@@ -5,12 +5,14 @@ Cost values: 0 free, 1..252 graded (near obstacles), 253 inscribed, 254 lethal, 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage
 
+from ._kernels.inflation import bounded_sq_distance
 from .coords import cell_to_world, world_to_cell
 from .errors import CostmapError
 
@@ -105,32 +107,60 @@ def _validate_grid(name: str, grid: ArrayLike) -> NDArray[np.bool_]:
     return a
 
 
+#: Beyond this reach [cells] stamping discs costs more than scipy's full distance transform.
+_STAMP_REACH = 16.0
+
+
+def _near_obstacles(
+    occupancy: NDArray[np.bool_], reach: float
+) -> tuple[NDArray[np.int64], NDArray[np.float64]]:
+    """Flat indices of the free cells within ``reach`` [cells] of an obstacle, and their
+    Euclidean distance [cells] to the nearest obstacle cell (centre to centre)."""
+    if reach <= _STAMP_REACH:
+        r2_max = math.floor(reach * reach) + 2  # a margin over float rounding; exact inside
+        d2 = bounded_sq_distance(np.ascontiguousarray(occupancy), r2_max, 2**40).ravel()
+        near = np.flatnonzero((d2 > 0) & (d2 <= r2_max))
+        d = np.sqrt(d2[near].astype(np.float64))
+    else:
+        full = ndimage.distance_transform_edt(~occupancy).ravel()
+        near = np.flatnonzero((full > 0) & (full <= reach + 1.0))
+        d = full[near]
+    return near, d
+
+
 def inflate(
     occupancy: NDArray[np.bool_], inflation: Inflation, resolution: float
 ) -> NDArray[np.uint8]:
-    """Cost grid (uint8) of an occupancy grid under ``inflation``; obstacles get 254."""
+    """Cost grid (uint8) of an occupancy grid under ``inflation``; obstacles get 254.
+
+    Distances are Euclidean, in cells, from a free cell's centre to the nearest obstacle
+    cell's centre (what scipy's ``distance_transform_edt`` gives), computed only where they
+    can matter.
+    """
     costs = np.zeros(occupancy.shape, dtype=np.uint8)
     if not occupancy.any():
         return costs
-    # Distance [cells] from each free cell's centre to the nearest obstacle cell's centre.
-    d = ndimage.distance_transform_edt(~occupancy)
-    free = ~occupancy
+    inscribed = inflation.inscribed_radius / resolution  # [cells]
+    if isinstance(inflation, ThesisInflation):
+        reach = max(float(inflation.radius), inscribed)
+    else:
+        reach = max(inflation.inflation_radius / resolution, inscribed)
+    near, d = _near_obstacles(occupancy, reach)
+    flat = costs.ravel()
     if isinstance(inflation, ThesisInflation):
         r = inflation.radius
         if r > 0:
-            band = free & (d <= r)
+            band = d <= r
             val = 253.0 * np.exp(-d[band] / (r / 3.0))
-            costs[band] = np.clip(val, 1.0, 253.0).astype(np.uint8)
-        inscribed = inflation.inscribed_radius
+            flat[near[band]] = np.clip(val, 1.0, 253.0).astype(np.uint8)
     else:
-        band = free & (d * resolution <= inflation.inflation_radius)
+        band = d * resolution <= inflation.inflation_radius
         val = 252.0 * np.exp(
             -inflation.cost_scaling_factor * (d[band] * resolution - inflation.inscribed_radius)
         )
-        costs[band] = np.clip(val, 0.0, 252.0).astype(np.uint8)
-        inscribed = inflation.inscribed_radius
-    if inscribed > 0:
-        costs[free & (d * resolution <= inscribed)] = INSCRIBED
+        flat[near[band]] = np.clip(val, 0.0, 252.0).astype(np.uint8)
+    if inflation.inscribed_radius > 0:
+        flat[near[d * resolution <= inflation.inscribed_radius]] = INSCRIBED
     costs[occupancy] = LETHAL
     return costs
 

@@ -1,0 +1,38 @@
+"""Warehouses for robot navigation: the thesis's 30 m x 50 m warehouse and its two other
+environments, random warehouse layouts, their grids and costmaps, and ROS map_server maps.
+
+>>> import numpy as np, warehouses
+>>> lay = warehouses.generate("thesis")
+>>> cm = lay.to_costmap(resolution=0.05, inflation_radius=5)
+>>> cm.shape
+(600, 1000)
+>>> start, goal = warehouses.sample_start_goal(cm, np.random.default_rng(0), min_distance=5.0)
+"""
+
+from .export import ExportedMap, export_layout
+from .generators import LAYOUT_NAMES, generate
+from .layout import Layout, Place, PlaceKind, Shelf, ShelfKind
+from .preview import render, save_preview
+from .rosmap import MapFormatError, RosMap, load_map, load_movingai, save_map
+from .sampling import free_regions, sample_start_goal
+
+__all__ = [
+    "LAYOUT_NAMES",
+    "ExportedMap",
+    "Layout",
+    "MapFormatError",
+    "Place",
+    "PlaceKind",
+    "RosMap",
+    "Shelf",
+    "ShelfKind",
+    "export_layout",
+    "free_regions",
+    "generate",
+    "load_map",
+    "load_movingai",
+    "render",
+    "sample_start_goal",
+    "save_map",
+    "save_preview",
+]

@@ -1,0 +1,247 @@
+"""Speed of ``MLBWarehouse-v0``: steps/s against CartPole-v1, reset, rendering, memory.
+
+Run ``python -m benchmarks.env`` (``--quick`` for a short smoke run). Prints a markdown
+table. Every figure is a median over rounds, and the step throughput is compared with
+``CartPole-v1`` measured the same way in the same run, round by round, so a busy machine
+slows both alike.
+
+Step throughput: both environments are made with ``gymnasium.make`` (so with its
+PassiveEnvChecker, OrderEnforcing and TimeLimit wrappers), the actions are drawn in
+advance, and the time of the resets that end episodes is measured and subtracted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import sys
+import time
+from dataclasses import dataclass
+
+os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils.performance import benchmark_step
+from tqdm import tqdm
+
+import mlb_nav_env
+from mlb_nav_env.scenes import clear_cache
+
+ENV_ID = mlb_nav_env.ENV_ID
+
+
+@dataclass
+class Row:
+    what: str
+    value: str
+    target: str = ""
+    note: str = ""
+
+
+def rss_mb() -> float:
+    """Resident set size of this process [MB] (Linux /proc)."""
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+def steps_per_second(env: gym.Env, actions: np.ndarray, seed: int) -> float:
+    """Steps per second over ``actions`` with the resets' time left out."""
+    env.reset(seed=seed)
+    step = env.step
+    reset = env.reset
+    clock = time.perf_counter
+    reset_time = 0.0
+    t0 = clock()
+    for a in actions:
+        _, _, terminated, truncated, _ = step(a)
+        if terminated or truncated:
+            r0 = clock()
+            reset()
+            reset_time += clock() - r0
+    total = clock() - t0
+    return len(actions) / (total - reset_time)
+
+
+def throughput(n_steps: int, rounds: int,
+               variants: list[tuple[str, dict]]) -> tuple[list[Row], list[float]]:
+    """Steps/s of CartPole-v1 and of each MLBWarehouse-v0 variant, round by round."""
+    cart = gym.make("CartPole-v1")
+    cart.action_space.seed(0)
+    cart_actions = np.array([cart.action_space.sample() for _ in range(n_steps)])
+    steps_per_second(cart, cart_actions[:1000], 0)  # warm up
+    navs = []
+    for _, kwargs in variants:
+        nav = gym.make(ENV_ID, **kwargs)
+        nav.unwrapped.preload()
+        nav.action_space.seed(0)
+        actions = np.stack([nav.action_space.sample() for _ in range(n_steps)])
+        steps_per_second(nav, actions[:1000], 0)
+        navs.append((nav, actions))
+    cart_sps: list[float] = []
+    nav_sps: list[list[float]] = [[] for _ in variants]
+    ratios: list[list[float]] = [[] for _ in variants]
+    for r in tqdm(range(rounds), desc="step throughput", unit="round", leave=False):
+        c = steps_per_second(cart, cart_actions, r)
+        cart_sps.append(c)
+        for i, (nav, actions) in enumerate(navs):
+            n = steps_per_second(nav, actions, r)
+            nav_sps[i].append(n)
+            ratios[i].append(n / c)
+    rows = [Row("CartPole-v1 steps/s (gymnasium.make)", f"{statistics.median(cart_sps):,.0f}")]
+    medians = []
+    for (label, _), sps, rat in zip(variants, nav_sps, ratios, strict=True):
+        med = statistics.median(rat)
+        medians.append(med)
+        rows.append(Row(f"{ENV_ID} steps/s, {label} (gymnasium.make)",
+                        f"{statistics.median(sps):,.0f}"))
+        rows.append(Row(f"{ENV_ID} / CartPole-v1, {label} (median of {rounds} rounds)",
+                        f"{med:.2f}x", ">= 0.5x", f"min {min(rat):.2f}x, max {max(rat):.2f}x"))
+    cart.close()
+    for nav, _ in navs:
+        nav.close()
+    return rows, medians
+
+
+def gym_benchmark_step(duration: float, kwargs: dict) -> list[Row]:
+    rows = []
+    for name in ("CartPole-v1", ENV_ID):
+        env = gym.make(name, **(kwargs if name == ENV_ID else {}))
+        if name == ENV_ID:
+            env.unwrapped.preload()
+        env.reset(seed=0)
+        sps = benchmark_step(env, target_duration=duration, seed=0)
+        # benchmark_step samples an action and counts resets in its time; say how often.
+        env.action_space.seed(0)
+        env.reset(seed=0)
+        episodes = 0
+        for _ in range(5000):
+            _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+            if terminated or truncated:
+                episodes += 1
+                env.reset()
+        rows.append(Row(f"{name} steps/s (gymnasium benchmark_step)", f"{sps:,.0f}", "",
+                        "samples the action space every step and times the resets too; "
+                        f"random actions end an episode every {5000 / max(episodes, 1):.0f} "
+                        "steps"))
+        env.close()
+    return rows
+
+
+def reset_times(label: str, n: int, kwargs: dict) -> list[Row]:
+    clear_cache()  # time the first build honestly
+    env = gym.make(ENV_ID, **kwargs)
+    t0 = time.perf_counter()
+    env.unwrapped.preload()
+    build = time.perf_counter() - t0
+    for i in range(len(env.unwrapped.scenes) * 3):  # warm: every scene seen
+        env.reset(seed=10_000 + i)
+    times, plan = [], []
+    for i in tqdm(range(n), desc=f"reset {label}", unit="reset", leave=False):
+        t = time.perf_counter()
+        _, info = env.reset(seed=i)
+        times.append(time.perf_counter() - t)
+        plan.append(info["planning_time"])
+    env.close()
+    med = statistics.median(times) * 1e3
+    p95 = float(np.percentile(times, 95)) * 1e3
+    return [Row(f"reset, {label}: median / p95 [ms]", f"{med:.2f} / {p95:.2f}", "<= 5 ms median",
+                f"planning median {statistics.median(plan) * 1e3:.2f} ms; "
+                f"building its {len(env.unwrapped.scenes)} scene(s) first: {build:.2f} s")]
+
+
+def render_fps(n: int, kwargs: dict) -> list[Row]:
+    env = gym.make(ENV_ID, render_mode="rgb_array", **kwargs)
+    env.unwrapped.preload()
+    policy = mlb_nav_env.PurePursuit.for_env(env)
+    obs, _ = env.reset(seed=0)
+    frame = env.render()
+    times = []
+    for _ in tqdm(range(n), desc="rgb_array", unit="frame", leave=False):
+        obs, _, term, trunc, _ = env.step(policy(obs))
+        if term or trunc:
+            obs, _ = env.reset()
+        t = time.perf_counter()
+        frame = env.render()
+        times.append(time.perf_counter() - t)
+    env.close()
+    fps = 1.0 / statistics.median(times)
+    h, w, _ = frame.shape
+    return [Row(f"rgb_array frames/s at {w} x {h} px (median)", f"{fps:,.0f}", ">= 300")]
+
+
+def memory(n_steps: int, kwargs: dict) -> list[Row]:
+    env = gym.make(ENV_ID, **kwargs)
+    env.unwrapped.preload()
+    env.action_space.seed(1)
+    chunk = 10_000
+    actions = np.stack([env.action_space.sample() for _ in range(chunk)])
+    env.reset(seed=0)
+
+    def run(steps: int, bar: tqdm | None = None) -> None:
+        done = 0
+        while done < steps:
+            for a in actions[: min(chunk, steps - done)]:
+                _, _, terminated, truncated, _ = env.step(a)
+                if terminated or truncated:
+                    env.reset()
+            done += min(chunk, steps - done)
+            if bar is not None:
+                bar.update(min(chunk, steps))
+
+    run(50_000)  # warm up: every scene, caches, allocator
+    before = rss_mb()
+    with tqdm(total=n_steps, desc="memory", unit="step", leave=False) as bar:
+        run(n_steps, bar)
+    after = rss_mb()
+    env.close()
+    return [Row(f"RSS growth over {n_steps:,} steps [MB]", f"{after - before:+.1f}", "< 20 MB",
+                f"{before:.0f} MB -> {after:.0f} MB")]
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="a short smoke run")
+    p.add_argument("--steps", type=int, default=50_000, help="steps per throughput round")
+    p.add_argument("--rounds", type=int, default=7, help="throughput rounds")
+    p.add_argument("--resets", type=int, default=300)
+    p.add_argument("--frames", type=int, default=300)
+    p.add_argument("--memory-steps", type=int, default=1_000_000)
+    p.add_argument("--skip-fine", action="store_true",
+                   help="skip the 0.05 m thesis grid (600 x 1000 cells)")
+    args = p.parse_args(argv)
+    if args.quick:
+        args.steps, args.rounds, args.resets, args.frames = 5_000, 3, 30, 30
+        args.memory_steps = 20_000
+    kwargs: dict = {}
+    rows: list[Row] = []
+    variants = [("defaults", kwargs)]
+    if not args.skip_fine:
+        variants.append(("thesis at 0.05 m", {"layout": "thesis", "resolution": 0.05}))
+    thr, _ = throughput(args.steps, args.rounds, variants)
+    rows += thr
+    rows += gym_benchmark_step(0.5 if args.quick else 5.0, kwargs)
+    rows += reset_times("random pool (8 layouts, 0.1 m)", args.resets, kwargs)
+    rows += reset_times("thesis (0.1 m)", args.resets, {"layout": "thesis"})
+    if not args.skip_fine:
+        rows += reset_times("thesis (0.05 m, 600 x 1000)", args.resets,
+                            {"layout": "thesis", "resolution": 0.05})
+    rows += render_fps(args.frames, kwargs)
+    rows += memory(args.memory_steps, kwargs)
+    cpu = os.cpu_count()
+    print(f"\n{ENV_ID} benchmark (python {sys.version.split()[0]}, gymnasium "
+          f"{gym.__version__}, {cpu} cores; default arguments unless stated)\n")
+    print("| measure | value | target | note |")
+    print("|---|---|---|---|")
+    for r in rows:
+        print(f"| {r.what} | {r.value} | {r.target} | {r.note} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,492 @@
+"""ROS map_server maps (Nav2's format: a YAML file and a PGM or PNG image) in and out.
+
+Loading follows Nav2's ``nav2_map_server/src/map_io.cpp``:
+
+- ``image`` is a path relative to the YAML file (or absolute);
+- ``resolution`` [m/pixel] and ``origin`` [x, y, yaw] (the pose of the lower-left pixel)
+  are read; the image's first row is the top of the map, so rows are flipped;
+- a pixel's shade is the mean of its colour channels over 255 (in ``trinary`` mode an
+  alpha channel is averaged in too); ``occ = shade`` if ``negate`` else ``1 - shade``;
+- ``trinary`` (default): ``occ > occupied_thresh`` is occupied (100),
+  ``occ < free_thresh`` free (0), else unknown (-1); ``scale``: a transparent pixel is
+  unknown, then as trinary but the values between map linearly to 0..100; ``raw``: the
+  value is ``round(255 * shade)``, and above 100 unknown.
+
+A :class:`RosMap` keeps those OccupancyGrid values and the two masks derived from them:
+``occupancy`` (value 100, Nav2's static layer default ``lethal_cost_threshold``) and
+``unknown`` (-1). Moving AI ``.map`` grids load into the same type.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import yaml
+from numpy.typing import ArrayLike, NDArray
+
+from ._files import write_temp
+from ._map_images import MapImageError, read_image
+
+if TYPE_CHECKING:
+    import planners
+
+    from .layout import Layout
+
+__all__ = ["MODES", "MapFormatError", "RosMap", "load_map", "load_movingai", "save_map"]
+
+MODES = ("trinary", "scale", "raw")
+"""The map_server image modes."""
+
+OCCUPIED, FREE_VALUE, UNKNOWN_VALUE = 100, 0, -1  # nav_msgs/OccupancyGrid values
+
+# What save_map writes (map_saver's trinary pixels and thresholds that keep 205 unknown).
+SAVE_OCCUPIED_THRESH = 0.65
+SAVE_FREE_THRESH = 0.196
+PIXEL_OCCUPIED, PIXEL_FREE, PIXEL_UNKNOWN = 0, 254, 205
+
+
+class MapFormatError(ValueError):
+    """A map file is malformed; the message names the file and what is wrong."""
+
+
+@dataclass(frozen=True, eq=False)
+class RosMap:
+    """An occupancy map in the world: what map_server loads, in the grid convention of
+    :mod:`planners.coords` (row 0 at the bottom, row index growing with y).
+
+    Parameters
+    ----------
+    occupancy : ndarray of bool, shape (rows, cols)
+        True on occupied cells.
+    unknown : ndarray of bool, shape (rows, cols)
+        True on unknown cells (never on occupied ones).
+    resolution : float
+        Cell size [m/cell].
+    origin : tuple of float
+        ``(x, y, yaw)``: pose [m, m, rad] of the lower-left cell's outer corner. Yaw is
+        kept for saving; like most of Nav2, :meth:`to_costmap` ignores it.
+    values : ndarray of int8, optional
+        The OccupancyGrid values (-1 unknown, 0..100), as map_server publishes them.
+        Derived from the masks (0, 100, -1) when not given.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = RosMap(np.eye(3, dtype=bool), np.zeros((3, 3), bool), 0.05, (0.0, 0.0, 0.0))
+    >>> m.shape, m.values[0].tolist()
+    ((3, 3), [100, 0, 0])
+    """
+
+    occupancy: NDArray[np.bool_]
+    unknown: NDArray[np.bool_]
+    resolution: float
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    values: NDArray[np.int8] | None = None
+
+    def __post_init__(self) -> None:
+        occ = np.asarray(self.occupancy)
+        unk = np.asarray(self.unknown)
+        if occ.ndim != 2 or occ.size == 0 or occ.dtype != np.bool_:
+            raise ValueError(
+                f"occupancy must be a non-empty 2-D bool array, got {occ.dtype} {occ.shape}"
+            )
+        if unk.shape != occ.shape or unk.dtype != np.bool_:
+            raise ValueError(
+                f"unknown must be a bool array of shape {occ.shape}, got {unk.dtype} {unk.shape}"
+            )
+        res = float(self.resolution)
+        if not math.isfinite(res) or res <= 0:
+            raise ValueError(f"resolution must be finite and > 0 m/cell, got {self.resolution!r}")
+        try:
+            ox, oy, yaw = (float(v) for v in self.origin)
+        except (TypeError, ValueError):
+            raise ValueError(f"origin must be (x, y, yaw), got {self.origin!r}") from None
+        if not all(math.isfinite(v) for v in (ox, oy, yaw)):
+            raise ValueError(f"origin must be finite, got {self.origin!r}")
+        occ = occ.copy()
+        unk = unk & ~occ
+        if self.values is None:
+            vals = np.zeros(occ.shape, dtype=np.int8)
+            vals[occ] = OCCUPIED
+            vals[unk] = UNKNOWN_VALUE
+        else:
+            vals = np.array(self.values, dtype=np.int8, copy=True)
+            if vals.shape != occ.shape:
+                raise ValueError(f"values must have shape {occ.shape}, got {vals.shape}")
+        for a in (occ, unk, vals):
+            a.flags.writeable = False
+        object.__setattr__(self, "occupancy", occ)
+        object.__setattr__(self, "unknown", unk)
+        object.__setattr__(self, "values", vals)
+        object.__setattr__(self, "resolution", res)
+        object.__setattr__(self, "origin", (ox, oy, yaw))
+
+    def __reduce__(self) -> tuple:
+        # Rebuild through __init__ so an unpickled map is read-only again.
+        return (
+            type(self),
+            (np.array(self.occupancy), np.array(self.unknown), self.resolution, self.origin,
+             np.array(self.values)),
+        )
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(rows, cols)``."""
+        return self.occupancy.shape  # type: ignore[return-value]
+
+    @property
+    def free(self) -> NDArray[np.bool_]:
+        """True on cells that are neither occupied nor unknown."""
+        return ~(self.occupancy | self.unknown)
+
+    def to_costmap(
+        self, inflation_radius: int = 5, inscribed_radius: float = 0.0
+    ) -> planners.Costmap:
+        """The costmap under the thesis's inflation; unknown cells get 255.
+
+        Cell for cell ``planners.Costmap.from_occupancy(occupancy, unknown=unknown,
+        inflation=planners.ThesisInflation(inflation_radius, inscribed_radius))``.
+
+        Parameters
+        ----------
+        inflation_radius : int
+            [cells], as :class:`planners.ThesisInflation`'s ``radius``.
+        inscribed_radius : float
+            [m], cells this close to an obstacle get 253.
+        """
+        import planners
+
+        inflation = planners.ThesisInflation(
+            radius=inflation_radius, inscribed_radius=inscribed_radius
+        )
+        return planners.Costmap.from_occupancy(
+            self.occupancy, resolution=self.resolution, origin=self.origin[:2],
+            inflation=inflation, unknown=self.unknown,
+        )
+
+
+# -- loading ---------------------------------------------------------------------------
+
+
+def _number(path: Path, doc: dict[str, Any], key: str) -> float:
+    v = doc[key]
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise MapFormatError(f"{path}: '{key}' must be a number, got {v!r}")
+    f = float(v)
+    if not math.isfinite(f):
+        raise MapFormatError(f"{path}: '{key}' must be finite, got {v!r}")
+    return f
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    try:
+        text = path.read_text()
+    except OSError as e:
+        raise MapFormatError(f"{path}: cannot read the map YAML ({e.strerror or e})") from e
+    try:
+        doc = yaml.safe_load(text)
+    except yaml.YAMLError as e:
+        raise MapFormatError(f"{path}: malformed YAML: {e}") from e
+    if not isinstance(doc, dict):
+        raise MapFormatError(
+            f"{path}: the map YAML must be a mapping of keys, got {type(doc).__name__}"
+        )
+    missing = [k for k in ("image", "resolution", "origin", "negate", "occupied_thresh",
+                           "free_thresh") if k not in doc]
+    if missing:
+        raise MapFormatError(f"{path}: missing key(s) {', '.join(missing)}")
+    return doc
+
+
+def load_map(path_to_yaml: str | os.PathLike[str]) -> RosMap:
+    """Load a ROS map_server map (YAML + PGM/PNG) as map_server does.
+
+    Parameters
+    ----------
+    path_to_yaml : path
+        The map's YAML file; its ``image`` is relative to it.
+
+    Returns
+    -------
+    RosMap
+        Rows flipped so that row 0 is the bottom of the picture (``origin``'s row).
+
+    Raises
+    ------
+    MapFormatError
+        Malformed YAML or a missing key; a missing, corrupt or wrongly sized image;
+        thresholds outside [0, 1] or ``free_thresh >= occupied_thresh``; an unknown mode.
+
+    Examples
+    --------
+    >>> import tempfile, os, numpy as np
+    >>> p = os.path.join(tempfile.mkdtemp(), "m.yaml")
+    >>> occ = np.zeros((4, 6), bool); occ[0, :] = True
+    >>> save_map(occ, p, resolution=0.1)
+    >>> m = load_map(p)
+    >>> m.shape, m.resolution, bool((m.occupancy == occ).all())
+    ((4, 6), 0.1, True)
+    """
+    path = Path(path_to_yaml)
+    doc = _read_yaml(path)
+    image = doc["image"]
+    if not isinstance(image, str) or not image:
+        raise MapFormatError(f"{path}: 'image' must be a non-empty file name, got {image!r}")
+    image_path = Path(image) if os.path.isabs(image) else path.parent / image
+    res = _number(path, doc, "resolution")
+    if res <= 0:
+        raise MapFormatError(f"{path}: 'resolution' must be > 0 m/pixel, got {res}")
+    origin = doc["origin"]
+    if not isinstance(origin, (list, tuple)) or len(origin) != 3:
+        raise MapFormatError(f"{path}: 'origin' must be [x, y, yaw], got {origin!r}")
+    try:
+        ox, oy, yaw = (_number(path, {"origin": v}, "origin") for v in origin)
+    except MapFormatError:
+        raise MapFormatError(f"{path}: 'origin' must be 3 finite numbers, got {origin!r}") from None
+    occ_th = _number(path, doc, "occupied_thresh")
+    free_th = _number(path, doc, "free_thresh")
+    for key, v in (("occupied_thresh", occ_th), ("free_thresh", free_th)):
+        if not 0.0 <= v <= 1.0:
+            raise MapFormatError(f"{path}: '{key}' must lie in [0, 1], got {v}")
+    if not free_th < occ_th:
+        raise MapFormatError(
+            f"{path}: free_thresh ({free_th}) must be below occupied_thresh ({occ_th})"
+        )
+    negate_raw = doc["negate"]
+    if isinstance(negate_raw, bool):
+        negate = negate_raw
+    elif isinstance(negate_raw, int):
+        negate = negate_raw != 0
+    else:
+        raise MapFormatError(f"{path}: 'negate' must be 0, 1, true or false, got {negate_raw!r}")
+    mode = doc.get("mode", "trinary")
+    if mode not in MODES:
+        raise MapFormatError(f"{path}: unknown mode {mode!r}; map_server knows {', '.join(MODES)}")
+
+    try:
+        px = read_image(image_path, mode)
+    except MapImageError as e:
+        raise MapFormatError(str(e)) from e
+    shade, transparent = px[..., 0], px[..., 1] > 0
+    occ = shade if negate else 1.0 - shade
+    if mode == "raw":
+        v = np.floor(shade * 255.0 + 0.5)
+        values = np.where(v <= OCCUPIED, v, UNKNOWN_VALUE)
+    else:
+        between = np.rint((occ - free_th) / (occ_th - free_th) * 100.0)
+        values = np.where(
+            occ > occ_th, OCCUPIED, np.where(occ < free_th, FREE_VALUE, UNKNOWN_VALUE)
+        )
+        if mode == "scale":
+            values = np.where((occ <= occ_th) & (occ >= free_th), between, values)
+            values = np.where(transparent, UNKNOWN_VALUE, values)
+    values = np.flipud(values.astype(np.int8))
+    return RosMap(
+        occupancy=values >= OCCUPIED,
+        unknown=values == UNKNOWN_VALUE,
+        resolution=res,
+        origin=(ox, oy, yaw),
+        values=values,
+    )
+
+
+def load_movingai(
+    path: str | os.PathLike[str],
+    *,
+    resolution: float = 1.0,
+    origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> RosMap:
+    """Load a Moving AI ``.map`` grid (through :func:`planners.movingai.read_map`).
+
+    Moving AI's row 0 is the top of the picture; here, as for every map, row 0 is the
+    bottom. A scenario's cell ``(row, col)`` (from :func:`planners.movingai.read_scenarios`)
+    is cell ``(rows - 1 - row, col)`` of this map.
+
+    Parameters
+    ----------
+    path : path
+        The ``.map`` file.
+    resolution : float
+        Cell size [m/cell] to give the grid (Moving AI grids have none; default 1).
+    origin : tuple of float
+        ``(x, y, yaw)`` of the lower-left corner.
+
+    Raises
+    ------
+    MapFormatError
+        The file is malformed (the message is the reader's, naming file and line).
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> p = os.path.join(tempfile.mkdtemp(), "t.map")
+    >>> _ = open(p, "w").write("type octile\\nheight 2\\nwidth 3\\nmap\\n.@.\\n...\\n")
+    >>> load_movingai(p).occupancy.astype(int).tolist()  # bottom row first
+    [[0, 0, 0], [0, 1, 0]]
+    """
+    from planners.movingai import MovingAIFormatError, read_map
+
+    try:
+        grid = read_map(path)
+    except MovingAIFormatError as e:
+        raise MapFormatError(str(e)) from e
+    return RosMap(np.flipud(grid), np.zeros(grid.shape, bool), resolution, origin)
+
+
+# -- saving ----------------------------------------------------------------------------
+
+
+def _as_rosmap(
+    source: ArrayLike | planners.Costmap | RosMap | Layout,
+    resolution: float | None,
+    origin: tuple[float, ...] | None,
+) -> RosMap:
+    import planners
+
+    from .layout import Layout
+
+    def org(default: tuple[float, ...]) -> tuple[float, float, float]:
+        o = tuple(origin) if origin is not None else default
+        if len(o) == 2:
+            o = (*o, 0.0)
+        return o  # type: ignore[return-value]
+
+    if isinstance(source, RosMap):
+        if resolution is not None or origin is not None:
+            return RosMap(source.occupancy, source.unknown,
+                          resolution if resolution is not None else source.resolution,
+                          org(source.origin))
+        return source
+    if isinstance(source, planners.Costmap):
+        c = source.costs
+        return RosMap(c == planners.LETHAL, c == planners.UNKNOWN,
+                      resolution if resolution is not None else source.resolution,
+                      org(source.origin))
+    if isinstance(source, Layout):
+        res = 0.05 if resolution is None else resolution
+        return RosMap(source.to_occupancy(res), np.zeros(source.grid_shape(res), bool), res,
+                      org((0.0, 0.0, 0.0)))
+    grid = np.asarray(source)
+    if grid.ndim != 2 or grid.size == 0:
+        raise ValueError(f"the grid must be a non-empty 2-D array, got shape {grid.shape}")
+    if grid.dtype != np.bool_:
+        if not np.issubdtype(grid.dtype, np.integer) or grid.min() < 0 or grid.max() > 1:
+            raise ValueError(f"the grid must be bool (True = occupied), got {grid.dtype}")
+        grid = grid.astype(bool)
+    return RosMap(grid, np.zeros(grid.shape, bool),
+                  0.05 if resolution is None else resolution, org((0.0, 0.0, 0.0)))
+
+
+def save_map(
+    source: ArrayLike | planners.Costmap | RosMap | Layout,
+    path_to_yaml: str | os.PathLike[str],
+    *,
+    resolution: float | None = None,
+    origin: tuple[float, ...] | None = None,
+    image_format: str = "pgm",
+) -> None:
+    """Save a map as map_server's YAML and a trinary image beside it.
+
+    Parameters
+    ----------
+    source : bool grid, planners.Costmap, RosMap or Layout
+        A bool grid (True = occupied, row 0 at the bottom); a costmap (254 = occupied,
+        255 = unknown, anything else free); a map; a layout (rasterised at
+        ``resolution``).
+    path_to_yaml : path
+        Where the YAML goes; the image is written beside it with the same stem.
+    resolution : float, optional
+        [m/cell]. Default: the costmap's or map's own, else 0.05.
+    origin : (x, y) or (x, y, yaw), optional
+        Default: the costmap's or map's own, else (0, 0, 0).
+    image_format : {"pgm", "png"}
+        P5 PGM (map_saver's default) or 8-bit grey PNG.
+
+    Notes
+    -----
+    Pixels are 0 (occupied), 254 (free) and 205 (unknown) with ``occupied_thresh`` 0.65
+    and ``free_thresh`` 0.196, so loading gives back the same grid. The image and the
+    YAML are written under temporary names and then renamed (image first), so a failed
+    save leaves nothing half-written.
+
+    Examples
+    --------
+    >>> import tempfile, os, numpy as np
+    >>> p = os.path.join(tempfile.mkdtemp(), "grid.yaml")
+    >>> save_map(np.eye(3, dtype=bool), p, resolution=0.05, origin=(-1.0, 2.0))
+    >>> sorted(os.listdir(os.path.dirname(p)))
+    ['grid.pgm', 'grid.yaml']
+    """
+    if image_format not in ("pgm", "png"):
+        raise ValueError(f"image_format must be 'pgm' or 'png', got {image_format!r}")
+    m = _as_rosmap(source, resolution, origin)
+    yaml_path = Path(path_to_yaml)
+    if not yaml_path.parent.is_dir():
+        raise FileNotFoundError(f"{yaml_path.parent}: no such directory")
+    image_path = yaml_path.with_suffix(f".{image_format}")
+    if image_path == yaml_path:
+        raise ValueError(f"{yaml_path}: the YAML file must not end in .{image_format}")
+    pix = np.full(m.shape, PIXEL_FREE, dtype=np.uint8)
+    pix[m.unknown] = PIXEL_UNKNOWN
+    pix[m.occupancy] = PIXEL_OCCUPIED
+    pix = np.ascontiguousarray(np.flipud(pix))
+    h, w = pix.shape
+
+    def write_image(fh: Any) -> None:
+        if image_format == "pgm":
+            fh.write(f"P5\n# CREATOR: mlb-nav-env warehouses.save_map {m.resolution!r} m/pix\n"
+                     f"{w} {h}\n255\n".encode("ascii"))
+            fh.write(pix.tobytes())
+        else:
+            from PIL import Image
+
+            Image.fromarray(pix, mode="L").save(fh, format="PNG")
+
+    doc = {
+        "image": image_path.name,
+        "mode": "trinary",
+        "resolution": float(m.resolution),
+        "origin": [float(v) for v in m.origin],
+        "negate": 0,
+        "occupied_thresh": SAVE_OCCUPIED_THRESH,
+        "free_thresh": SAVE_FREE_THRESH,
+    }
+    text = yaml.safe_dump(doc, sort_keys=False, default_flow_style=None).encode()
+    tmp_img = write_temp(image_path, write_image)
+    try:
+        tmp_yaml = write_temp(yaml_path, lambda fh: fh.write(text))
+    except BaseException:
+        tmp_img.unlink(missing_ok=True)
+        raise
+    backup = _backup(image_path)
+    try:
+        os.replace(tmp_img, image_path)
+        os.replace(tmp_yaml, yaml_path)
+    except BaseException:
+        if backup is not None:  # put the old image back beside the old YAML
+            os.replace(backup, image_path)
+            backup = None
+        tmp_img.unlink(missing_ok=True)
+        tmp_yaml.unlink(missing_ok=True)
+        raise
+    finally:
+        if backup is not None:
+            backup.unlink(missing_ok=True)
+
+
+def _backup(path: Path) -> Path | None:
+    """A copy (hard link if possible) of an existing file under a temporary name."""
+    if not path.exists():
+        return None
+    bak = path.with_name(f".{path.name}.{os.getpid()}.{id(path):x}.bak")
+    try:
+        os.link(path, bak)
+    except OSError:
+        shutil.copy2(path, bak)
+    return bak
