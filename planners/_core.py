@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _graph
-from ._kernels.bidirectional import bidir_search, thesis_search
+from ._kernels.bidirectional import bidir_search, nba_search, thesis_search
 from ._kernels.search import STATUS_HEAP_FULL, STATUS_NO_PATH, join, path_cost, trace, uni_search
 from ._kernels.smoothing import smooth
 from .cost_model import CostModel
@@ -110,6 +110,11 @@ def weight_factor(heuristic_weight: float) -> float:
     return max(w, 1.0 + TIE_BREAK)
 
 
+def bidirectional_kind(factor: float) -> Literal["nba", "bi"]:
+    """NBA* for exact searches; average potentials (whose w-bound is proven) when w > 1."""
+    return "nba" if factor <= 1.0 + TIE_BREAK else "bi"
+
+
 @dataclass
 class Query:
     """A validated query: the costmap, cost model, its graph and the flat start and goal."""
@@ -173,7 +178,7 @@ def prepare(
 def run(
     q: Query,
     name: str,
-    kind: Literal["uni", "bi", "thesis"],
+    kind: Literal["uni", "bi", "nba", "thesis"],
     mode: int,
     factor: float,
     landmarks: Landmarks | None = None,
@@ -214,6 +219,24 @@ def run(
                     ws.pot,
                     qid,
                     *heaps[:2],
+                )
+            elif kind == "nba":
+                _, meet, expansions, status = nba_search(
+                    *gargs,
+                    mode,
+                    table,
+                    ds,
+                    dt,
+                    factor,
+                    *ws.g,
+                    *ws.par,
+                    *ws.stamp,
+                    ws.pot,
+                    ws.pot2,
+                    ws.pot_stamp,
+                    ws.closed[0],
+                    qid,
+                    *heaps,
                 )
             elif kind == "bi":
                 _, meet, expansions, status = bidir_search(

@@ -60,6 +60,7 @@ class Workspace:
         self.closed = (np.zeros(n, np.int32), np.zeros(n, np.int32))
         self.pot = np.empty(n)
         self.pot_stamp = np.zeros(n, np.int32)
+        self.pot2 = np.empty(n)
         self.heap_capacity = 0
         self.grow_heaps(4 * n + 64)
 

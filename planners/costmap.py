@@ -325,7 +325,7 @@ class Costmap:
         return 0 <= r < h and 0 <= c < w
 
     def fingerprint(self) -> str:
-        """A hash of the costs, shape and resolution; landmark files carry it."""
+        """A hash of the costs and the grid shape; landmark files carry it."""
         if not self._fingerprint:
             import hashlib
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import os
 import time
+import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -109,6 +110,9 @@ def _select(
         f = _graph.cost_field(graph, np.array([cand], dtype=np.int64))
         fields[cand] = f
         np.minimum(mind, f, out=mind)
+    if not chosen:  # nothing is farther than the centre (a one-cell region)
+        chosen.append(centre)
+        fields[centre] = f0
     return chosen, fields
 
 
@@ -329,7 +333,15 @@ class Landmarks:
                 )
         except LandmarkError:
             raise
-        except (OSError, KeyError, ValueError, EOFError) as e:
+        except (
+            OSError,
+            KeyError,
+            ValueError,
+            IndexError,
+            TypeError,
+            EOFError,
+            zipfile.BadZipFile,
+        ) as e:
             raise LandmarkError(f"{path}: not a readable landmark file ({e})") from e
         if lm.table.shape != (lm.shape[0] * lm.shape[1], lm.count):
             raise LandmarkError(f"{path}: table shape {lm.table.shape} does not match its grid")

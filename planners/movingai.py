@@ -72,6 +72,8 @@ def read_map(path: str | os.PathLike[str]) -> NDArray[np.bool_]:
         h, w = int(header["height"]), int(header["width"])
     except (KeyError, ValueError):
         raise MovingAIFormatError(f"{p}: header needs integer 'height' and 'width'") from None
+    if h < 1 or w < 1:
+        raise MovingAIFormatError(f"{p}: height and width must be >= 1, got {h} x {w}")
     if header.get("type", "octile") != "octile":
         raise MovingAIFormatError(f"{p}: map type {header['type']!r} is not 'octile'")
     rows = lines[i + 1 : i + 1 + h]

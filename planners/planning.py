@@ -130,9 +130,10 @@ def bidirectional_astar(
     record_search: bool = False,
     heuristic_weight: float = 1.0,
 ) -> PlanResult:
-    """Bidirectional A* with octile heuristics and average potentials. Exact.
+    """Bidirectional A* (NBA*) with octile heuristics. Exact.
 
-    The stopping rule is that of :func:`mlb_astar`. Other parameters as for :func:`astar`.
+    The search and its stopping rule are those of :func:`mlb_astar`, with the octile
+    distance as the only heuristic. Other parameters as for :func:`astar`.
 
     Examples
     --------
@@ -152,7 +153,9 @@ def bidirectional_astar(
         smoothing_threshold=smoothing_threshold,
         record_search=record_search,
     )
-    return _core.run(q, "bidirectional_astar", "bi", MODE_OCTILE, factor)
+    return _core.run(
+        q, "bidirectional_astar", _core.bidirectional_kind(factor), MODE_OCTILE, factor
+    )
 
 
 def _landmarks_for(
@@ -196,16 +199,19 @@ def mlb_astar(
     ``max_L |d(L, v) - d(L, t)|`` (ALT); it is admissible and consistent because the edge
     weights are symmetric and the tables exact.
 
-    Bidirectional search with consistent average potentials: with pi_t(v) the heuristic to
-    the goal and pi_s(v) the heuristic from the start, p(v) = (pi_t(v) - pi_s(v)) / 2. The
-    forward search orders cells by gf + p, the backward search by gr - p, and the side with
-    the smaller top key expands. mu is the cheapest start-goal cost found where the two
-    searches' labels meet. **Stopping rule: stop when top_f + top_r >= mu**; then mu is
-    optimal (every remaining path through an open cell costs at least top_f + top_r).
-    Ties go to the deeper cell (potentials scaled by 1 + 1e-10, labels corrected when they
-    improve), which keeps the cost within a relative 1e-10 of optimal. With
-    ``heuristic_weight=w > 1`` the potentials are scaled by w and the cost is at most
-    w x optimum.
+    Bidirectional search, NBA* (Pijls & Post, 2009): the forward search orders cells by
+    f_f = g_f + pi_t (pi_t the heuristic to the goal), the backward search by
+    f_r = g_r + pi_s (pi_s the heuristic from the start), and the side with fewer open cells
+    expands next. L is the cheapest start-goal cost found where the two searches' labels
+    meet. A cell taken from one side is closed for both; it is rejected without expansion
+    when ``g_f + pi_t >= L`` or ``g_f + F_r - pi_s >= L`` (F_r the other side's smallest f;
+    mirrored for the backward side). **Stopping rule: stop when one side has no open cell
+    left; L is then optimal**, since every cheaper start-goal path would run through a cell
+    that neither test could reject. Ties go to the deeper cell (heuristics scaled by
+    1 + 1e-10 in the heap keys, the rejection tests use the true values), which keeps the
+    cost within a relative 1e-10 of optimal. With ``heuristic_weight=w > 1`` the search
+    switches to consistent average potentials ``p = (pi_t - pi_s) / 2`` scaled by w, which
+    stop when ``top_f + top_r >= mu`` and give a cost of at most w x optimum.
 
     Parameters
     ----------
@@ -254,7 +260,8 @@ def mlb_astar(
         lm, prep = _landmarks_for(q, None, ("thesis", 5))
         return _core.run(q, "mlb_astar[thesis]", "thesis", MODE_LANDMARKS, 1.0, lm, prep)
     lm, prep = _landmarks_for(q, landmarks, (DEFAULT_STRATEGY, DEFAULT_LANDMARKS))
-    return _core.run(q, "mlb_astar", "bi", MODE_LANDMARKS, factor, lm, prep)
+    kind = _core.bidirectional_kind(factor)
+    return _core.run(q, "mlb_astar", kind, MODE_LANDMARKS, factor, lm, prep)
 
 
 PLANNERS: dict[str, Callable[..., PlanResult]] = {

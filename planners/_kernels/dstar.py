@@ -12,14 +12,14 @@ import numpy as np
 from numba import njit
 
 from .heap import _less2, heap2_pop, heap2_push
-from .search import octile
+from .search import edge_weight, octile
 
 
 @njit(cache=True, nogil=True, inline="always")
 def _w(cval, steps, ha, beta, u, v, d):  # pragma: no cover - compiled
     cu = cval[u]
     cv = cval[v]
-    return steps[d] * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+    return edge_weight(steps[d], cu, cv, ha, beta)
 
 
 @njit(cache=True, nogil=True)

@@ -28,6 +28,12 @@ STATUS_HEAP_FULL = 2
 
 
 @njit(cache=True, nogil=True, inline="always")
+def edge_weight(step, cu, cv, ha, beta):  # pragma: no cover - compiled
+    """The cost model's weight of a move of length ``step`` between cost values cu, cv."""
+    return step * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+
+
+@njit(cache=True, nogil=True, inline="always")
 def octile(u, t, W):  # pragma: no cover - compiled
     ru = u // W
     rt = t // W
@@ -120,7 +126,7 @@ def uni_search(
                 continue
             v = u + offs[d]
             cv = cval[v]
-            ng = gu + steps[d] * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+            ng = gu + edge_weight(steps[d], cu, cv, ha, beta)
             if st[v] != qid:
                 st[v] = qid
                 hc[v] = factor * heuristic(v, t, W, mode, table, dt)
@@ -189,7 +195,7 @@ def path_cost(path, cval, W, alpha, beta):  # pragma: no cover - compiled
         step = np.sqrt(2.0) if (dr == 1 and dc == 1) else 1.0
         cu = cval[u]
         cv = cval[v]
-        total += step * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+        total += edge_weight(step, cu, cv, ha, beta)
     return total
 
 
@@ -244,7 +250,7 @@ def bucket_field(
                 continue
             v = u + offs[d]
             cv = cval[v]
-            ng = k + steps[d] * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+            ng = k + edge_weight(steps[d], cu, cv, ha, beta)
             if ng < dist[v]:
                 dist[v] = ng
                 if used >= cap:

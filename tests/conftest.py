@@ -1,0 +1,44 @@
+"""Shared fixtures: where the repository and the third-party test data are."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+#: The repository root (this file is tests/conftest.py).
+ROOT = Path(__file__).resolve().parents[1]
+
+# pytest (default "prepend" import mode) puts tests/ on sys.path because of this file, and
+# tests/planners, tests/warehouses and tests/mlb_nav_env (folders without __init__.py, named
+# like the packages they test) would then shadow the real packages as empty namespace
+# packages whenever the repository root is not on sys.path (e.g. `.venv/bin/pytest`, where
+# the editable install uses an import hook). Put the root first so the real packages win.
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+#: ../shared/data beside the repository; CI always has it there.
+SHARED_DATA = ROOT.parent / "shared" / "data"
+
+
+def require_shared_data() -> Path:
+    """The shared data directory; fails (never skips) when it is missing."""
+    if not (SHARED_DATA / "movingai").is_dir():
+        pytest.fail(
+            f"third-party test data not found at {SHARED_DATA} (expected ../shared/data beside "
+            f"the repository {ROOT}, with a movingai/ folder); CI always provides it",
+            pytrace=False,
+        )
+    return SHARED_DATA
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    """Path to ../shared/data (resolved relative to the repository root)."""
+    return require_shared_data()
+
+
+@pytest.fixture(scope="session")
+def movingai_dir(shared_data: Path) -> Path:
+    """Path to ../shared/data/movingai."""
+    return shared_data / "movingai"
