@@ -13,7 +13,12 @@ $(PY):
 install: $(PY)
 	$(PIP) install --quiet -e .
 
+# torch first, pinned: it is the CPU build on local disk; stable-baselines3 would otherwise
+# pull a multi-GB CUDA build.
+TORCH := torch==2.13.0
+
 install-test: $(PY)
+	$(PIP) install --quiet $(TORCH)
 	$(PIP) install --quiet -e ".[test]"
 
 demo: install

@@ -108,6 +108,29 @@ def throughput(n_steps: int, rounds: int,
     return rows, medians
 
 
+def driving_steps_per_second(n_steps: int, kwargs: dict, cart_sps: float) -> list[Row]:
+    """env.step timed alone while the scripted controller drives whole trips (so the lidar
+    works in aisles, not only around the start as with random actions)."""
+    env = gym.make(ENV_ID, **kwargs)
+    env.unwrapped.preload()
+    policy = mlb_nav_env.PurePursuit.for_env(env)
+    obs, _ = env.reset(seed=0)
+    step = env.step
+    clock = time.perf_counter
+    spent = 0.0
+    for _ in tqdm(range(n_steps), desc="driving", unit="step", leave=False):
+        action = policy(obs)
+        t = clock()
+        obs, _, terminated, truncated, _ = step(action)
+        spent += clock() - t
+        if terminated or truncated:
+            obs, _ = env.reset()
+    env.close()
+    sps = n_steps / spent
+    return [Row(f"{ENV_ID} steps/s while pure pursuit drives (env.step alone)", f"{sps:,.0f}",
+                "", f"{sps / cart_sps:.2f}x the CartPole-v1 median above (timer per step)")]
+
+
 def gym_benchmark_step(duration: float, kwargs: dict) -> list[Row]:
     rows = []
     for name in ("CartPole-v1", ENV_ID):
@@ -225,6 +248,8 @@ def main(argv: list[str] | None = None) -> int:
         variants.append(("thesis at 0.05 m", {"layout": "thesis", "resolution": 0.05}))
     thr, _ = throughput(args.steps, args.rounds, variants)
     rows += thr
+    cart_sps = float(thr[0].value.replace(",", ""))
+    rows += driving_steps_per_second(args.steps, kwargs, cart_sps)
     rows += gym_benchmark_step(0.5 if args.quick else 5.0, kwargs)
     rows += reset_times("random pool (8 layouts, 0.1 m)", args.resets, kwargs)
     rows += reset_times("thesis (0.1 m)", args.resets, {"layout": "thesis"})

@@ -1,0 +1,41 @@
+"""The Gymnasium environment ``MLBWarehouse-v0``: a warehouse robot follows MLB A* waypoints.
+
+>>> import gymnasium as gym, mlb_nav_env
+>>> env = gym.make("MLBWarehouse-v0", layout="open")
+>>> obs, info = env.reset(seed=0)
+>>> obs.shape, info["planner"]
+((37,), 'mlb_astar')
+"""
+
+from gymnasium.envs.registration import register, registry
+
+from .config import EnvConfig, ObservationMode
+from .controllers import PurePursuit
+from .env import MLBWarehouseEnv
+from .episodes import Episode, Evaluation, evaluate, rollout, save_frames
+
+__all__ = [
+    "ENV_ID",
+    "MAX_EPISODE_STEPS",
+    "EnvConfig",
+    "Episode",
+    "Evaluation",
+    "MLBWarehouseEnv",
+    "ObservationMode",
+    "PurePursuit",
+    "evaluate",
+    "rollout",
+    "save_frames",
+]
+
+ENV_ID = "MLBWarehouse-v0"
+#: Default time limit [steps]: 200 s at dt = 0.1 s, twice what the scripted controller
+#: needs on the longest trips of the 50 m x 30 m layouts.
+MAX_EPISODE_STEPS = 2000
+
+if ENV_ID not in registry:
+    register(
+        id=ENV_ID,
+        entry_point="mlb_nav_env.env:MLBWarehouseEnv",
+        max_episode_steps=MAX_EPISODE_STEPS,
+    )

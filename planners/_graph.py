@@ -79,10 +79,13 @@ class Workspace:
 
 
 class GridGraph:
-    """Flat arrays of a costmap's 8-connected graph under one cost model."""
+    """Flat arrays of a costmap's 8-connected graph under one cost model.
+
+    It holds no reference to its costmap: the cache is keyed weakly on the costmap, so the
+    graph (and its landmark tables) go when the costmap goes.
+    """
 
     def __init__(self, costmap: Costmap, model: CostModel) -> None:
-        self.costmap = costmap
         self.model = model
         h, w = costmap.shape
         self.shape = (h, w)

@@ -248,3 +248,18 @@ def test_saved_file_is_a_plain_npz(rooms, tmp_path):
     path = Landmarks.build(rooms, count=2).save(tmp_path / "x.npz")
     assert zipfile.is_zipfile(path)
     assert not list(tmp_path.glob("*.tmp*")), "temporary file left behind"
+
+
+def test_cached_graph_and_tables_go_with_their_costmap():
+    import gc
+    import weakref
+
+    from planners import _graph
+
+    cm = Costmap.from_occupancy(np.zeros((30, 40), bool))
+    planners.mlb_astar(cm, (1, 1), (28, 38))
+    assert cm in _graph._CACHE
+    ref = weakref.ref(cm)
+    del cm
+    gc.collect()
+    assert ref() is None, "the planner cache keeps the costmap alive"

@@ -1,0 +1,365 @@
+"""``MLBWarehouse-v0``: a warehouse robot follows MLB A* waypoints (a thin gymnasium.Env)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import logger, spaces
+from gymnasium.error import ResetNeeded
+from numpy.typing import NDArray
+
+import planners
+import warehouses
+
+from .config import EnvConfig, ObservationMode
+from .reference import ReferencePath, plan_reference
+from .scenes import Scene, SceneSource
+from .world import ARRIVED, COLLIDED, RUNNING, World
+
+__all__ = ["MLBWarehouseEnv"]
+
+_SAMPLE_TRIES = 20
+_RESET_OPTIONS = frozenset({"start", "goal", "heading", "query", "layout_index"})
+
+
+class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
+    """
+    ## Description
+
+    A differential-drive warehouse robot (a unicycle disc) drives from a start to a goal
+    through a warehouse. At each reset a planner (MLB A*, Multi-Landmark Bidirectional
+    A*, by default) plans a reference path on the layout's costmap; the agent follows
+    it, observing the next look-ahead points of that path, a lidar and its own speed,
+    and is rewarded for the arc length it gains along the path. The reference path is
+    the polyline of the planner's waypoints (its path after line-of-sight smoothing with
+    ``smoothing_threshold``), from the exact start to the exact goal.
+
+    The costmap marks every cell whose centre lies within ``robot_radius + path_margin``
+    of an obstacle cell's centre impassable (Nav2's inscribed cost, 253), with the
+    thesis's graded band (``253 exp(-d / (r / 3))``) out to ``inflation_radius``. The
+    margin (default two cells) covers the grid's discretisation: an obstacle cell's
+    square reaches half a diagonal beyond its centre and a smoothed segment passes up to
+    about a cell from the cell centres it was checked on. The reference path is then
+    collision-free for the robot's disc.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``:
+
+    | Num | Action     | Rescaled to                                     | Unit  |
+    |-----|------------|-------------------------------------------------|-------|
+    | 0   | speed      | ``(a + 1) / 2 * max_speed``, in [0, max_speed]  | m/s   |
+    | 1   | turn rate  | ``a * max_turn_rate`` (counter-clockwise > 0)   | rad/s |
+
+    Actions outside [-1, 1] are clipped. A non-finite action (NaN, inf) or one of the
+    wrong shape raises ``ValueError``. The robot's speed and turn rate follow the command
+    within ``max_acceleration`` and ``max_angular_acceleration``; the pose is integrated
+    exactly over ``dt`` at constant speed and turn rate.
+
+    ## Observation Space
+
+    ``Box(low, high, (2K + N + 5,), float32)``, K = ``n_waypoints``, N = ``n_rays``; every
+    element in [-1, 1]. ``observation="dict"`` gives the same parts as a ``Dict`` of 1-D
+    ``Box`` spaces: ``waypoints`` (2K,), ``lidar`` (N,), ``velocity`` (2,), ``goal`` (2,)
+    and ``cross_track`` (1,).
+
+    | Index            | Observation                                      | Range   |
+    |------------------|--------------------------------------------------|---------|
+    | 2i, 2i+1 (i < K) | look-ahead point i: the reference path at arc    | [-1, 1] |
+    |                  | length s + (i+1) * waypoint_spacing, s being the |         |
+    |                  | robot's projection (the goal once beyond it); x  |         |
+    |                  | forward, y left, / (K * waypoint_spacing +       |         |
+    |                  | cross_track_range), the norm clipped to 1        |         |
+    | 2K + j (j < N)   | lidar range j / lidar_range; ray j at angle      | [0, 1]  |
+    |                  | j * 2 pi / N from the heading (or spread evenly  |         |
+    |                  | over [-fov/2, fov/2]), cast from the centre on   |         |
+    |                  | the occupancy grid (cells as closed squares)     |         |
+    | 2K + N           | speed / max_speed                                | [0, 1]  |
+    | 2K + N + 1       | turn rate / max_turn_rate                        | [-1, 1] |
+    | 2K + N + 2, + 3  | goal (x forward, y left) / goal_range, norm      | [-1, 1] |
+    |                  | clipped to 1                                     |         |
+    | 2K + N + 4       | signed cross-track error / cross_track_range     | [-1, 1] |
+    |                  | (positive: robot left of the path), clipped      |         |
+
+    ## Rewards
+
+    The reward of a step is the sum of five terms, each reported in ``info``:
+
+    - ``reward_progress``: ``progress_reward`` x arc length gained along the reference
+      path [m] (negative when moving back). Over an episode these sum to the arc length
+      reached, so they cannot be farmed.
+    - ``reward_cross_track``: ``-cross_track_penalty`` x min(|cross-track error|,
+      ``cross_track_range``) [m]. The cap keeps a robot that strayed far from preferring
+      a collision to the penalties still ahead.
+    - ``reward_time``: ``-time_penalty``.
+    - ``reward_goal``: ``goal_reward`` on arrival.
+    - ``reward_collision``: ``-collision_penalty`` on collision.
+
+    ## Starting State
+
+    A layout is drawn (uniformly from the pool of ``layout_pool_size`` random layouts by
+    default), then a start and a goal on free (cost 0) cells at least
+    ``min_goal_distance`` apart and connected, and a heading uniform in [-pi, pi), all with
+    ``self.np_random``. The robot starts at rest. ``reset(options=...)`` may set
+    ``"start"`` and ``"goal"`` ((x, y) [m]), ``"heading"`` [rad], ``"query"`` (a named
+    query of the layout, e.g. ``"long"``) or ``"layout_index"`` (a pool member).
+
+    ## Episode End
+
+    - Termination: the robot's centre comes within ``goal_tolerance`` of the goal
+      (``info["is_success"]``), or its disc overlaps an occupied cell or leaves the grid
+      (a collision).
+    - Truncation: the time limit, ``max_episode_steps`` (2000 steps = 200 s by default),
+      applied by ``gymnasium.make``'s ``TimeLimit``; the environment never truncates
+      by itself.
+
+    After termination ``step`` raises ``ResetNeeded``, as it does before the first reset.
+
+    ## Info
+
+    Every step: ``is_success`` (bool), ``distance_to_goal`` [m], ``path_length`` (of the
+    reference polyline) [m], ``planner`` (name), ``expansions`` (nodes the planner
+    expanded), ``collision`` (bool), ``cross_track_error`` [m] and the five
+    ``reward_*`` terms. ``reset`` adds ``planning_time`` and ``preprocessing_time`` [s]
+    (wall clock, the only entries that differ between identical runs, hence only in the
+    reset info), ``layout`` (its name), ``start`` and ``goal`` ((x, y) [m]).
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import mlb_nav_env
+    env = gym.make("MLBWarehouse-v0", render_mode="rgb_array", layout="thesis")
+    ```
+
+    ``render_mode``: ``None``, ``"rgb_array"`` (uint8 H x W x 3 frames) or ``"human"`` (a
+    window at ``metadata["render_fps"]`` = 1 / dt). ``config``: an ``EnvConfig``; any of
+    its fields can also be passed by name, overriding it:
+
+    - ``layout="random"``: a name of ``warehouses`` (``"thesis"``, ``"open"``,
+      ``"corridors"``, ``"random"``), a ``warehouses.Layout``, a ``planners.Costmap`` (its
+      cells >= 254 are obstacles; its bands are used as given) or a path to a ROS
+      map_server YAML.
+    - ``layout_seed=0``, ``layout_pool_size=8``: the pool of random layouts (seeded once
+      from ``layout_seed``; each reset draws a member). ``layout_params=None``: keyword
+      arguments of ``warehouses.generate``.
+    - ``resolution=0.1`` [m/cell], ``inflation_radius=0.75`` [m], ``path_margin=None``
+      [m] (two cells), ``planner="mlb_astar"`` (any of ``planners.PLANNERS``),
+      ``smoothing_threshold=0`` (theta of the planner's line-of-sight smoothing),
+      ``min_goal_distance=5`` [m].
+    - Robot: ``dt=0.1`` [s], ``robot_radius=0.3`` [m], ``max_speed=1.2`` [m/s],
+      ``max_turn_rate=1.5`` [rad/s], ``max_acceleration=1.0`` [m/s^2],
+      ``max_angular_acceleration=4.0`` [rad/s^2], ``goal_tolerance=0.3`` [m].
+    - Observation: ``n_waypoints=8``, ``waypoint_spacing=0.5`` [m], ``n_rays=16``,
+      ``lidar_range=4.0`` [m], ``lidar_fov=2 pi`` [rad], ``goal_range=60`` [m],
+      ``cross_track_range=2`` [m], ``observation="flat"`` or ``"dict"``.
+    - Reward: ``progress_reward=1.0`` [1/m], ``cross_track_penalty=0.1`` [1/m per step],
+      ``time_penalty=0.01`` [per step], ``goal_reward=10``, ``collision_penalty=10``.
+    - ``render_size=(1000, 600)`` [px].
+    - ``max_episode_steps`` (an argument of ``gymnasium.make``): 2000 by default.
+
+    Scenes (costmaps, grids, landmark tables) are cached per process, so resets on a
+    layout already seen do no preprocessing; ``env.unwrapped.preload()`` builds them all.
+
+    ## Version History
+
+    - v0: initial version.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(self, render_mode: str | None = None, config: EnvConfig | None = None,
+                 **kwargs: Any) -> None:
+        cfg = EnvConfig.from_kwargs(config, **kwargs)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
+            )
+        self.config = cfg
+        self.render_mode = render_mode
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / cfg.dt}
+        self.scenes = SceneSource(cfg)
+        self.world = World(cfg)
+        self.observation_layout = self.world.observation_layout
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.observation_space = self.observation_layout.space(cfg.observation)
+        self._dict_obs = cfg.observation is ObservationMode.DICT
+        self._status: int | None = None
+        self._steps = 0
+        self._return = 0.0
+        self._static_info: dict[str, Any] = {}
+        self._renderer: Any = None
+
+    # -- gymnasium API ------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None,
+              options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        super().reset(seed=seed)
+        opts = dict(options or {})
+        unknown = sorted(set(opts) - _RESET_OPTIONS)
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; valid: {sorted(_RESET_OPTIONS)}")
+        rng = self.np_random
+        if "layout_index" in opts:
+            index = opts["layout_index"]
+            if not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.scenes):
+                raise ValueError(
+                    f"layout_index must be an int in [0, {len(self.scenes)}), got {index!r}"
+                )
+            scene = self.scenes.scene(int(index))
+        else:
+            scene = self.scenes.pick(rng)
+        start, goal, path = self._trip(scene, opts, rng)
+        heading = opts.get("heading")
+        if heading is None:
+            heading = float(rng.uniform(-math.pi, math.pi))
+        elif not isinstance(heading, (int, float, np.integer, np.floating)) or not math.isfinite(
+            heading
+        ):
+            raise ValueError(f"heading must be a finite number [rad], got {heading!r}")
+        status = self.world.begin(scene, path, float(heading), position=start)
+        if status == COLLIDED:
+            raise ValueError(f"the start {tuple(start.tolist())} m overlaps an obstacle")
+        self._status = RUNNING
+        self._steps = 0
+        self._return = 0.0
+        self._static_info = {"path_length": path.length, "planner": path.planner,
+                             "expansions": path.expansions}
+        info = self._info(RUNNING, self.world.terms.tolist())
+        info.update(planning_time=path.planning_time, preprocessing_time=path.preprocessing_time,
+                    layout=scene.name, start=(float(start[0]), float(start[1])),
+                    goal=(float(goal[0]), float(goal[1])))
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), info
+
+    def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        if self._status != RUNNING:
+            if self._status is None:
+                raise ResetNeeded("call reset() before step()")
+            raise ResetNeeded("the episode has terminated; call reset() before step()")
+        status = self.world.step(action)
+        self._status = status
+        self._steps += 1
+        t = self.world.terms.tolist()
+        reward = t[5]
+        self._return += reward
+        info = self._info(status, t)
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), reward, status != RUNNING, False, info
+
+    def render(self) -> NDArray[np.uint8] | None:
+        if self.render_mode is None:
+            logger.warn(
+                "You are calling render method without specifying any render mode. "
+                'You can specify the render_mode at initialization, e.g. gym.make("'
+                'MLBWarehouse-v0", render_mode="rgb_array")'
+            )
+            return None
+        if self._status is None:
+            raise ResetNeeded("call reset() before render()")
+        renderer = self._get_renderer()
+        text = (f"step {self._steps}   reward {self.world.terms[5]:+.3f}   "
+                f"return {self._return:+.2f}   speed {self.world.speed:.2f} m/s   "
+                f"{self.world.path.planner}")
+        if self.render_mode == "human":
+            renderer.show(self.world, text)
+            return None
+        return renderer.frame(self.world, text)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    # -- helpers ------------------------------------------------------------------------
+    def preload(self) -> None:
+        """Build every scene of the layout pool now, with the planner's landmark tables,
+        so that no reset pays for preprocessing."""
+        self.scenes.preload(self.config.planner)
+
+    @property
+    def scene(self) -> Scene | None:
+        """The scene of the current episode."""
+        return self.world.scene
+
+    @property
+    def reference_path(self) -> ReferencePath | None:
+        """The reference path of the current episode."""
+        return self.world.path
+
+    def _get_renderer(self) -> Any:
+        if self._renderer is None:
+            from .rendering import Renderer
+
+            self._renderer = Renderer(self.config.render_size, fps=self.metadata["render_fps"])
+        return self._renderer
+
+    def _observation(self) -> Any:
+        if self._dict_obs:
+            return self.observation_layout.to_dict(self.world.obs)
+        return self.world.obs.copy()
+
+    def _info(self, status: int, t: list[float]) -> dict[str, Any]:
+        return {
+            "is_success": status == ARRIVED,
+            "collision": status == COLLIDED,
+            "distance_to_goal": t[8],
+            "cross_track_error": t[7],
+            **self._static_info,
+            "reward_progress": t[0],
+            "reward_cross_track": t[1],
+            "reward_time": t[2],
+            "reward_goal": t[3],
+            "reward_collision": t[4],
+        }
+
+    def _trip(self, scene: Scene, opts: dict[str, Any],
+              rng: np.random.Generator) -> tuple[NDArray, NDArray, ReferencePath]:
+        """Start, goal and reference path of a reset."""
+        cfg = self.config
+        if "query" in opts:
+            if "start" in opts or "goal" in opts:
+                raise ValueError("give either the 'query' option or 'start'/'goal', not both")
+            queries = scene.queries
+            name = opts["query"]
+            if name not in queries:
+                raise ValueError(
+                    f"layout {scene.name!r} has no query {name!r}; it has {sorted(queries)}"
+                )
+            start_xy, goal_xy = queries[name]
+            opts = {"start": start_xy, "goal": goal_xy}
+        if "start" in opts or "goal" in opts:
+            if "start" not in opts or "goal" not in opts:
+                raise ValueError("the reset options 'start' and 'goal' go together")
+            start = _point("start", opts["start"])
+            goal = _point("goal", opts["goal"])
+            path = plan_reference(scene, start, goal, planner=cfg.planner,
+                                  smoothing_threshold=cfg.smoothing_threshold)
+            return start, goal, path
+        for _ in range(_SAMPLE_TRIES):
+            s, g = warehouses.sample_start_goal(scene.costmap, rng, cfg.min_goal_distance)
+            start, goal = _point("start", s), _point("goal", g)
+            try:
+                path = plan_reference(scene, start, goal, planner=cfg.planner,
+                                      smoothing_threshold=cfg.smoothing_threshold)
+            except planners.NoPathError:
+                continue
+            return start, goal, path
+        raise RuntimeError(
+            f"no connected start and goal found on {scene.name!r} in {_SAMPLE_TRIES} tries"
+        )
+
+
+def _point(name: str, value: Any) -> NDArray[np.float64]:
+    try:
+        p = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (x, y) in metres, got {value!r}") from None
+    if p.shape != (2,) or not np.all(np.isfinite(p)):
+        raise ValueError(f"{name} must be a finite (x, y) in metres, got {value!r}")
+    return p
