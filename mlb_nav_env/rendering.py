@@ -17,21 +17,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from planners.pictures import costmap_rgb
+from warehouses import ShelfKind
+from warehouses.preview import SHELF_COLORS
+
 from .world import World
 
-__all__ = ["COLOURS", "Renderer", "costmap_rgb"]
+__all__ = ["COLOURS", "Renderer"]
 
 COLOURS: dict[str, tuple[int, int, int]] = {
     "letterbox": (40, 40, 46),
-    "free": (246, 246, 242),
-    "band_near": (242, 168, 112),  # graded cost 252
-    "band_far": (250, 236, 208),  # graded cost 1
-    "inscribed": (228, 150, 150),
-    "lethal": (70, 70, 80),
-    "unknown": (150, 150, 162),
-    "large_shelf": (58, 92, 150),
-    "small_shelf": (54, 136, 96),
-    "object_area": (190, 120, 40),
+    "large_shelf": SHELF_COLORS[ShelfKind.LARGE_SHELF],  # as in warehouses previews
+    "small_shelf": SHELF_COLORS[ShelfKind.SMALL_SHELF],
+    "object_area": SHELF_COLORS[ShelfKind.OBJECT_AREA],
     "path": (214, 40, 40),  # MLB A* is red in the thesis's GUI
     "waypoint": (150, 20, 20),
     "lookahead": (250, 200, 30),
@@ -47,24 +45,6 @@ COLOURS: dict[str, tuple[int, int, int]] = {
 _SHELF_COLOUR = {"LARGE_SHELF": "large_shelf", "SMALL_SHELF": "small_shelf",
                  "OBJECT_AREA": "object_area"}
 _RGB_MASKS = (0x0000FF, 0x00FF00, 0xFF0000, 0)  # byte order R, G, B in memory
-
-
-def costmap_rgb(costs: NDArray[np.uint8]) -> NDArray[np.uint8]:
-    """RGB picture (H, W, 3) of a cost grid, row 0 at the bottom as in the world (numpy).
-
-    Free cells are off-white, the graded band shades from pale to orange with the cost,
-    the inscribed band is pink, obstacles dark grey and unknown cells grey.
-    """
-    c = np.asarray(costs)
-    rgb = np.empty((*c.shape, 3), dtype=np.uint8)
-    far = np.array(COLOURS["band_far"], dtype=np.float64)
-    near = np.array(COLOURS["band_near"], dtype=np.float64)
-    t = np.sqrt(np.clip((c.astype(np.float64) - 1.0) / 251.0, 0.0, 1.0))  # show faint costs
-    graded = (far + (near - far) * t[..., None]).round().astype(np.uint8)
-    rgb[:] = graded
-    for value, name in ((0, "free"), (253, "inscribed"), (254, "lethal"), (255, "unknown")):
-        rgb[c == value] = COLOURS[name]
-    return rgb
 
 
 class Renderer:
@@ -130,7 +110,7 @@ class Renderer:
         scale, x0, top, hm = self._transform
         layer = pg.Surface(self.size, 0, self._canvas)
         layer.fill(COLOURS["letterbox"])
-        rgb = np.flipud(costmap_rgb(scene.costmap.costs))  # first row = top of the map
+        rgb = costmap_rgb(scene.costmap)  # north up: first row = top of the map
         small = pg.surfarray.make_surface(np.ascontiguousarray(rgb.transpose(1, 0, 2)))
         wm, _ = scene.size_m
         w_px = max(1, round(wm * scale))

@@ -1,7 +1,9 @@
 """Pictures of costmaps and planner paths as numpy RGB arrays (no pygame, no matplotlib).
 
-Images put north up: image row 0 is the costmap's last row (largest y). Colours of the
-planners are the thesis's: MLB A* red, A* green, Dijkstra blue, bidirectional A* magenta.
+Images put north up: image row 0 is the costmap's last row (largest y). One palette
+(:data:`PALETTE`) colours costmaps everywhere (warehouse previews, env frames, planner
+figures). Colours of the planners are the thesis's: MLB A* red, A* green, Dijkstra blue,
+bidirectional A* magenta.
 """
 
 from __future__ import annotations
@@ -9,6 +11,7 @@ from __future__ import annotations
 import itertools
 import os
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +21,9 @@ from .costmap import INSCRIBED, LETHAL, UNKNOWN, Costmap
 from .result import PlanResult
 
 __all__ = [
+    "PALETTE",
     "PLANNER_COLOURS",
+    "CostmapPalette",
     "costmap_rgb",
     "draw_marker",
     "draw_polyline",
@@ -38,30 +43,53 @@ PLANNER_COLOURS: dict[str, Colour] = {
 }
 
 
-def costmap_rgb(costmap: Costmap, *, scale: int = 1) -> NDArray[np.uint8]:
-    """An RGB picture of the costmap: free white, the graded band from pale to deep amber,
-    inscribed dark grey, lethal black, unknown blue-grey. Shape (H*scale, W*scale, 3).
+@dataclass(frozen=True)
+class CostmapPalette:
+    """Colours of a costmap picture, shared by every picture and frame of the project.
+
+    The graded band (costs 1..252) shades from ``band_far`` (cost 1) to ``band_near``
+    (cost 252) along the square root of the cost, so faint costs still show.
+    """
+
+    free: Colour = (246, 246, 242)
+    band_far: Colour = (250, 236, 208)
+    band_near: Colour = (242, 168, 112)
+    inscribed: Colour = (228, 150, 150)
+    lethal: Colour = (70, 70, 80)
+    unknown: Colour = (150, 150, 162)
+
+
+PALETTE = CostmapPalette()
+
+
+def costmap_rgb(
+    costmap: Costmap | ArrayLike, *, scale: int = 1, palette: CostmapPalette = PALETTE
+) -> NDArray[np.uint8]:
+    """An RGB picture of a costmap (or a uint8 cost grid), north up: image row 0 is the
+    costmap's last row. Shape (H * scale, W * scale, 3).
 
     Examples
     --------
     >>> import numpy as np
     >>> cm = Costmap.from_occupancy(np.eye(4, dtype=bool))
-    >>> costmap_rgb(cm, scale=2).shape
-    (8, 8, 3)
+    >>> img = costmap_rgb(cm, scale=2)
+    >>> img.shape, img[7, 0].tolist() == list(PALETTE.lethal)
+    ((8, 8, 3), True)
     """
-    c = costmap.costs
-    t = (c.astype(np.float32) / 252.0)[..., None]
-    band = (1 - t) * np.array([255, 246, 214], np.float32) + t * np.array(
-        [214, 120, 30], np.float32
-    )
-    img = np.where(c[..., None] == 0, np.float32(255), band)
-    img[c == INSCRIBED] = (90, 90, 90)
-    img[c == LETHAL] = (20, 20, 20)
-    img[c == UNKNOWN] = (150, 160, 175)
-    img = np.flipud(img.astype(np.uint8))
+    c = np.asarray(costmap.costs if isinstance(costmap, Costmap) else costmap)
+    if c.ndim != 2 or c.dtype != np.uint8:
+        raise ValueError(f"expected a Costmap or a 2-D uint8 cost grid, got {c.dtype} {c.shape}")
+    far = np.array(palette.band_far, dtype=np.float64)
+    near = np.array(palette.band_near, dtype=np.float64)
+    t = np.sqrt(np.clip((c.astype(np.float64) - 1.0) / 251.0, 0.0, 1.0))
+    rgb = (far + (near - far) * t[..., None]).round().astype(np.uint8)
+    for value, colour in ((0, palette.free), (INSCRIBED, palette.inscribed),
+                          (LETHAL, palette.lethal), (UNKNOWN, palette.unknown)):
+        rgb[c == value] = colour
+    rgb = np.flipud(rgb)
     if scale > 1:
-        img = np.repeat(np.repeat(img, scale, axis=0), scale, axis=1)
-    return np.ascontiguousarray(img)
+        rgb = np.repeat(np.repeat(rgb, scale, axis=0), scale, axis=1)
+    return np.ascontiguousarray(rgb)
 
 
 def _pixels(shape: tuple[int, int], cells: NDArray[np.int64], scale: int) -> NDArray[np.int64]:

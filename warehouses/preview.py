@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from planners.pictures import PALETTE, costmap_rgb
+
 from ._files import write_atomic
 from .layout import Layout, PlaceKind, ShelfKind
 from .raster import shelf_cells
@@ -22,15 +24,10 @@ if TYPE_CHECKING:
 
     from .rosmap import RosMap
 
-__all__ = ["PLACE_COLORS", "SHELF_COLORS", "costmap_rgb", "render", "save_preview"]
+__all__ = ["PLACE_COLORS", "SHELF_COLORS", "render", "save_preview"]
 
 RGB = tuple[int, int, int]
 
-FREE_RGB: RGB = (250, 250, 250)
-BAND_RGB: RGB = (120, 160, 230)  # the inflated band at cost 253; lighter as the cost falls
-INSCRIBED_RGB: RGB = (235, 150, 150)
-LETHAL_RGB: RGB = (45, 45, 50)
-UNKNOWN_RGB: RGB = (160, 160, 160)
 
 SHELF_COLORS: dict[ShelfKind, RGB] = {
     ShelfKind.LARGE_SHELF: (196, 112, 40),
@@ -51,33 +48,6 @@ QUERY_COLORS: dict[str, RGB] = {
     "medium": (30, 150, 40),
     "short": (30, 70, 220),
 }
-
-
-def costmap_rgb(costmap: planners.Costmap) -> NDArray[np.uint8]:
-    """Colour a costmap: free white, the inflated band blue (darker = costlier), inscribed
-    cells pink, lethal cells near-black, unknown grey.
-
-    Returns
-    -------
-    ndarray of uint8, shape (rows, cols, 3)
-        Image orientation: the first row is the costmap's last (northmost) row.
-
-    Examples
-    --------
-    >>> import numpy as np, planners
-    >>> cm = planners.Costmap.from_occupancy(np.eye(4, dtype=bool))
-    >>> img = costmap_rgb(cm); img.shape, img[3, 0].tolist()
-    ((4, 4, 3), [45, 45, 50])
-    """
-    c = np.asarray(costmap.costs)
-    t = (c.astype(np.float32) / 253.0)[..., None]
-    band = np.asarray(FREE_RGB, np.float32) * (1 - t) + np.asarray(BAND_RGB, np.float32) * t
-    img = np.rint(band).astype(np.uint8)
-    img[c == 0] = FREE_RGB
-    img[c == 253] = INSCRIBED_RGB
-    img[c == 254] = LETHAL_RGB
-    img[c == 255] = UNKNOWN_RGB
-    return np.ascontiguousarray(img[::-1])
 
 
 def _as_costmap(
@@ -156,7 +126,7 @@ def render(
     cm = costmap if costmap is not None else _as_costmap(
         source, resolution, inflation_radius, inscribed_radius
     )
-    img = costmap_rgb(cm)
+    img = costmap_rgb(cm)  # planners.pictures: the project's one costmap palette
     rows = img.shape[0]
     layout = source if isinstance(source, Layout) else None
     res = cm.resolution
@@ -228,7 +198,7 @@ def _with_legend(pic: Any, layout: Layout | None, show_queries: bool) -> Any:
             ("small shelf", SHELF_COLORS[ShelfKind.SMALL_SHELF]),
             ("object area", SHELF_COLORS[ShelfKind.OBJECT_AREA]),
         ]
-    items += [("inflated band", BAND_RGB), ("wall / obstacle", LETHAL_RGB)]
+    items += [("inflated band", PALETTE.band_near), ("wall / obstacle", PALETTE.lethal)]
     if layout is not None:
         items += [("dock", PlaceKind.DOCK), ("pick station", PlaceKind.PICK_STATION),
                   ("charger", PlaceKind.CHARGER)]

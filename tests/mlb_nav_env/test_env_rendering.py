@@ -11,7 +11,8 @@ import pytest
 
 import mlb_nav_env
 from mlb_nav_env import MLBWarehouseEnv, PurePursuit
-from mlb_nav_env.rendering import COLOURS, costmap_rgb
+from mlb_nav_env.rendering import COLOURS
+from planners.pictures import PALETTE, costmap_rgb
 
 
 def drive(env, steps):
@@ -24,7 +25,8 @@ def drive(env, steps):
 
 
 def colour_count(frame, name):
-    return int(np.all(frame == COLOURS[name], axis=-1).sum())
+    colour = COLOURS[name] if name in COLOURS else getattr(PALETTE, name)
+    return int(np.all(frame == colour, axis=-1).sum())
 
 
 def test_rgb_array_frame_shows_the_scene():
@@ -100,9 +102,11 @@ def test_close_is_safe_twice_in_every_mode():
 def test_costmap_colours():
     costs = np.array([[0, 1, 120, 252, 253, 254, 255]], np.uint8)
     rgb = costmap_rgb(costs)
-    assert tuple(rgb[0, 0]) == COLOURS["free"] and tuple(rgb[0, 1]) == COLOURS["band_far"]
-    assert tuple(rgb[0, 3]) == COLOURS["band_near"] and tuple(rgb[0, 4]) == COLOURS["inscribed"]
-    assert tuple(rgb[0, 5]) == COLOURS["lethal"] and tuple(rgb[0, 6]) == COLOURS["unknown"]
+    assert tuple(rgb[0, 0]) == PALETTE.free and tuple(rgb[0, 1]) == PALETTE.band_far
+    assert tuple(rgb[0, 3]) == PALETTE.band_near and tuple(rgb[0, 4]) == PALETTE.inscribed
+    assert tuple(rgb[0, 5]) == PALETTE.lethal and tuple(rgb[0, 6]) == PALETTE.unknown
+    two_rows = costmap_rgb(np.array([[0], [254]], np.uint8))
+    assert tuple(two_rows[0, 0]) == PALETTE.lethal  # north up: the last row comes first
 
 
 def test_only_the_rendering_module_imports_pygame():

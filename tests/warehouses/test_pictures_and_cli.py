@@ -11,8 +11,9 @@ from PIL import Image
 import planners
 import warehouses
 from mlb_nav_env.cli import build_parser, main
+from planners.pictures import PALETTE, costmap_rgb
 from warehouses import PlaceKind, ShelfKind, generate, load_map, render
-from warehouses.preview import LETHAL_RGB, PLACE_COLORS, SHELF_COLORS, costmap_rgb
+from warehouses.preview import PLACE_COLORS, SHELF_COLORS
 
 
 def _pixel(img: np.ndarray, xy: tuple[float, float], res: float) -> list[int]:
@@ -31,7 +32,7 @@ def test_render_colours_shelves_by_kind_and_marks_places() -> None:
     for kind in PlaceKind:
         p = lay.places_of(kind)[0]
         assert _pixel(img, p.xy, 0.05) == list(PLACE_COLORS[kind])
-    assert img[0, 0].tolist() == list(LETHAL_RGB)  # the wall
+    assert img[0, 0].tolist() == list(PALETTE.lethal)  # the wall
     with_legend = render(lay)
     assert with_legend.shape[0] > 600 and with_legend.shape[1] == 1000
     assert render(lay, legend=False, scale=2).shape == (1200, 2000, 3)
