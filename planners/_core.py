@@ -277,11 +277,13 @@ def run(
             )
         flat = trace(ws.par[0], t) if kind == "uni" else join(ws.par[0], ws.par[1], meet)
         searched = None
-        if q.record_search:
+        if q.record_search:  # read the stamps under the lock, and keep it out of the timing
+            t_rec = time.perf_counter()
             searched = ws.stamp[0] == qid
             if kind != "uni":
                 searched |= ws.stamp[1] == qid
             searched = searched.reshape(graph.shape)
+            t0 += time.perf_counter() - t_rec
     return finish(q, name, flat, expansions, t0, q.prep_seconds + prep_seconds, searched)
 
 
