@@ -109,8 +109,8 @@ def test_costmap_colours():
     assert tuple(two_rows[0, 0]) == PALETTE.lethal  # north up: the last row comes first
 
 
-def test_only_the_rendering_module_imports_pygame():
+def test_only_the_rendering_package_imports_pygame():
     pkg = Path(mlb_nav_env.__file__).parent
-    importers = sorted(p.name for p in pkg.glob("*.py")
+    importers = sorted(p.relative_to(pkg).as_posix() for p in pkg.rglob("*.py")
                        if re.search(r"^\s*(import|from)\s+pygame", p.read_text(), re.M))
-    assert importers == ["rendering.py"]
+    assert importers == ["rendering/_pygame.py"]
