@@ -14,6 +14,7 @@ from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, 
 from .graphs import distance_field, to_csgraph
 from .landmarks import Landmarks
 from .planning import PLANNERS, astar, bidirectional_astar, dijkstra, mlb_astar, plan
+from .replanning import Replanner
 from .result import PlanResult
 from .smoothing import smooth_path
 
@@ -34,6 +35,7 @@ __all__ = [
     "NoPathError",
     "PlanResult",
     "PlanningError",
+    "Replanner",
     "ThesisInflation",
     "astar",
     "bidirectional_astar",

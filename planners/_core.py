@@ -146,6 +146,39 @@ def prepare(
     """
     cm = as_costmap(costmap)
     model = as_model(cost_model)
+    t0 = time.perf_counter()
+    graph = _graph.graph_for(cm, model)
+    q = prepare_on(
+        graph,
+        cm,
+        start,
+        goal,
+        model=model,
+        frame=frame,
+        smoothing_threshold=smoothing_threshold,
+        record_search=record_search,
+    )
+    if check_connected and graph.labels[q.start] != graph.labels[q.goal]:
+        raise NoPathError(
+            f"goal {divmod(q.goal, graph.width)} cannot be reached from start "
+            f"{divmod(q.start, graph.width)}: they lie in different connected regions"
+        )
+    q.prep_seconds = time.perf_counter() - t0
+    return q
+
+
+def prepare_on(
+    graph: Any,
+    costmap: Any,
+    start: Cell,
+    goal: Cell,
+    *,
+    model: CostModel,
+    frame: Frame = "cell",
+    smoothing_threshold: float = 0.0,
+    record_search: bool = False,
+) -> Query:
+    """Validate a query on a given graph (and the costmap it reads: costs, shape, frame)."""
     if (
         isinstance(smoothing_threshold, bool)
         or not isinstance(smoothing_threshold, (int, float, np.integer, np.floating))
@@ -154,25 +187,14 @@ def prepare(
         raise ValueError(
             f"smoothing_threshold must be finite and >= 0, got {smoothing_threshold!r}"
         )
-    t0 = time.perf_counter()
-    graph = _graph.graph_for(cm, model)
-    s = cell_index("start", start, cm, graph, frame)
-    t = cell_index("goal", goal, cm, graph, frame)
-    if check_connected and graph.labels[s] != graph.labels[t]:
-        raise NoPathError(
-            f"goal {divmod(t, graph.width)} cannot be reached from start "
-            f"{divmod(s, graph.width)}: they lie in different connected regions"
-        )
-    return Query(
-        cm,
-        model,
-        graph,
-        s,
-        t,
-        time.perf_counter() - t0,
-        float(smoothing_threshold),
-        bool(record_search),
-    )
+    s = cell_index("start", start, costmap, graph, frame)
+    t = cell_index("goal", goal, costmap, graph, frame)
+    return Query(costmap, model, graph, s, t, 0.0, float(smoothing_threshold), bool(record_search))
+
+
+def graph_of(costmap: Costmap, model: CostModel) -> _graph.GridGraph:
+    """The cached graph of a costmap under a cost model."""
+    return _graph.graph_for(costmap, model)
 
 
 def run(

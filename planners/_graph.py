@@ -106,6 +106,23 @@ class GridGraph:
         self.landmarks: dict[tuple, object] = {}
         self.lock = threading.Lock()
 
+    def mutable_copy(self) -> GridGraph:
+        """A graph with its own arrays and workspace, to be edited in place (no labels:
+        connectivity is left to the search)."""
+        g = GridGraph.__new__(GridGraph)
+        g.model, g.shape, g.width, g.n = self.model, self.shape, self.width, self.n
+        g.passable_flat = self.passable_flat.copy()
+        g.passable = g.passable_flat.reshape(self.shape)
+        g.cval = self.cval.copy()
+        g.nbr = self.nbr.copy()
+        g.offsets, g.steps = self.offsets, self.steps
+        g.labels = None
+        g.n_components = self.n_components
+        g._workspace = None
+        g.landmarks = {}
+        g.lock = threading.Lock()
+        return g
+
     @property
     def workspace(self) -> Workspace:
         if self._workspace is None:

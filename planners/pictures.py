@@ -83,8 +83,12 @@ def costmap_rgb(
     near = np.array(palette.band_near, dtype=np.float64)
     t = np.sqrt(np.clip((c.astype(np.float64) - 1.0) / 251.0, 0.0, 1.0))
     rgb = (far + (near - far) * t[..., None]).round().astype(np.uint8)
-    for value, colour in ((0, palette.free), (INSCRIBED, palette.inscribed),
-                          (LETHAL, palette.lethal), (UNKNOWN, palette.unknown)):
+    for value, colour in (
+        (0, palette.free),
+        (INSCRIBED, palette.inscribed),
+        (LETHAL, palette.lethal),
+        (UNKNOWN, palette.unknown),
+    ):
         rgb[c == value] = colour
     rgb = np.flipud(rgb)
     if scale > 1:

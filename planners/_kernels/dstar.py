@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .edits import set_cells
 from .heap import _less2, heap2_pop, heap2_push
 from .search import edge_weight, octile
 
@@ -143,30 +144,6 @@ def compute_shortest_path(
 
 
 @njit(cache=True, nogil=True)
-def cell_mask(u, H, W, passable, corner_cutting):  # pragma: no cover - compiled
-    """Allowed-move bits of cell u (same rule as planners._graph.move_masks)."""
-    if not passable[u]:
-        return np.uint8(0)
-    r = u // W
-    c = u - r * W
-    dr = (-1, 1, 0, 0, -1, -1, 1, 1)
-    dc = (0, 0, -1, 1, -1, 1, -1, 1)
-    m = 0
-    for d in range(8):
-        nr = r + dr[d]
-        nc = c + dc[d]
-        if nr < 0 or nr >= H or nc < 0 or nc >= W:
-            continue
-        if not passable[nr * W + nc]:
-            continue
-        if d >= 4 and not corner_cutting:
-            if not passable[nr * W + c] or not passable[r * W + nc]:
-                continue
-        m |= 1 << d
-    return np.uint8(m)
-
-
-@njit(cache=True, nogil=True)
 def apply_changes(
     cells,
     values,
@@ -197,15 +174,7 @@ def apply_changes(
     """Set new cost values and passability of ``cells``, fix the moves around them and
     update the vertices whose edges changed (the 3 x 3 block around each cell)."""
     ha = 0.5 * alpha
-    for i in range(cells.shape[0]):
-        cval[cells[i]] = values[i]
-        passable[cells[i]] = ok[i]
-    for i in range(cells.shape[0]):
-        r = cells[i] // W
-        c = cells[i] - r * W
-        for rr in range(max(r - 1, 0), min(r + 2, H)):
-            for cc in range(max(c - 1, 0), min(c + 2, W)):
-                nbr[rr * W + cc] = cell_mask(rr * W + cc, H, W, passable, corner_cutting)
+    set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting)
     for i in range(cells.shape[0]):
         if state[0] + 10 > hk1.shape[0]:
             return False  # the caller grows the heap and applies all changes again
