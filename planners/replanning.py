@@ -18,15 +18,15 @@ import time
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from . import _core
 from ._core import Cell, Frame
+from ._editing import EditableMap
 from ._kernels.edits import edit_and_count_cheaper
 from ._kernels.search import MODE_LANDMARKS, MODE_NONE, MODE_OCTILE
 from .cost_model import CostModel
 from .costmap import Costmap
-from .errors import CostmapError, InvalidCellError
 from .landmarks import Landmarks
 from .planning import DEFAULT_LANDMARKS, DEFAULT_STRATEGY
 from .result import PlanResult
@@ -41,7 +41,7 @@ _KINDS = {
 }
 
 
-class Replanner:
+class Replanner(EditableMap):
     """Plans again and again on one map while its cells change.
 
     Parameters
@@ -80,72 +80,31 @@ class Replanner:
         landmarks: Landmarks | None = None,
     ) -> None:
         cm = _core.as_costmap(costmap)
-        self.model = _core.as_model(cost_model)
-        base = _core.graph_of(cm, self.model)
-        self._resolution, self._origin = cm.resolution, cm.origin
-        self._costs = np.array(cm.costs)
-        self._graph = base.mutable_copy()
+        self._init_map(cm, _core.as_model(cost_model))
         if landmarks is not None:
             landmarks.check(cm, self.model)
         self._landmarks = landmarks
         self._stale = False
         self.rebuilds = 0
-        self._map: Costmap | None = cm
-
-    @property
-    def costmap(self) -> Costmap:
-        """The map as it is now."""
-        if self._map is None:
-            self._map = Costmap(
-                self._costs.copy(), resolution=self._resolution, origin=self._origin
-            )
-        return self._map
 
     @property
     def tables_stale(self) -> bool:
         """True when an edit made a move cheaper since the tables were built."""
         return self._stale
 
-    def update_cells(self, cells: ArrayLike, costs: ArrayLike, *, frame: Frame = "cell") -> None:
-        """Set the uint8 cost of ``cells`` ((row, col), or (x, y) [m] with ``frame="world"``)
-        to ``costs`` (one value, or one per cell)."""
-        c = np.asarray(cells)
-        if c.ndim == 1:
-            c = c.reshape(1, -1)
-        if c.ndim != 2 or c.shape[1] != 2:
-            raise CostmapError(f"cells must be (N, 2), got shape {c.shape}")
-        if frame == "world":
-            c = self.costmap.world_to_cell(c.astype(np.float64))
-        c = c.astype(np.int64)
-        h, w = self._graph.shape
-        bad = (c[:, 0] < 0) | (c[:, 0] >= h) | (c[:, 1] < 0) | (c[:, 1] >= w)
-        if bad.any():
-            raise InvalidCellError(
-                f"cell {tuple(c[bad][0].tolist())} is outside the {h} x {w} grid"
-            )
-        v = np.broadcast_to(np.asarray(costs), (len(c),))
-        if not np.issubdtype(v.dtype, np.integer) or (v < 0).any() or (v > 255).any():
-            raise CostmapError("costs must be integers in 0..255 (uint8)")
-        self._apply(c[:, 0] * w + c[:, 1], v.astype(np.uint8))
-
-    def update(self, costmap: Costmap) -> None:
-        """Replace the map by ``costmap`` (same shape); only the changed cells are patched."""
-        if not isinstance(costmap, Costmap) or costmap.shape != self._graph.shape:
-            raise CostmapError(f"update needs a Costmap of shape {self._graph.shape}")
-        new = costmap.costs.ravel()
-        flat = np.flatnonzero(new != self._costs.ravel())
-        self._apply(flat, new[flat])
-
-    def _apply(self, flat: NDArray[np.int64], values: NDArray[np.uint8]) -> None:
-        if len(flat) == 0:
-            return
-        probe = Costmap(values.reshape(1, -1))
+    def _apply(
+        self,
+        flat: NDArray[np.int64],
+        values: NDArray[np.uint8],
+        cval: NDArray[np.float64],
+        ok: NDArray[np.bool_],
+    ) -> None:
         g = self._graph
         h, w = g.shape
         cheaper = edit_and_count_cheaper(
             flat,
-            self.model.cell_values(probe).ravel(),
-            self.model.passable(probe).ravel(),
+            cval,
+            ok,
             g.cval,
             g.passable_flat,
             g.nbr,
@@ -157,8 +116,6 @@ class Replanner:
             self.model.beta,
             self.model.corner_cutting,
         )
-        self._costs.ravel()[flat] = values
-        self._map = None
         if cheaper:
             self._stale = True
 
@@ -197,7 +154,7 @@ class Replanner:
         factor = 1.0 if planner == "dijkstra" else _core.weight_factor(weight)
         q = _core.prepare_on(
             self._graph,
-            self._view(),
+            self._view,
             start,
             goal,
             model=self.model,
@@ -211,23 +168,3 @@ class Replanner:
             return _core.run(q, planner, _core.bidirectional_kind(factor), mode, factor, lm, prep)
         kind = "uni" if planner in ("astar", "dijkstra") else _core.bidirectional_kind(factor)
         return _core.run(q, planner, kind, mode, factor)
-
-    def _view(self) -> Any:
-        return _MapView(self._costs, self._resolution, self._origin)
-
-
-class _MapView:
-    """What the planners' core reads of a costmap, over the replanner's own arrays."""
-
-    def __init__(
-        self, costs: NDArray[np.uint8], resolution: float, origin: tuple[float, float]
-    ) -> None:
-        self.costs = costs
-        self.resolution = resolution
-        self.origin = origin
-        self.shape = costs.shape
-
-    def world_to_cell(self, xy: ArrayLike) -> NDArray[np.int64]:
-        from .coords import world_to_cell
-
-        return world_to_cell(xy, self.resolution, self.origin)
