@@ -1,4 +1,4 @@
-"""Drawing the world with pygame: the only module that imports pygame (lazily).
+"""Drawing the env's world with pygame (imported lazily, as everywhere in :mod:`.rendering`).
 
 A frame shows the costmap with its inflated band, the shelves coloured by kind, the
 reference path and its waypoints, the look-ahead points, the lidar rays, the robot with
@@ -10,7 +10,6 @@ The canvas is a 24-bit RGB surface, so a frame is one contiguous copy of its pix
 from __future__ import annotations
 
 import math
-import os
 import weakref
 from typing import Any
 
@@ -21,7 +20,8 @@ from planners.pictures import costmap_rgb
 from warehouses import ShelfKind
 from warehouses.preview import SHELF_COLORS
 
-from .world import World
+from ..world import World
+from ._pygame import import_pygame, rgb_surface, surface_rgb
 
 __all__ = ["COLOURS", "Renderer"]
 
@@ -44,7 +44,6 @@ COLOURS: dict[str, tuple[int, int, int]] = {
 
 _SHELF_COLOUR = {"LARGE_SHELF": "large_shelf", "SMALL_SHELF": "small_shelf",
                  "OBJECT_AREA": "object_area"}
-_RGB_MASKS = (0x0000FF, 0x00FF00, 0xFF0000, 0)  # byte order R, G, B in memory
 
 
 class Renderer:
@@ -74,12 +73,9 @@ class Renderer:
     # -- pygame, lazily ---------------------------------------------------------------
     def _pygame(self) -> Any:
         if self._pg is None:
-            os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")  # no banner on stdout
-            import pygame
-
-            pygame.font.init()
+            pygame = import_pygame()
             self._pg = pygame
-            self._canvas = pygame.Surface(self.size, 0, 24, _RGB_MASKS)
+            self._canvas = rgb_surface(self.size)
             self._font = pygame.font.Font(None, 20)
         return self._pg
 
@@ -193,10 +189,7 @@ class Renderer:
 
     def frame(self, world: World, text: str = "") -> NDArray[np.uint8]:
         """The world as a new (H, W, 3) uint8 RGB array."""
-        canvas = self.draw(world, text)
-        w, h = self.size
-        buf = np.frombuffer(canvas.get_buffer(), dtype=np.uint8).reshape(h, canvas.get_pitch())
-        return buf[:, : 3 * w].reshape(h, w, 3).copy()
+        return surface_rgb(self.draw(world, text))
 
     def show(self, world: World, text: str = "") -> None:
         """Draw the world into a window and wait to keep ``fps``."""
