@@ -16,7 +16,17 @@ from numpy.typing import NDArray
 
 from . import _graph
 from ._kernels.bidirectional import bidir_search, nba_search, thesis_search
-from ._kernels.search import STATUS_HEAP_FULL, STATUS_NO_PATH, join, path_cost, trace, uni_search
+from ._kernels.search import (
+    MODE_LANDMARKS,
+    STATUS_BUDGET,
+    STATUS_HEAP_FULL,
+    STATUS_NO_PATH,
+    join,
+    octile,
+    path_cost,
+    trace,
+    uni_search,
+)
 from ._kernels.smoothing import smooth
 from .cost_model import CostModel
 from .costmap import INSCRIBED, LETHAL, UNKNOWN, Costmap
@@ -27,6 +37,12 @@ from .result import PlanResult
 #: Heap keys are g + (1 + TIE_BREAK) * h: among equal f the deeper node goes first, which
 #: cuts expansions several-fold on grids; the cost stays within a relative TIE_BREAK of optimal.
 TIE_BREAK = 1e-10
+#: MLB A* runs NBA* for at most NBA_BUDGET x (octile distance + 1) + NBA_BUDGET_FLOOR
+#: expansions, then the one-sided ALT search: NBA* is the better search on most queries but
+#: can wander over plateaus of equal-cost paths that ALT crosses straight (measured on the
+#: thesis warehouse at inflation radii 5, 8 and 12).
+NBA_BUDGET = 5
+NBA_BUDGET_FLOOR = 1000
 
 Cell = Sequence[float] | NDArray[Any]
 Frame = Literal["cell", "world"]
@@ -225,6 +241,10 @@ def run(
     ws = graph.workspace
     with ws.lock:
         t0 = time.perf_counter()
+        budget = -1
+        if kind == "nba" and mode == MODE_LANDMARKS:
+            budget = NBA_BUDGET * int(octile(s, t, graph.width) + 1) + NBA_BUDGET_FLOOR
+        expansions_before = 0
         while True:
             qid = ws.next_qid()
             heaps = (ws.heap_keys[0], ws.heap_vals[0], ws.heap_keys[1], ws.heap_vals[1])
@@ -239,6 +259,7 @@ def run(
                     ws.par[0],
                     ws.stamp[0],
                     ws.pot,
+                    ws.closed[0],
                     qid,
                     *heaps[:2],
                 )
@@ -259,7 +280,14 @@ def run(
                     ws.closed[0],
                     qid,
                     *heaps,
+                    budget if budget > 0 else 2**62,
                 )
+                if status == STATUS_BUDGET:
+                    # NBA* met a plateau it searches badly: the one-sided ALT search
+                    # finishes the query (both are exact; the budget bounds the waste).
+                    expansions_before += expansions
+                    kind = "uni"
+                    continue
             elif kind == "bi":
                 _, meet, expansions, status = bidir_search(
                     *gargs,
@@ -293,6 +321,7 @@ def run(
             if status != STATUS_HEAP_FULL:
                 break
             ws.grow_heaps(2 * ws.heap_capacity)
+        expansions += expansions_before
         if status == STATUS_NO_PATH:
             raise NoPathError(
                 f"goal {divmod(t, graph.width)} is unreachable from {divmod(s, graph.width)}"

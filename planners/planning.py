@@ -209,7 +209,10 @@ def mlb_astar(
     left; L is then optimal**, since every cheaper start-goal path would run through a cell
     that neither test could reject. Ties go to the deeper cell (heuristics scaled by
     1 + 1e-10 in the heap keys, the rejection tests use the true values), which keeps the
-    cost within a relative 1e-10 of optimal. With ``heuristic_weight=w > 1`` the search
+    cost within a relative 1e-10 of optimal. NBA* can wander over plateaus of equal-cost
+    paths that a one-sided search crosses straight; after 5 x (octile distance + 1) + 1000
+    expansions it hands the query to the one-sided ALT search (same heuristic, same
+    exactness), which bounds that waste. With ``heuristic_weight=w > 1`` the search
     switches to consistent average potentials ``p = (pi_t - pi_s) / 2`` scaled by w, which
     stop when ``top_f + top_r >= mu`` and give a cost of at most w x optimum.
 

@@ -12,6 +12,7 @@ from .heap import heap_pop, heap_push
 from .search import (
     MODE_LANDMARKS,
     MODE_NONE,
+    STATUS_BUDGET,
     STATUS_FOUND,
     STATUS_HEAP_FULL,
     STATUS_NO_PATH,
@@ -367,6 +368,7 @@ def nba_search(
     hvf,
     hkr,
     hvr,
+    budget,
 ):  # pragma: no cover - compiled
     """NBA* (Pijls & Post, 2009): bidirectional A* with full one-sided heuristics.
 
@@ -376,6 +378,7 @@ def nba_search(
     lower bound of the other side's smallest f (its top key / factor); otherwise it is
     expanded and closed for both sides. The search ends when one side has nothing left
     below L, and L is then optimal (within a relative factor - 1 from the tie break).
+    After ``budget`` expansions it gives up with STATUS_BUDGET.
     Returns (L, meet, expansions, status).
     """
     ha = 0.5 * alpha
@@ -425,6 +428,8 @@ def nba_search(
             if nf > 0 and gx + hkf[0] / factor - ht[x] >= best:
                 continue
         expansions += 1
+        if expansions > budget:
+            return best, meet, expansions, STATUS_BUDGET
         cu = cval[x]
         m = nbr[x]
         for d in range(8):

@@ -25,6 +25,7 @@ MODE_LANDMARKS = 2
 STATUS_FOUND = 0
 STATUS_NO_PATH = 1
 STATUS_HEAP_FULL = 2
+STATUS_BUDGET = 3
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -89,16 +90,18 @@ def uni_search(
     par,
     st,
     hc,
+    closed,
     qid,
     hk,
     hv,
 ):  # pragma: no cover - compiled
     """Best-first search from s to t with keys g + factor * h (factor >= 1).
 
-    Dijkstra (mode 0), A* (octile) or ALT (landmarks and octile). Labels are corrected when
-    a cheaper one is found (stale heap entries are skipped), so with a consistent h the cost
-    is at most factor * optimum. ``st[v] == qid`` marks v's g, par and hc as set this query.
-    Returns (g[t], expansions, status).
+    Dijkstra (mode 0), A* (octile) or ALT (landmarks and octile). A cell is expanded once
+    (``closed[v] == qid`` after): with a consistent h and no re-expansions the cost is at
+    most factor * optimum (weighted A*'s bound), and the tiny inconsistency of the tie-break
+    factor cannot set off waves of re-expansions. ``st[v] == qid`` marks v's g, par and hc
+    as set this query. Returns (g[t], expansions, status).
     """
     ha = 0.5 * alpha
     cap = hk.shape[0]
@@ -114,10 +117,11 @@ def uni_search(
         u = hv[0]
         n = heap_pop(hk, hv, n)
         gu = g[u]
-        if k != gu + hc[u]:
+        if closed[u] == qid or k != gu + hc[u]:
             continue
         if u == t:
             return gu, expansions, STATUS_FOUND
+        closed[u] = qid
         expansions += 1
         cu = cval[u]
         m = nbr[u]
@@ -125,6 +129,8 @@ def uni_search(
             if not (m >> d) & 1:
                 continue
             v = u + offs[d]
+            if closed[v] == qid:
+                continue
             cv = cval[v]
             ng = gu + edge_weight(steps[d], cu, cv, ha, beta)
             if st[v] != qid:

@@ -16,7 +16,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from random_problems import Problem, problems
-from reference import is_subsequence, polyline_length
+from reference import Reference, is_subsequence, polyline_length
 
 import planners
 from planners import Landmarks, NoPathError, PlanResult
@@ -189,3 +189,24 @@ def test_result_is_frozen_and_read_only():
         r.path[0, 0] = 3
     assert r.path_xy.shape == (len(r.path), 2)
     np.testing.assert_allclose(r.path_xy[0], cm.cell_to_world((0, 0)))
+
+
+def test_mlb_astar_fallback_after_the_nba_budget_is_exact(monkeypatch):
+    """With no NBA* budget at all every MLB A* query finishes in the one-sided ALT search."""
+    from planners import _core
+
+    monkeypatch.setattr(_core, "NBA_BUDGET", 0)
+    monkeypatch.setattr(_core, "NBA_BUDGET_FLOOR", 1)
+    rng = np.random.default_rng(5)
+    for _ in range(40):
+        occ = rng.random((30, 40)) < 0.25
+        cm = planners.Costmap.from_occupancy(occ, inflation=planners.ThesisInflation(radius=3))
+        ref = Reference(cm, planners.CostModel.thesis())
+        free = np.argwhere(cm.costs < 253)
+        s, t = (tuple(int(v) for v in free[i]) for i in rng.choice(len(free), 2, replace=False))
+        want = ref.costs_from([s])[0][t]
+        if np.isinf(want):
+            continue
+        r = planners.mlb_astar(cm, s, t)
+        assert r.cost == pytest.approx(want, rel=1e-9)
+        ref.assert_valid_path(r.path, s, t)
