@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 
-.PHONY: demo test install install-test lint bench clean
+.PHONY: demo test install install-test install-rl bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -21,8 +21,12 @@ install-test: $(PY)
 	$(PIP) install --quiet $(TORCH)
 	$(PIP) install --quiet -e ".[test]"
 
+install-rl: $(PY)
+	$(PIP) install --quiet $(TORCH)
+	$(PIP) install --quiet -e ".[rl]"
+
 demo: install
-	$(PY) -m benchmarks.planners --quick
+	$(PY) -m mlb_nav_env.cli demo
 
 test: install-test
 	$(PY) -m ruff check .

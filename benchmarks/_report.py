@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
+from mlb_nav_env.jobs._common import markdown
 
-def markdown(header: list[str], rows: list[list[str]]) -> str:
-    """A markdown table."""
-    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    out += ["| " + " | ".join(r) + " |" for r in rows]
-    return "\n".join(out)
+__all__ = ["check", "markdown"]
 
 
 def check(label: str, ok: bool, detail: str) -> str:

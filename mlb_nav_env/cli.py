@@ -16,6 +16,9 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
+from .jobs import bench, demo, evaluate, record, train
+from .viewer import command as view
+
 __all__ = ["build_parser", "main"]
 
 
@@ -68,7 +71,15 @@ def _cmd_map_export(args: argparse.Namespace) -> int:
 
 # -- the parser ----------------------------------------------------------------------------
 
-_SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [_add_map]
+_SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
+    _add_map,
+    demo._add_demo,
+    bench._add_bench,
+    evaluate._add_eval,
+    train._add_train,
+    record._add_record,
+    view._add_view,
+]
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,120 @@
+"""Helpers shared by the jobs: output folders, env construction, policies, tables."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+#: The environment id with its module, importable by subprocess workers.
+ENV_ID = "mlb_nav_env:MLBWarehouse-v0"
+
+Policy = Callable[[Any], Any]
+
+
+def headless() -> None:
+    """Let pygame (used by ``env.render()``) run without a display."""
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
+
+
+def out_dir(path: str | os.PathLike[str]) -> Path:
+    """The output folder, created if missing."""
+    p = Path(path)
+    p.mkdir(parents=True, exist_ok=True)
+    return p
+
+
+def markdown(header: list[str], rows: list[list[str]]) -> str:
+    """A markdown table (the benchmark scripts use this one too)."""
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def parse_kv(items: list[str]) -> dict[str, Any]:
+    """``["a=1", "b=text"]`` -> ``{"a": 1, "b": "text"}`` (values parsed as JSON when they
+    can be)."""
+    import json
+
+    out: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise ValueError(f"expected NAME=VALUE, got {item!r}")
+        k, v = item.split("=", 1)
+        try:
+            out[k] = json.loads(v)
+        except json.JSONDecodeError:
+            out[k] = v
+    return out
+
+
+def write_csv(path: Path, header: list[str], rows: list[list[Any]]) -> Path:
+    """Write rows as CSV."""
+    import csv
+
+    with path.open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        w.writerows(rows)
+    return path
+
+
+@dataclass(frozen=True)
+class LoadedPolicy:
+    """An SB3 model with its optional observation normalisation, as ``obs -> action``."""
+
+    model: Any
+    normalizer: Any = None
+
+    def __call__(self, obs: Any) -> Any:
+        import numpy as np
+
+        o = np.asarray(obs, dtype=np.float32)
+        if self.normalizer is not None:
+            o = self.normalizer.normalize_obs(o)
+        return self.model.predict(o, deterministic=True)[0]
+
+
+def stats_path(model_path: Path) -> Path:
+    """Where the VecNormalize statistics of a model live: ``<stem>.vecnormalize.pkl``."""
+    return model_path.with_name(model_path.stem + ".vecnormalize.pkl")
+
+
+def load_policy(path: str | os.PathLike[str], env_kwargs: dict[str, Any] | None = None
+                ) -> LoadedPolicy:
+    """Load an SB3 model (PPO or SAC, by trying both) and its normalisation statistics.
+
+    Raises
+    ------
+    ValueError
+        When the file does not exist or is not an SB3 model.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ValueError(f"no policy file {str(p)!r}")
+    from stable_baselines3 import PPO, SAC
+
+    model = None
+    errors = []
+    for cls in (PPO, SAC):
+        try:
+            model = cls.load(p, device="cpu")
+            break
+        except Exception as e:  # try the next algorithm
+            errors.append(f"{cls.__name__}: {e}")
+    if model is None:
+        raise ValueError(f"{str(p)!r} is not a PPO or SAC model ({'; '.join(errors)})")
+    normalizer = None
+    sp = stats_path(p)
+    if sp.is_file():
+        import gymnasium as gym
+        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+        kwargs = dict(env_kwargs or {})
+        venv = DummyVecEnv([lambda: gym.make(ENV_ID, **kwargs)])
+        normalizer = VecNormalize.load(str(sp), venv)
+        normalizer.training = False
+    return LoadedPolicy(model, normalizer)

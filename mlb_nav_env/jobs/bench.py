@@ -1,0 +1,360 @@
+"""``mlb-nav bench``: the thesis's Table 2 reproduced honestly.
+
+Every planner runs on the same costmap and cost model (the thesis's: inflation radius 5
+cells at 0.05 m/cell, alpha = 1/25, beta = 5): MLB A* (exact), bidirectional A*, A*,
+Dijkstra, MLB A* as the thesis published it (``variant="thesis"``, not optimal) and
+scipy's Dijkstra on the CSR graph of :func:`planners.to_csgraph` as an outside reference
+for the optimum. Times are medians over repeats with the JIT warm; the landmark
+preprocessing is timed separately, once per map.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = ["BENCH_PLANNERS", "THESIS_SECONDS", "BenchQuery", "BenchRow", "bench",
+           "bench_queries", "markdown_report", "save_overlays"]
+
+#: Rows of the table, in order; "scipy" is the outside reference.
+BENCH_PLANNERS = ("mlb_astar", "bidirectional_astar", "astar", "dijkstra",
+                  "mlb_astar[thesis]", "scipy")
+#: The thesis's published path-finding times [s] (pure Python, dict and heapq), per
+#: ``(layout, query)``. Environments 2 and 3 report one trip each; we take our ``long``
+#: queries of ``open`` and ``corridors`` for them (the thesis gives no coordinates).
+THESIS_SECONDS: dict[tuple[str, str], dict[str, float]] = {
+    ("thesis", "long"): {"mlb_astar": 1.187, "astar": 2.217, "dijkstra": 1.571,
+                         "bidirectional_astar": 1.637},
+    ("thesis", "medium"): {"mlb_astar": 0.249, "astar": 1.574, "dijkstra": 1.607,
+                           "bidirectional_astar": 1.085},
+    ("thesis", "short"): {"mlb_astar": 0.143, "astar": 1.097, "dijkstra": 1.317,
+                          "bidirectional_astar": 1.061},
+    ("open", "long"): {"mlb_astar": 0.070, "astar": 0.217, "dijkstra": 0.107,
+                       "bidirectional_astar": 0.211},
+    ("corridors", "long"): {"mlb_astar": 0.165, "astar": 0.431, "dijkstra": 0.185,
+                            "bidirectional_astar": 0.470},
+}
+_TEST_NAMES = {("thesis", "long"): "Test 1", ("thesis", "medium"): "Test 2",
+               ("thesis", "short"): "Test 3", ("open", "long"): "Env 2",
+               ("corridors", "long"): "Env 3"}
+
+
+@dataclass(frozen=True)
+class BenchQuery:
+    """One start-goal query on one map.
+
+    Attributes
+    ----------
+    map : str
+        Map name (a layout name or the YAML's stem).
+    name : str
+        Query name (``long``, ``medium``, ``short`` or ``custom``).
+    costmap : planners.Costmap
+    start, goal : tuple of int
+        Cells ``(row, col)``.
+    """
+
+    map: str
+    name: str
+    costmap: Any
+    start: tuple[int, int]
+    goal: tuple[int, int]
+
+    @property
+    def label(self) -> str:
+        test = _TEST_NAMES.get((self.map, self.name))
+        return f"{self.map} {self.name}" + (f" ({test})" if test else "")
+
+    @property
+    def thesis_seconds(self) -> dict[str, float]:
+        return THESIS_SECONDS.get((self.map, self.name), {})
+
+
+@dataclass(frozen=True)
+class BenchRow:
+    """One planner on one query. ``seconds`` is the median query time [s]; ``gap`` the
+    relative cost gap to scipy's optimum; ``speedup`` the thesis's time over ours (nan
+    where the thesis has no figure). ``result`` is the planner's last PlanResult (None
+    for scipy)."""
+
+    query: BenchQuery
+    planner: str
+    seconds: float
+    expansions: int
+    cost: float
+    length: float
+    max_cost: int
+    gap: float
+    speedup: float
+    result: Any = None
+
+
+@dataclass(frozen=True)
+class BenchReport:
+    """All rows, and the landmark preprocessing time per map [s]."""
+
+    rows: tuple[BenchRow, ...]
+    landmark_seconds: dict[str, float]
+    repeats: int
+
+    def rows_of(self, query: BenchQuery) -> list[BenchRow]:
+        return [r for r in self.rows if r.query is query]
+
+    @property
+    def queries(self) -> list[BenchQuery]:
+        seen: list[BenchQuery] = []
+        for r in self.rows:
+            if not any(q is r.query for q in seen):
+                seen.append(r.query)
+        return seen
+
+
+def bench_queries(layouts: Sequence[str] = ("thesis", "open", "corridors"), *,
+                  resolution: float = 0.05, inflation_radius: int = 5,
+                  map_path: str | None = None, start: Sequence[float] | None = None,
+                  goal: Sequence[float] | None = None) -> list[BenchQuery]:
+    """The named queries of ``layouts`` and, with ``map_path``, the query ``start`` ->
+    ``goal`` [m] on that ROS map_server YAML (its own resolution)."""
+    import warehouses
+
+    out = []
+    for name in layouts:
+        layout = warehouses.generate(name)
+        cm = layout.to_costmap(resolution=resolution, inflation_radius=inflation_radius)
+        for qname, (s, g) in layout.queries.items():
+            out.append(BenchQuery(name, qname, cm, _cell(cm, s), _cell(cm, g)))
+    if map_path is not None:
+        if start is None or goal is None:
+            raise ValueError("--map needs --start X Y and --goal X Y [m]")
+        cm = warehouses.load_map(map_path).to_costmap(inflation_radius=inflation_radius)
+        out.append(BenchQuery(Path(map_path).stem, "custom", cm, _cell(cm, start),
+                              _cell(cm, goal)))
+    elif start is not None or goal is not None:
+        raise ValueError("--start and --goal need --map")
+    return out
+
+
+def _cell(cm: Any, xy: Sequence[float]) -> tuple[int, int]:
+    if len(xy) != 2 or not all(math.isfinite(float(v)) for v in xy):
+        raise ValueError(f"a point must be a finite (x, y) [m], got {xy!r}")
+    rc = cm.world_to_cell(tuple(float(v) for v in xy))
+    r, c = int(rc[0]), int(rc[1])
+    if not cm.in_bounds((r, c)):
+        raise ValueError(f"the point {tuple(xy)} m lies outside the map")
+    return r, c
+
+
+def _run(q: BenchQuery, planner: str, model: Any, landmarks: Any) -> Any:
+    import planners
+
+    if planner == "mlb_astar[thesis]":
+        return planners.mlb_astar(q.costmap, q.start, q.goal, cost_model=model,
+                                  variant="thesis")
+    if planner == "mlb_astar":
+        return planners.mlb_astar(q.costmap, q.start, q.goal, cost_model=model,
+                                  landmarks=landmarks)
+    return planners.plan(q.costmap, q.start, q.goal, planner, cost_model=model)
+
+
+def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = False
+          ) -> BenchReport:
+    """Time every planner of :data:`BENCH_PLANNERS` on every query.
+
+    Examples
+    --------
+    >>> rep = bench(bench_queries(["open"]), repeats=1)  # doctest: +SKIP
+    >>> {r.planner: round(r.gap, 9) for r in rep.rows if r.query.name == "long"}
+    ... # doctest: +SKIP
+    """
+    import numpy as np
+    from scipy.sparse.csgraph import dijkstra as scipy_dijkstra
+    from tqdm import tqdm
+
+    import planners
+
+    if repeats < 1:
+        raise ValueError(f"repeats must be >= 1, got {repeats}")
+    model = planners.CostModel.thesis()
+    rows: list[BenchRow] = []
+    landmark_seconds: dict[str, float] = {}
+    tables: dict[int, tuple[Any, Any]] = {}
+    bar = tqdm(total=len(queries) * len(BENCH_PLANNERS), desc="bench", unit="run",
+               disable=not progress, leave=False)
+    for q in queries:
+        key = id(q.costmap)
+        if key not in tables:
+            planners.Landmarks.build(q.costmap, model)  # compiles the kernels once
+            lm = planners.Landmarks.build(q.costmap, model)
+            landmark_seconds[q.map] = lm.seconds
+            tables[key] = (lm, planners.to_csgraph(q.costmap, model))
+            for p in BENCH_PLANNERS[:-1]:  # warm every kernel on this map
+                _run(q, p, model, lm)
+        lm, csr = tables[key]
+        w = q.costmap.shape[1]
+        ts = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            d = scipy_dijkstra(csr, indices=q.start[0] * w + q.start[1])
+            ts.append(time.perf_counter() - t0)
+        optimum = float(d[q.goal[0] * w + q.goal[1]])
+        if not math.isfinite(optimum):
+            raise ValueError(f"{q.label}: the goal is unreachable from the start")
+        thesis = q.thesis_seconds
+        per_query = []
+        for p in BENCH_PLANNERS[:-1]:
+            times = []
+            for _ in range(repeats):
+                r = _run(q, p, model, lm)
+                times.append(r.seconds)
+            t = float(np.median(times))
+            per_query.append(BenchRow(q, p, t, r.expansions, r.cost, r.length, r.max_cost,
+                                      abs(r.cost - optimum) / optimum,
+                                      thesis[p] / t if p in thesis else math.nan, r))
+            bar.update(1)
+        rows += per_query
+        rows.append(BenchRow(q, "scipy", float(np.median(ts)), int(np.isfinite(d).sum()),
+                             optimum, math.nan, -1, 0.0, math.nan))
+        bar.update(1)
+    bar.close()
+    return BenchReport(tuple(rows), landmark_seconds, repeats)
+
+
+def recommended(rows: Sequence[BenchRow]) -> str:
+    """The thesis's GUI rule: the planner with the lowest 0.5 x normalised time + 0.5 x
+    normalised length (each divided by its maximum over the planners compared)."""
+    cands = [r for r in rows if r.result is not None]
+    tmax = max(r.seconds for r in cands)
+    lmax = max(r.length for r in cands)
+    score = {r.planner: 0.5 * r.seconds / tmax + 0.5 * r.length / lmax for r in cands}
+    return min(score, key=score.__getitem__)
+
+
+def ranking(rows: Sequence[BenchRow]) -> list[str]:
+    """A plain ranking: the optimal planners (gap <= 1e-9) by time, then the others by
+    cost."""
+    cands = [r for r in rows if r.result is not None]
+    exact = sorted((r for r in cands if r.gap <= 1e-9), key=lambda r: r.seconds)
+    rest = sorted((r for r in cands if r.gap > 1e-9), key=lambda r: (r.cost, r.seconds))
+    return [r.planner for r in exact + rest]
+
+
+def _ms(x: float) -> str:
+    return f"{x * 1e3:.3f}" if x < 0.1 else f"{x * 1e3:.1f}"
+
+
+def markdown_report(report: BenchReport) -> str:
+    """The table (one row per query and planner), the recommendation and ranking per
+    query, and the landmark preprocessing times."""
+    from ._common import markdown
+
+    header = ["query", "planner", "median ms", "expanded", "cost", "length m",
+              "max cost", "gap to optimum", "thesis s", "speed-up vs thesis"]
+    rows = []
+    for r in report.rows:
+        thesis = r.query.thesis_seconds.get(r.planner)
+        rows.append([
+            r.query.label, r.planner, _ms(r.seconds), f"{r.expansions:,}", f"{r.cost:.3f}",
+            "" if math.isnan(r.length) else f"{r.length:.2f}",
+            "" if r.max_cost < 0 else str(r.max_cost), f"{r.gap:.1e}",
+            "" if thesis is None else f"{thesis:.3f}",
+            "" if math.isnan(r.speedup) else f"{r.speedup:,.0f}x",
+        ])
+    out = [markdown(header, rows), ""]
+    rec_rows = []
+    for q in report.queries:
+        rs = report.rows_of(q)
+        rec_rows.append([q.label, recommended(rs), " > ".join(ranking(rs))])
+    out += [markdown(["query", "recommended (0.5 time + 0.5 length)",
+                      "plain ranking (optimal by time, then by cost)"], rec_rows), ""]
+    out.append("Landmark preprocessing (16 landmarks, once per map, not in the times): "
+               + ", ".join(f"{m} {s:.3f} s" for m, s in report.landmark_seconds.items())
+               + f". Median of {report.repeats} repeats, JIT warm; scipy = single-source "
+               "Dijkstra on the CSR graph (whole table), expanded = cells it reached.")
+    return "\n".join(out)
+
+
+def overlay(query: BenchQuery, rows: Sequence[BenchRow], scale: int = 1) -> Any:
+    """The costmap (inflated band shown) with every planner's path in the thesis's colours,
+    start (green) and goal (red) marked, and a legend."""
+    import numpy as np
+    from PIL import Image, ImageDraw
+
+    from planners.pictures import PLANNER_COLOURS, plan_picture
+
+    results = [r.result for r in rows if r.result is not None]
+    # Draw the thesis variant first so the exact planners' paths lie on top.
+    results.sort(key=lambda r: r.planner != "mlb_astar[thesis]")
+    results.sort(key=lambda r: r.planner == "mlb_astar")
+    img = plan_picture(query.costmap, results, scale=scale, width=2)
+    legend_h = 18 * (len(results) + 1) + 8
+    pic = Image.new("RGB", (img.shape[1], img.shape[0] + legend_h), (255, 255, 255))
+    pic.paste(Image.fromarray(img), (0, 0))
+    draw = ImageDraw.Draw(pic)
+    y = img.shape[0] + 6
+    draw.text((8, y), f"{query.label}: start green, goal red", fill=(0, 0, 0))
+    by_name = {r.planner: r for r in rows}
+    for res in sorted(results, key=lambda r: BENCH_PLANNERS.index(r.planner)):
+        y += 18
+        row = by_name[res.planner]
+        colour = PLANNER_COLOURS.get(res.planner, (0, 0, 0))
+        draw.rectangle([8, y + 3, 26, y + 11], fill=colour)
+        draw.text((32, y), f"{res.planner}: {row.length:.2f} m, cost {row.cost:.2f}, "
+                  f"{_ms(row.seconds)} ms", fill=(0, 0, 0))
+    return np.asarray(pic)
+
+
+def save_overlays(report: BenchReport, out: str | Path, scale: int = 1) -> list[Path]:
+    """One PNG per query, ``<out>/bench_<map>_<query>.png``."""
+    from planners.pictures import save_png
+
+    from ._common import out_dir
+
+    folder = out_dir(out)
+    return [save_png(overlay(q, report.rows_of(q), scale), folder / f"bench_{q.map}_{q.name}.png")
+            for q in report.queries]
+
+
+# -- mlb-nav bench -------------------------------------------------------------------------
+
+
+def _add_bench(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "bench", help="the thesis's planner comparison (Table 2) reproduced honestly",
+        description=("Time MLB A*, bidirectional A*, A*, Dijkstra, MLB A* as the thesis "
+                     "published it and scipy's Dijkstra on the named queries of the layouts "
+                     "(thesis = Tests 1-3) and on --map with --start/--goal. Prints a "
+                     "markdown table; writes it and one PNG overlay per query under --out."))
+    p.add_argument("--layouts", nargs="*", default=["thesis", "open", "corridors"],
+                   help="layouts whose named queries run (default: thesis open corridors)")
+    p.add_argument("--map", default=None, help="a ROS map_server YAML")
+    p.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"), help="[m], with --map")
+    p.add_argument("--goal", type=float, nargs=2, metavar=("X", "Y"), help="[m], with --map")
+    p.add_argument("--repeats", type=int, default=7, help="repeats per query (default 7)")
+    p.add_argument("--resolution", type=float, default=0.05, help="[m/cell] of the layouts")
+    p.add_argument("--inflation-radius", type=int, default=5, help="[cells] (default 5)")
+    p.add_argument("--out", default="out")
+    p.set_defaults(func=_cmd_bench)
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    queries = bench_queries(args.layouts, resolution=args.resolution,
+                            inflation_radius=args.inflation_radius, map_path=args.map,
+                            start=args.start, goal=args.goal)
+    if not queries:
+        raise ValueError("nothing to run: give --layouts or --map")
+    report = bench(queries, repeats=args.repeats, progress=True)
+    text = markdown_report(report)
+    print(text)
+    from ._common import out_dir
+
+    out = out_dir(args.out)
+    (out / "bench.md").write_text(text + "\n")
+    print(f"\nwrote {out / 'bench.md'}")
+    for path in save_overlays(report, out):
+        print(f"wrote {path}")
+    return 0

@@ -1,0 +1,83 @@
+"""``mlb-nav demo`` (and ``make demo``): the planner comparison on the thesis warehouse,
+quick settings, then one scripted episode of ``MLBWarehouse-v0``.
+
+Writes ``<out>/planners.png`` (every planner's path over the warehouse, the thesis's
+figure, on Test 1), ``<out>/episode.gif`` and ``<out>/demo.md`` (the table).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+__all__ = ["DemoResult", "run_demo"]
+
+
+@dataclass(frozen=True)
+class DemoResult:
+    """The bench report and episode of the demo, and the files it wrote."""
+
+    report: Any
+    episode: Any
+    table: str
+    planners_png: Path
+    episode_gif: Path
+    table_md: Path
+
+
+def run_demo(out: str | Path = "out", *, repeats: int = 3, layout: str = "thesis",
+             progress: bool = False) -> DemoResult:
+    """Run the demo and write its files under ``out``.
+
+    Examples
+    --------
+    >>> r = run_demo("out")  # doctest: +SKIP
+    >>> r.planners_png.name, r.episode.success  # doctest: +SKIP
+    ('planners.png', True)
+    """
+    from planners.pictures import save_png
+
+    from ._common import out_dir
+    from .bench import bench, bench_queries, markdown_report, overlay
+    from .record import record_episode
+
+    folder = out_dir(out)
+    queries = bench_queries([layout])
+    report = bench(queries, repeats=repeats, progress=progress)
+    table = markdown_report(report)
+    first = report.queries[0]
+    png = save_png(overlay(first, report.rows_of(first)), folder / "planners.png")
+    md = folder / "demo.md"
+    md.write_text(table + "\n")
+    gif, ep = record_episode(folder / "episode.gif", layout=layout, query=first.name)
+    return DemoResult(report, ep, table, png, gif, md)
+
+
+# -- mlb-nav demo --------------------------------------------------------------------------
+
+
+def _add_demo(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "demo", help="the planner comparison on the thesis warehouse and one scripted episode",
+        description=("Run the planner comparison on the thesis warehouse's Tests 1-3 (quick "
+                     "settings) and one scripted episode of MLBWarehouse-v0 on Test 1; print "
+                     "the table and write planners.png, episode.gif and demo.md under --out."))
+    p.add_argument("--repeats", type=int, default=3, help="repeats per query (default 3)")
+    p.add_argument("--out", default="out")
+    p.set_defaults(func=_cmd_demo)
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    from .record import outcome
+
+    r = run_demo(args.out, repeats=args.repeats, progress=True)
+    print(r.table)
+    ep = r.episode
+    print(f"\nscripted episode on {ep.layout}: {outcome(ep)} after {ep.steps} steps, "
+          f"reference path {ep.path_length:.1f} m ({ep.planner}, planned in "
+          f"{ep.planning_time * 1e3:.2f} ms)")
+    for path in (r.table_md, r.planners_png, r.episode_gif):
+        print(f"wrote {path}")
+    return 0

@@ -1,0 +1,313 @@
+"""``mlb-nav eval``: seeded evaluation episodes of the scripted controller per planner, or
+of a trained SB3 policy, in parallel worker processes.
+
+Episode ``i`` of every planner uses the reset seed ``seed + i``, so every planner (and a
+policy) drives the same trips, and the figures do not depend on how many workers run
+them: each episode depends only on its seed. Only the planning times are wall clock.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ._common import ENV_ID, parse_kv
+
+__all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners"]
+
+#: Default first seed: away from the training workers' seeds (0..n_envs-1) and the
+#: checkpoint-selection seeds of ``mlb-nav train``.
+DEFAULT_SEED = 1000
+
+
+@dataclass(frozen=True)
+class EpisodeRecord:
+    """One episode. Times in seconds, lengths in metres."""
+
+    agent: str
+    planner: str
+    seed: int
+    layout: str
+    success: bool
+    collision: bool
+    timeout: bool
+    steps: int
+    episode_time: float
+    driven_length: float
+    reference_length: float
+    planning_time: float
+    episode_return: float
+
+
+@dataclass(frozen=True)
+class AgentSummary:
+    """The figures of one agent (a planner with the scripted controller, or a policy)."""
+
+    agent: str
+    episodes: int
+    successes: int
+    collisions: int
+    timeouts: int
+    mean_time: float
+    mean_time_success: float
+    driven_length: float
+    reference_length: float
+    planning_median: float
+    planning_p95: float
+
+    @property
+    def success_rate(self) -> float:
+        return self.successes / self.episodes if self.episodes else math.nan
+
+
+@dataclass(frozen=True)
+class EvalReport:
+    """Every episode, in (agent, seed) order."""
+
+    records: tuple[EpisodeRecord, ...]
+    agents: tuple[str, ...] = field(default=())
+
+    def of(self, agent: str) -> list[EpisodeRecord]:
+        return [r for r in self.records if r.agent == agent]
+
+    def summary(self, agent: str) -> AgentSummary:
+        import numpy as np
+
+        rs = self.of(agent)
+        ok = [r for r in rs if r.success]
+        plan = [r.planning_time for r in rs]
+        return AgentSummary(
+            agent, len(rs), len(ok), sum(r.collision for r in rs), sum(r.timeout for r in rs),
+            float(np.mean([r.episode_time for r in rs])) if rs else math.nan,
+            float(np.mean([r.episode_time for r in ok])) if ok else math.nan,
+            float(np.mean([r.driven_length for r in ok])) if ok else math.nan,
+            float(np.mean([r.reference_length for r in ok])) if ok else math.nan,
+            float(np.median(plan)) if plan else math.nan,
+            float(np.percentile(plan, 95)) if plan else math.nan)
+
+    def summaries(self) -> list[AgentSummary]:
+        return [self.summary(a) for a in self.agents]
+
+    def time_ratio(self, agent: str, reference: str) -> float:
+        """Mean time to goal of ``agent`` over that of ``reference`` on the seeds both
+        reached the goal in (nan when there are none)."""
+        import numpy as np
+
+        ref = {r.seed: r.episode_time for r in self.of(reference) if r.success}
+        pairs = [(r.episode_time, ref[r.seed]) for r in self.of(agent)
+                 if r.success and r.seed in ref]
+        if not pairs:
+            return math.nan
+        a, b = np.array(pairs).T
+        return float(a.mean() / b.mean())
+
+
+@dataclass(frozen=True)
+class _Task:
+    agent: str
+    planner: str
+    policy: str | None
+    seeds: tuple[int, ...]
+    env_kwargs: dict[str, Any]
+
+
+def _run_task(task: _Task) -> list[EpisodeRecord]:
+    """Run the task's episodes in this process (one env, one policy)."""
+    import gymnasium as gym
+
+    import mlb_nav_env
+
+    from ._common import load_policy
+
+    env = gym.make(ENV_ID, planner=task.planner, **task.env_kwargs)
+    if task.policy is not None:
+        import torch
+
+        torch.set_num_threads(1)
+        policy = load_policy(task.policy, {"planner": task.planner, **task.env_kwargs})
+    else:
+        policy = mlb_nav_env.PurePursuit.for_env(env)
+    world = env.unwrapped.world
+    dt = env.unwrapped.config.dt
+    out = []
+    try:
+        env.reset(seed=task.seeds[0])  # warm-up: compiles the planner, builds the scene
+        for seed in task.seeds:
+            obs, info = env.reset(seed=seed)
+            x, y, _ = world.pose
+            driven = total = 0.0
+            steps = 0
+            terminated = truncated = False
+            last = info
+            while not (terminated or truncated):
+                obs, reward, terminated, truncated, last = env.step(policy(obs))
+                nx, ny, _ = world.pose
+                driven += math.hypot(nx - x, ny - y)
+                x, y = nx, ny
+                total += float(reward)
+                steps += 1
+            out.append(EpisodeRecord(
+                task.agent, task.planner, int(seed), str(info["layout"]),
+                bool(last["is_success"]), bool(last["collision"]),
+                bool(truncated and not terminated), steps, steps * dt, driven,
+                float(info["path_length"]), float(info["planning_time"]), total))
+    finally:
+        env.close()
+    return out
+
+
+def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int = 20,
+                      seed: int = DEFAULT_SEED, workers: int = 1,
+                      policy: str | None = None, scripted: bool = True,
+                      env_kwargs: dict[str, Any] | None = None,
+                      progress: bool = False) -> EvalReport:
+    """Run ``episodes`` seeded episodes (seeds ``seed .. seed + episodes - 1``) per agent.
+
+    Agents: the scripted controller with each of ``planners`` (when ``scripted``), and the
+    SB3 ``policy`` (on the first planner's reference paths) when given. With
+    ``workers > 1`` the episodes run in ``spawn`` worker processes, which re-import the
+    main module: call it from a file under ``if __name__ == "__main__":`` (not from
+    ``python -`` or an interactive session).
+
+    Examples
+    --------
+    >>> rep = evaluate_planners(["mlb_astar", "astar"], episodes=2,
+    ...                         env_kwargs={"layout": "open"})
+    >>> [s.successes for s in rep.summaries()]
+    [2, 2]
+    """
+    import planners as _planners
+
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    for p in planners:
+        if p not in _planners.PLANNERS:
+            raise ValueError(f"unknown planner {p!r}; choose from {sorted(_planners.PLANNERS)}")
+    if not planners:
+        raise ValueError("give at least one planner")
+    kwargs = dict(env_kwargs or {})
+    kwargs.pop("planner", None)
+    agents: list[tuple[str, str, str | None]] = []
+    if scripted:
+        agents += [(p, p, None) for p in planners]
+    if policy is not None:
+        agents.append((f"policy {Path(policy).name}", planners[0], str(policy)))
+    if not agents:
+        raise ValueError("nothing to evaluate: scripted is off and no policy is given")
+    seeds = list(range(seed, seed + episodes))
+    chunk = max(1, math.ceil(episodes / (2 * workers)))
+    tasks = [_Task(a, p, pol, tuple(seeds[i:i + chunk]), kwargs)
+             for a, p, pol in agents for i in range(0, episodes, chunk)]
+    from tqdm import tqdm
+
+    bar = tqdm(total=len(agents) * episodes, desc="episodes", unit="ep",
+               disable=not progress, leave=False)
+    results: list[EpisodeRecord] = []
+    if workers == 1:
+        for t in tasks:
+            results += _run_task(t)
+            bar.update(len(t.seeds))
+    else:
+        import multiprocessing as mp
+
+        with mp.get_context("spawn").Pool(min(workers, len(tasks))) as pool:
+            for part in pool.imap_unordered(_run_task, tasks):
+                results += part
+                bar.update(len(part))
+    bar.close()
+    order = {a: i for i, (a, _, _) in enumerate(agents)}
+    results.sort(key=lambda r: (order[r.agent], r.seed))
+    return EvalReport(tuple(results), tuple(a for a, _, _ in agents))
+
+
+def markdown_table(report: EvalReport) -> str:
+    """One row per agent."""
+    from ._common import markdown
+
+    rows = []
+    scripted = report.agents[0]
+    for s in report.summaries():
+        ratio = report.time_ratio(s.agent, scripted)
+        rows.append([s.agent, f"{s.successes}/{s.episodes} ({s.success_rate:.0%})",
+                     str(s.collisions), str(s.timeouts), f"{s.mean_time:.1f}",
+                     f"{s.mean_time_success:.1f}",
+                     "" if math.isnan(ratio) or s.agent == scripted else f"{ratio:.1%}",
+                     f"{s.driven_length:.1f} / {s.reference_length:.1f}",
+                     f"{s.planning_median * 1e3:.2f}", f"{s.planning_p95 * 1e3:.2f}"])
+    return markdown(["agent", "success", "collisions", "time-outs", "mean episode s",
+                     "mean time to goal s", f"time to goal vs {scripted} (paired)",
+                     "driven / reference m", "planning median ms", "planning p95 ms"], rows)
+
+
+def save_outputs(report: EvalReport, out: str | Path) -> list[Path]:
+    """``eval.csv`` (every episode), ``eval.md`` (the table) and ``eval.png`` (success
+    rate and median planning time per agent)."""
+    from planners.pictures import PLANNER_COLOURS, save_png
+
+    from ._common import out_dir, write_csv
+    from ._plot import bar_charts
+
+    folder = out_dir(out)
+    header = list(asdict(report.records[0]))
+    csv = write_csv(folder / "eval.csv", header,
+                    [list(asdict(r).values()) for r in report.records])
+    md = folder / "eval.md"
+    md.write_text(markdown_table(report) + "\n")
+    sums = report.summaries()
+    colours = [PLANNER_COLOURS.get(s.agent, (90, 90, 90)) for s in sums]
+    labels = [s.agent if len(s.agent) < 20 else s.agent[:18] + ".." for s in sums]
+    png = save_png(bar_charts(labels, [
+        ("success rate", "share of episodes", [s.success_rate for s in sums]),
+        ("planning time (median)", "ms", [s.planning_median * 1e3 for s in sums])],
+        colours), folder / "eval.png")
+    return [csv, md, png]
+
+
+# -- mlb-nav eval --------------------------------------------------------------------------
+
+
+def _add_eval(sub: argparse._SubParsersAction) -> None:
+    import os
+
+    p = sub.add_parser(
+        "eval", help="seeded evaluation episodes: scripted controller per planner, or a policy",
+        description=("Run --episodes seeded episodes (seeds S..S+N-1) of MLBWarehouse-v0 per "
+                     "planner with the scripted pure-pursuit controller, or with a trained SB3 "
+                     "policy (--policy), over worker processes. Writes eval.csv, eval.md and "
+                     "eval.png under --out."))
+    p.add_argument("--planners", nargs="+", default=["mlb_astar", "bidirectional_astar",
+                                                      "astar", "dijkstra"])
+    p.add_argument("--episodes", type=int, default=50)
+    p.add_argument("--seed", type=int, default=DEFAULT_SEED,
+                   help=f"seed of the first episode (default {DEFAULT_SEED})")
+    p.add_argument("--layout", default="random")
+    p.add_argument("--policy", default=None,
+                   help="an SB3 model (.zip) to evaluate instead, on the first planner's paths")
+    p.add_argument("--with-scripted", action="store_true",
+                   help="with --policy, also run the scripted controller on the same episodes")
+    p.add_argument("--env-arg", action="append", default=[], metavar="NAME=VALUE",
+                   help="extra gym.make argument (JSON value), e.g. layout_seed=1")
+    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--out", default="out")
+    p.set_defaults(func=_cmd_eval)
+
+
+def _cmd_eval(args: argparse.Namespace) -> int:
+    report = evaluate_planners(args.planners, episodes=args.episodes, seed=args.seed,
+                               workers=args.workers, policy=args.policy,
+                               scripted=args.policy is None or args.with_scripted,
+                               env_kwargs={"layout": args.layout, **parse_kv(args.env_arg)},
+                               progress=True)
+    print(markdown_table(report))
+    last = args.seed + args.episodes - 1
+    print(f"\n{args.episodes} episodes per agent on {args.layout!r}, seeds {args.seed}..{last}")
+    for path in save_outputs(report, args.out):
+        print(f"wrote {path}")
+    return 0
+

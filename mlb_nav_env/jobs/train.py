@@ -1,0 +1,297 @@
+"""``mlb-nav train``: Stable-Baselines3 (PPO, or SAC) on ``MLBWarehouse-v0``.
+
+Training runs on ``SubprocVecEnv`` workers; an ``EvalCallback`` evaluates the policy on
+held-out seeded episodes (the same ones at every evaluation), logs ``is_success`` and
+keeps the best checkpoint, which is the model this job returns. ``VecNormalize`` is an
+option; its statistics are saved beside the model as ``<stem>.vecnormalize.pkl``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ._common import ENV_ID, out_dir, parse_kv, stats_path
+
+__all__ = ["TrainConfig", "TrainResult", "train"]
+
+#: First seed of the episodes the EvalCallback picks the best checkpoint on; far from the
+#: seeds ``mlb-nav eval`` uses by default (0..) and from the training workers' seeds.
+CHECKPOINT_SEED = 900_000
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """What to train.
+
+    Attributes
+    ----------
+    algo : str
+        ``"ppo"`` or ``"sac"``.
+    timesteps : int
+        Environment steps in total (over all workers).
+    n_envs : int
+        Training environments (``SubprocVecEnv`` when more than one).
+    seed : int
+        Seed of the model and of the training workers.
+    normalize : bool
+        Wrap the training env in ``VecNormalize`` (observations only).
+    eval_freq : int
+        Evaluate every this many total steps.
+    eval_episodes : int
+        Held-out episodes per evaluation (seeds ``CHECKPOINT_SEED + i``).
+    env_kwargs : dict
+        Keyword arguments of ``gymnasium.make`` (the env's public arguments).
+    net_arch : tuple of int
+        Hidden layers of the policy and value networks.
+    hyper : dict
+        Extra keyword arguments of the SB3 algorithm (e.g. ``n_steps``, ``gamma``).
+    """
+
+    algo: str = "ppo"
+    timesteps: int = 1_000_000
+    n_envs: int = 4
+    seed: int = 0
+    normalize: bool = False
+    eval_freq: int = 50_000
+    eval_episodes: int = 50
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+    net_arch: tuple[int, ...] = (128, 128)
+    hyper: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.algo not in ("ppo", "sac"):
+            raise ValueError(f"algo must be 'ppo' or 'sac', got {self.algo!r}")
+        for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """Where the outputs went and how long it took."""
+
+    model: Path
+    normalization: Path | None
+    curve: Path
+    log: Path
+    seconds: float
+    timesteps: list[int]
+    success_rate: list[float]
+    mean_return: list[float]
+
+    @property
+    def best_success_rate(self) -> float:
+        return max(self.success_rate, default=float("nan"))
+
+
+def _ppo_defaults(cfg: TrainConfig) -> dict[str, Any]:
+    return {"n_steps": 512, "batch_size": 256, "n_epochs": 10, "learning_rate": 3e-4,
+            "gamma": 0.99, "gae_lambda": 0.95, "ent_coef": 0.0, "clip_range": 0.2}
+
+
+def _sac_defaults(cfg: TrainConfig) -> dict[str, Any]:
+    return {"learning_starts": min(5_000, cfg.timesteps // 4), "batch_size": 256,
+            "gamma": 0.99, "train_freq": 1, "gradient_steps": 1}
+
+
+class _SeedCycle:
+    """Reset seeds ``first, first + 1, ...`` cycling over ``count``: every evaluation of
+    the EvalCallback sees the same held-out episodes."""
+
+    def __init__(self, first: int, count: int) -> None:
+        self.first, self.count, self.i = first, count, 0
+
+    def __call__(self) -> int:
+        s = self.first + self.i % self.count
+        self.i += 1
+        return s
+
+
+def _eval_env(cfg: TrainConfig):
+    import gymnasium as gym
+
+    class SeededResets(gym.Wrapper):
+        def __init__(self, env: gym.Env, seeds: _SeedCycle) -> None:
+            super().__init__(env)
+            self._seeds = seeds
+
+        def reset(self, *, seed: int | None = None, options: dict | None = None):
+            return self.env.reset(seed=self._seeds(), options=options)
+
+    from stable_baselines3.common.monitor import Monitor
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    def make() -> gym.Env:
+        env = gym.make(ENV_ID, **cfg.env_kwargs)
+        return Monitor(SeededResets(env, _SeedCycle(CHECKPOINT_SEED, cfg.eval_episodes)))
+
+    return DummyVecEnv([make])
+
+
+def _progress_callback(total: int):
+    from stable_baselines3.common.callbacks import BaseCallback
+    from tqdm import tqdm
+
+    class Progress(BaseCallback):
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=total, desc="training", unit="step", unit_scale=True)
+
+        def _on_step(self) -> bool:
+            self.bar.n = min(self.num_timesteps, total)
+            if self.n_calls % 64 == 0:
+                self.bar.refresh()
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.n = min(self.num_timesteps, total)
+            self.bar.close()
+
+    return Progress()
+
+
+def train(cfg: TrainConfig, out: str | Path, *, name: str | None = None,
+          progress: bool = False, tensorboard: bool = False) -> TrainResult:
+    """Train ``cfg.algo`` and keep the best checkpoint as ``<out>/<name>.zip``.
+
+    Also writes ``<name>.vecnormalize.pkl`` (with ``normalize``), ``<name>_curve.png``
+    (success rate and return against steps), ``evaluations.npz`` (SB3's log) and
+    ``<name>_train.json`` (the configuration, wall time and curve). Sets torch to one
+    thread in this process: on a few cores the env workers need the others.
+
+    Examples
+    --------
+    >>> r = train(TrainConfig(timesteps=2048, n_envs=1, eval_freq=1024, eval_episodes=2,
+    ...                       env_kwargs={"layout": "open"}), "out/tiny")  # doctest: +SKIP
+    """
+    import numpy as np
+    import torch
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import CallbackList, EvalCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+
+    from planners.pictures import save_png
+
+    from ._plot import line_charts
+
+    out = out_dir(out)
+    name = name or cfg.algo
+    t0 = time.perf_counter()
+    torch.set_num_threads(1)
+    vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
+    venv = make_vec_env(ENV_ID, n_envs=cfg.n_envs, seed=cfg.seed, vec_env_cls=vec_cls,
+                        env_kwargs=dict(cfg.env_kwargs))
+    eval_env = _eval_env(cfg)
+    if cfg.normalize:
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
+        eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
+    policy_kwargs = {"net_arch": list(cfg.net_arch)}
+    if cfg.algo == "ppo":
+        hyper = {**_ppo_defaults(cfg), **cfg.hyper}
+        model = PPO("MlpPolicy", venv, seed=cfg.seed, device="cpu", verbose=0,
+                    policy_kwargs=policy_kwargs,
+                    tensorboard_log=str(out / "tb") if tensorboard else None, **hyper)
+    else:
+        hyper = {**_sac_defaults(cfg), **cfg.hyper}
+        model = SAC("MlpPolicy", venv, seed=cfg.seed, device="cpu", verbose=0,
+                    policy_kwargs=policy_kwargs,
+                    tensorboard_log=str(out / "tb") if tensorboard else None, **hyper)
+    best_dir = out / f"{name}_best"
+    with warnings.catch_warnings():  # the eval env is a DummyVecEnv on purpose
+        warnings.filterwarnings("ignore", "Training and eval env are not of the same type")
+        evaluator = EvalCallback(eval_env, n_eval_episodes=cfg.eval_episodes,
+                                 eval_freq=max(1, cfg.eval_freq // cfg.n_envs),
+                                 best_model_save_path=str(best_dir), log_path=str(out),
+                                 deterministic=True, verbose=0)
+    callbacks = [evaluator]
+    if progress:
+        callbacks.append(_progress_callback(cfg.timesteps))
+    model.learn(total_timesteps=cfg.timesteps, callback=CallbackList(callbacks),
+                tb_log_name=name)
+    model_path = out / f"{name}.zip"
+    best = best_dir / "best_model.zip"
+    if best.is_file():
+        best.replace(model_path)
+        best_dir.rmdir()
+    else:  # no evaluation happened (fewer steps than eval_freq): keep the last model
+        model.save(model_path)
+    norm_path = None
+    if cfg.normalize:
+        norm_path = stats_path(model_path)
+        venv.save(str(norm_path))
+    venv.close()
+    eval_env.close()
+    seconds = time.perf_counter() - t0
+
+    log = np.load(out / "evaluations.npz")
+    steps = [int(v) for v in log["timesteps"]]
+    returns = [float(v) for v in log["results"].mean(axis=1)] if len(steps) else []
+    successes = ([float(v) for v in log["successes"].mean(axis=1)]
+                 if "successes" in log and len(steps) else [float("nan")] * len(steps))
+    curve = save_png(line_charts(
+        [("evaluation success rate", "success", [(name, steps, successes, (220, 30, 30))]),
+         ("evaluation mean return", "return", [(name, steps, returns, (30, 70, 220))])],
+        xlabel="environment steps"), out / f"{name}_curve.png")
+    record = {"config": {**asdict(cfg), "hyper": hyper}, "wall_seconds": seconds,
+              "timesteps": steps, "success_rate": successes, "mean_return": returns,
+              "checkpoint_seeds": [CHECKPOINT_SEED, CHECKPOINT_SEED + cfg.eval_episodes - 1]}
+    log_path = out / f"{name}_train.json"
+    log_path.write_text(json.dumps(record, indent=2))
+    return TrainResult(model_path, norm_path, curve, log_path, seconds, steps, successes,
+                       returns)
+
+
+# -- mlb-nav train -------------------------------------------------------------------------
+
+
+def _add_train(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser(
+        "train", help="train a Stable-Baselines3 agent (PPO or SAC) on MLBWarehouse-v0",
+        description=("Train PPO (default) or SAC on SubprocVecEnv workers; an EvalCallback "
+                     "logs is_success on held-out seeded episodes and keeps the best "
+                     "checkpoint. Writes the model, optional VecNormalize statistics and a "
+                     "learning-curve PNG under --out."))
+    p.add_argument("--algo", choices=["ppo", "sac"], default="ppo")
+    p.add_argument("--timesteps", type=int, default=1_000_000)
+    p.add_argument("--n-envs", type=int, default=4)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--layout", default="random", help="the env's layout (default: random)")
+    p.add_argument("--normalize", action="store_true", help="VecNormalize the observations")
+    p.add_argument("--eval-freq", type=int, default=50_000, help="[total steps]")
+    p.add_argument("--eval-episodes", type=int, default=50)
+    p.add_argument("--net", type=int, nargs="+", default=[128, 128], help="hidden layers")
+    p.add_argument("--env-arg", action="append", default=[], metavar="NAME=VALUE",
+                   help="extra gym.make argument (JSON value), e.g. time_penalty=0.02")
+    p.add_argument("--hyper", action="append", default=[], metavar="NAME=VALUE",
+                   help="extra SB3 argument (JSON value), e.g. n_steps=1024")
+    p.add_argument("--name", default=None, help="file stem of the model (default: the algo)")
+    p.add_argument("--tensorboard", action="store_true", help="TensorBoard logs in <out>/tb")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--out", default="out")
+    p.set_defaults(func=_cmd_train)
+
+
+def _cmd_train(args: argparse.Namespace) -> int:
+    cfg = TrainConfig(algo=args.algo, timesteps=args.timesteps, n_envs=args.n_envs,
+                      seed=args.seed, normalize=args.normalize, eval_freq=args.eval_freq,
+                      eval_episodes=args.eval_episodes,
+                      env_kwargs={"layout": args.layout, **parse_kv(args.env_arg)},
+                      net_arch=tuple(args.net), hyper=parse_kv(args.hyper))
+    r = train(cfg, args.out, name=args.name, progress=not args.no_progress,
+              tensorboard=args.tensorboard)
+    from ._common import markdown
+
+    rows = [[f"{s:,}", f"{sr:.1%}", f"{ret:.2f}"]
+            for s, sr, ret in zip(r.timesteps, r.success_rate, r.mean_return, strict=True)]
+    print(markdown(["steps", "eval success", "eval mean return"], rows))
+    print(f"\nbest evaluation success {r.best_success_rate:.1%}; wall time {r.seconds:.0f} s")
+    for path in (r.model, r.normalization, r.curve, r.log):
+        if path is not None:
+            print(f"wrote {path}")
+    return 0
