@@ -14,6 +14,7 @@ from ..rendering import Window
 from . import events as ev
 from .drawing import FrameDrawer
 from .results import console_table
+from .sources import warm_up
 from .state import Viewer
 
 __all__ = ["ViewerApp"]
@@ -49,6 +50,7 @@ class ViewerApp:
     def __init__(self, viewer: Viewer, *, visible: bool = True,
                  console: Callable[[str], object] | None = None) -> None:
         self.viewer = viewer
+        warm_up()  # so the panel's times are query times, not first-call loading
         self.window = Window(viewer.layout.size, "MLB A* planner viewer", visible=visible)
         self.drawer = FrameDrawer()
         self.console = console

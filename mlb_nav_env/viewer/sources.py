@@ -16,7 +16,7 @@ from planners import Costmap
 from warehouses import ShelfKind
 from warehouses.raster import shelf_cells
 
-__all__ = ["PLANNERS", "MapSource", "PlannerChoice"]
+__all__ = ["PLANNERS", "MapSource", "PlannerChoice", "warm_up"]
 
 
 @dataclass(frozen=True)
@@ -45,6 +45,14 @@ PLANNERS: tuple[PlannerChoice, ...] = (
     PlannerChoice("bidirectional_astar", "Bidirectional A*", "bidirectional_astar"),
     PlannerChoice("mlb_astar[thesis]", "MLB A* (thesis)", "mlb_astar", (("variant", "thesis"),)),
 )
+
+def warm_up() -> None:
+    """Run every planner once on a tiny map, so that numba's compiled kernels are loaded
+    (tens of ms each on a first call) before the panel times a real query."""
+    tiny = Costmap.from_occupancy(np.zeros((8, 8), bool), inflation=None)
+    for choice in PLANNERS:
+        choice.run(tiny, (0, 0), (7, 7))
+
 
 @dataclass(frozen=True, eq=False)
 class MapSource:
