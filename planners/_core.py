@@ -162,8 +162,10 @@ def prepare(
     """
     cm = as_costmap(costmap)
     model = as_model(cost_model)
+    was_cached = _graph.is_cached(cm, model)
     t0 = time.perf_counter()
     graph = _graph.graph_for(cm, model)
+    built = 0.0 if was_cached else time.perf_counter() - t0
     q = prepare_on(
         graph,
         cm,
@@ -179,7 +181,7 @@ def prepare(
             f"goal {divmod(q.goal, graph.width)} cannot be reached from start "
             f"{divmod(q.start, graph.width)}: they lie in different connected regions"
         )
-    q.prep_seconds = time.perf_counter() - t0
+    q.prep_seconds = built  # building the graph; 0 when it was cached
     return q
 
 

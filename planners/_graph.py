@@ -142,6 +142,12 @@ _CACHE: weakref.WeakKeyDictionary[Costmap, dict[CostModel, GridGraph]] = weakref
 _CACHE_LOCK = threading.Lock()
 
 
+def is_cached(costmap: Costmap, model: CostModel) -> bool:
+    """True when the graph of ``costmap`` under ``model`` is built already."""
+    with _CACHE_LOCK:
+        return model in _CACHE.get(costmap, {})
+
+
 def graph_for(costmap: Costmap, model: CostModel) -> GridGraph:
     """The cached graph of ``costmap`` under ``model`` (built on first use)."""
     with _CACHE_LOCK:

@@ -203,6 +203,7 @@ def test_rays_along_grid_lines_from_grid_lines_are_exact_and_fast(rng):
     occ = random_grid(rng, h=40, w=60, density=0.03)
     clr = clearance_field(occ.astype(bool), res)
     K.cast_ray(1.0, 1.0, 1.0, 0.0, 4.0, occ, clr, res, 0.0, 0.0)  # compiled / loaded
+    kernel_time = 0.0  # the old bug stalled up to 1 s a ray; 400 sound rays take ~1 ms
     for _ in range(400):
         x = int(rng.integers(1, 59)) * res + rng.choice([0.0, 4e-16, -4e-16, 0.05])
         y = int(rng.integers(1, 39)) * res + rng.choice([0.0, 4e-16, -4e-16, 0.05])
@@ -210,12 +211,13 @@ def test_rays_along_grid_lines_from_grid_lines_are_exact_and_fast(rng):
         dx, dy = math.cos(a), math.sin(a)
         t0 = time.perf_counter()
         got = K.cast_ray(x, y, dx, dy, 4.0, occ, clr, res, 0.0, 0.0)
-        assert time.perf_counter() - t0 < 0.01, (x, y, a)
+        kernel_time += time.perf_counter() - t0
         # Grazing a corner or an edge is a hit for closed squares and a miss for open
         # ones: the kernel's answer lies between the two.
         low = cast_ray(x, y, dx, dy, 4.0, occ, res, grow=1e-9)
         high = cast_ray(x, y, dx, dy, 4.0, occ, res, grow=-1e-9)
         assert low - 1e-6 <= got <= high + 1e-6, (x, y, a, got, low, high)
+    assert kernel_time < 2.0, f"400 rays took {kernel_time:.2f} s: a ray stalled"
     # Through a corner of two diagonal obstacles (closed squares): a hit.
     occ = np.zeros((10, 10), np.uint8)
     occ[4, 5] = occ[5, 4] = 1

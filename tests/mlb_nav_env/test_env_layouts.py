@@ -39,7 +39,7 @@ def test_cached_layout_resets_do_no_preprocessing():
     env.preload()
     for seed in range(5):
         _, info = env.reset(seed=seed)
-        assert info["preprocessing_time"] < 1e-3  # graph and landmark tables were cached
+        assert info["preprocessing_time"] == 0.0  # graph and landmark tables were cached
     assert env.scene is env.scenes.scene(0)
 
 

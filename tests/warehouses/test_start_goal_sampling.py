@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import gc
-import time
 
 import numpy as np
 import pytest
@@ -143,15 +142,18 @@ def test_the_cache_is_per_costmap_and_weak() -> None:
     assert len(sampling_module._CACHE) == n - 1
 
 
-def test_fast_after_the_first_call(thesis_costmap: planners.Costmap) -> None:
+def test_regions_are_labelled_once_per_costmap(thesis_costmap: planners.Costmap,
+                                               monkeypatch) -> None:
+    """Later calls reuse the cached labelling (the speed itself is in benchmarks/)."""
     rng = np.random.default_rng(6)
     sample_start_goal(thesis_costmap, rng, 5.0)
-    times = []
-    for _ in range(300):
-        t = time.perf_counter()
-        sample_start_goal(thesis_costmap, rng, 5.0)
-        times.append(time.perf_counter() - t)
-    assert np.median(times) < 1e-3, f"median {np.median(times) * 1e6:.0f} us"
+
+    def no_rebuild(cm):
+        raise AssertionError("the free space was labelled again")
+
+    monkeypatch.setattr(sampling_module, "_build", no_rebuild)
+    for _ in range(50):
+        _check(thesis_costmap, *sample_start_goal(thesis_costmap, rng, 5.0), 5.0)
 
 
 @settings(max_examples=40, deadline=None)
