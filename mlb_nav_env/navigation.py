@@ -128,7 +128,8 @@ class LocalCostmap:
         rc = planners.world_to_cell(np.stack([xs, ys], axis=-1), self.resolution, self.origin)
         rc = rc.reshape(-1, 2)
         inside = (rc[:, 0] >= 0) & (rc[:, 0] < h) & (rc[:, 1] >= 0) & (rc[:, 1] < w)
-        return np.unique(rc[inside], axis=0)
+        flat = np.unique(rc[inside, 0] * w + rc[inside, 1])  # faster than unique(axis=0)
+        return np.stack(np.divmod(flat, w), axis=1)
 
     def _reinflate(self, changed: NDArray[np.int64], h: int, w: int) -> None:
         """Recompute the costs of the box around ``changed`` from the occupancy around it."""
