@@ -302,6 +302,7 @@ def run(
                     *ws.par,
                     *ws.stamp,
                     ws.pot,
+                    ws.pot2,
                     ws.pot_stamp,
                     qid,
                     *heaps,

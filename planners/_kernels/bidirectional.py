@@ -1,4 +1,5 @@
-"""Compiled bidirectional searches: the exact one (average potentials) and the thesis's.
+"""Compiled bidirectional searches: NBA* (exact), average potentials (weighted, w > 1) and
+the thesis's published algorithm.
 
 Graph arrays as in :mod:`.search`.
 """
@@ -17,38 +18,44 @@ from .search import (
     STATUS_HEAP_FULL,
     STATUS_NO_PATH,
     edge_weight,
+    landmark_bound,
     octile,
 )
 
 
 @njit(cache=True, nogil=True, inline="always")
-def average_potential(v, s, t, W, mode, table, ds, dt):  # pragma: no cover - compiled
-    """(pi_t(v) - pi_s(v)) / 2 with pi_x = max(octile, landmark bound) to or from x."""
+def _two_sided(v, s, t, W, mode, table, ds, dt, ht, hs):  # pragma: no cover - compiled
+    """Store pi_t(v) (to the goal) in ht[v] and pi_s(v) (from the start) in hs[v]: the
+    larger of octile and landmark bound (one pass over the landmark row serves both)."""
     if mode == MODE_NONE:
-        return 0.0
-    ht = octile(v, t, W)
-    hs = octile(v, s, W)
+        ht[v] = 0.0
+        hs[v] = 0.0
+        return
+    a = octile(v, t, W)
+    b = octile(v, s, W)
     if mode == MODE_LANDMARKS:
         row = table[v]
-        lt = 0.0
-        ls = 0.0
         for k in range(row.shape[0]):
-            a = row[k]
-            x = a - dt[k]
-            if x < 0.0:
-                x = -x
-            if x > lt:
-                lt = x
-            y = a - ds[k]
+            x = row[k]
+            y = x - dt[k]
             if y < 0.0:
                 y = -y
-            if y > ls:
-                ls = y
-        if lt > ht:
-            ht = lt
-        if ls > hs:
-            hs = ls
-    return 0.5 * (ht - hs)
+            if y > a:
+                a = y
+            y = x - ds[k]
+            if y < 0.0:
+                y = -y
+            if y > b:
+                b = y
+    ht[v] = a
+    hs[v] = b
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _potential(v, s, t, W, mode, table, ds, dt, factor, pot, scratch):  # pragma: no cover
+    """pot[v] = factor * (pi_t(v) - pi_s(v)) / 2, the average potential (scratch: pi_s)."""
+    _two_sided(v, s, t, W, mode, table, ds, dt, pot, scratch)
+    pot[v] = factor * 0.5 * (pot[v] - scratch[v])
 
 
 @njit(cache=True, nogil=True)
@@ -74,6 +81,7 @@ def bidir_search(
     stf,
     str_,
     pot,
+    scratch,
     sp,
     qid,
     hkf,
@@ -101,9 +109,9 @@ def bidir_search(
     gr[t] = 0.0
     parr[t] = -1
     sp[s] = qid
-    pot[s] = factor * average_potential(s, s, t, W, mode, table, ds, dt)
+    _potential(s, s, t, W, mode, table, ds, dt, factor, pot, scratch)
     sp[t] = qid
-    pot[t] = factor * average_potential(t, s, t, W, mode, table, ds, dt)
+    _potential(t, s, t, W, mode, table, ds, dt, factor, pot, scratch)
     nf = heap_push(hkf, hvf, 0, pot[s], s)
     nr = heap_push(hkr, hvr, 0, -pot[t], t)
     mu = np.inf
@@ -139,7 +147,7 @@ def bidir_search(
                 parf[v] = u
                 if sp[v] != qid:
                     sp[v] = qid
-                    pot[v] = factor * average_potential(v, s, t, W, mode, table, ds, dt)
+                    _potential(v, s, t, W, mode, table, ds, dt, factor, pot, scratch)
                 if nf >= capf:
                     return mu, meet, expansions, STATUS_HEAP_FULL
                 nf = heap_push(hkf, hvf, nf, ng + pot[v], v)
@@ -171,7 +179,7 @@ def bidir_search(
                 parr[v] = u
                 if sp[v] != qid:
                     sp[v] = qid
-                    pot[v] = factor * average_potential(v, s, t, W, mode, table, ds, dt)
+                    _potential(v, s, t, W, mode, table, ds, dt, factor, pot, scratch)
                 if nr >= capr:
                     return mu, meet, expansions, STATUS_HEAP_FULL
                 nr = heap_push(hkr, hvr, nr, ng - pot[v], v)
@@ -295,12 +303,7 @@ def thesis_search(
             rt = tgt // W
             dx = float((v - rv * W) - (tgt - rt * W))
             dy = float(rv - rt)
-            h = np.sqrt(dx * dx + dy * dy)
-            row = table[v]
-            for k in range(row.shape[0]):
-                x = abs(row[k] - dd[k])
-                if x > h:
-                    h = x
+            h = max(np.sqrt(dx * dx + dy * dy), landmark_bound(table, v, dd))
             h *= 1.0 + 5.0 * costs[v] / 255.0
             if forward:
                 if nf >= capf:
@@ -312,29 +315,6 @@ def thesis_search(
                 nr = heap_push(hkr, hvr, nr, ng + h, v)
         forward = not forward
     return np.inf, -1, expansions, STATUS_NO_PATH
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _two_sided(v, s, t, W, mode, table, ds, dt, ht, hs):  # pragma: no cover - compiled
-    """Store pi_t(v) (to the goal) in ht[v] and pi_s(v) (from the start) in hs[v]."""
-    a = octile(v, t, W)
-    b = octile(v, s, W)
-    if mode == MODE_LANDMARKS:
-        row = table[v]
-        for k in range(row.shape[0]):
-            x = row[k]
-            y = x - dt[k]
-            if y < 0.0:
-                y = -y
-            if y > a:
-                a = y
-            y = x - ds[k]
-            if y < 0.0:
-                y = -y
-            if y > b:
-                b = y
-    ht[v] = a
-    hs[v] = b
 
 
 @njit(cache=True, nogil=True)
