@@ -29,7 +29,7 @@ from ._kernels.search import (
 )
 from ._kernels.smoothing import smooth
 from .cost_model import CostModel
-from .costmap import INSCRIBED, LETHAL, UNKNOWN, Costmap
+from .costmap import INSCRIBED, Costmap, cost_name
 from .errors import CostmapError, InvalidCellError, NoPathError
 from .landmarks import Landmarks
 from .result import PlanResult
@@ -73,13 +73,8 @@ def as_model(cost_model: CostModel | str | None) -> CostModel:
 
 
 def describe(cost: int) -> str:
-    if cost == LETHAL:
-        return "cost 254, lethal"
-    if cost == INSCRIBED:
-        return "cost 253, inscribed"
-    if cost == UNKNOWN:
-        return "cost 255, unknown"
-    return f"cost {cost}"
+    """``cost 254, lethal``; a passable cost is just ``cost N``."""
+    return f"cost {cost}, {cost_name(cost)}" if cost >= INSCRIBED else f"cost {cost}"
 
 
 def cell_index(
@@ -208,11 +203,6 @@ def prepare_on(
     s = cell_index("start", start, costmap, graph, frame)
     t = cell_index("goal", goal, costmap, graph, frame)
     return Query(costmap, model, graph, s, t, 0.0, float(smoothing_threshold), bool(record_search))
-
-
-def graph_of(costmap: Costmap, model: CostModel) -> _graph.GridGraph:
-    """The cached graph of a costmap under a cost model."""
-    return _graph.graph_for(costmap, model)
 
 
 def run(

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _core
+from . import _graph
 from ._core import Frame
 from .coords import world_to_cell
 from .cost_model import CostModel
@@ -41,7 +41,7 @@ class EditableMap:
         self._resolution, self._origin = costmap.resolution, costmap.origin
         self._costs = np.array(costmap.costs)  # our own, mutable copy
         self._map: Costmap | None = costmap
-        self._graph = _core.graph_of(costmap, model).mutable_copy()
+        self._graph = _graph.graph_for(costmap, model).mutable_copy()
         self._view = MapView(self._costs, self._resolution, self._origin)
 
     @property

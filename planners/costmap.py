@@ -24,12 +24,26 @@ __all__ = [
     "Costmap",
     "Nav2Inflation",
     "ThesisInflation",
+    "cost_name",
 ]
 
 FREE = 0
 INSCRIBED = 253
 LETHAL = 254
 UNKNOWN = 255
+
+
+def cost_name(cost: int) -> str:
+    """What a cost value means in Nav2's convention.
+
+    Examples
+    --------
+    >>> [cost_name(c) for c in (0, 90, 253, 254, 255)]
+    ['free', 'graded', 'inscribed', 'lethal', 'unknown']
+    """
+    if cost == FREE:
+        return "free"
+    return {INSCRIBED: "inscribed", LETHAL: "lethal", UNKNOWN: "unknown"}.get(cost, "graded")
 
 
 @dataclass(frozen=True)

@@ -94,13 +94,15 @@ def _select(
             cand = int(reach[sel[np.argmax(fr[sel])]])
             if cand not in chosen:
                 chosen.append(cand)
-    # Farthest-point selection for "farthest" and to fill sectors that came up empty.
-    mind = f0.copy() if not chosen else None
-    if len(chosen) < count and chosen:
-        mind = np.full(graph.n, np.inf)
-        for cell, f in zip(chosen, distance_fields(graph, chosen, threads), strict=True):
-            fields[cell] = f
-            np.minimum(mind, f, out=mind)
+    # Farthest-point selection for "farthest", and to fill sectors that came up empty.
+    # mind: cost from the nearest landmark so far (from the centre before the first one).
+    if len(chosen) < count:
+        mind = f0.copy()
+        if chosen:
+            mind[:] = np.inf
+            for cell, f in zip(chosen, distance_fields(graph, chosen, threads), strict=True):
+                fields[cell] = f
+                np.minimum(mind, f, out=mind)
     while len(chosen) < min(count, len(reach)):
         m = np.where(np.isfinite(mind), mind, -1.0)
         cand = int(np.argmax(m))

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from planners.costmap import LETHAL, UNKNOWN
+from planners.costmap import LETHAL, UNKNOWN, cost_name
 from planners.pictures import PLANNER_COLOURS, costmap_rgb, draw_polyline
 from warehouses.preview import SHELF_COLORS
 
@@ -23,7 +23,7 @@ from ..rendering import COLOURS, Label
 from .layout import BUTTONS, Rect, ScreenLayout
 from .results import COLUMNS, Grade
 from .sources import PLANNERS
-from .state import KEYS, Viewer, ViewerState, cost_name
+from .state import KEYS, Viewer, ViewerState
 
 __all__ = ["FrameDrawer"]
 

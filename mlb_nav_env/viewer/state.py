@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from planners import INSCRIBED, LETHAL, UNKNOWN, Costmap, NoPathError, PlanningError
+from planners import INSCRIBED, Costmap, NoPathError, PlanningError
+from planners.costmap import cost_name
 
 from . import events as ev
 from .layout import BUTTONS, ScreenLayout
@@ -69,13 +70,6 @@ class ViewerState:
         return (f"ViewerState({self.source.name!r} {self.costmap.shape}, radius={self.radius}, "
                 f"chosen={self.chosen}, start={self.start}, goal={self.goal}, "
                 f"runs={len(self.runs)}, view={self.view!r}, message={self.message!r})")
-
-
-def cost_name(cost: int) -> str:
-    """What a cost value means: free, graded, inscribed, lethal or unknown."""
-    if cost == 0:
-        return "free"
-    return {INSCRIBED: "inscribed", LETHAL: "lethal", UNKNOWN: "unknown"}.get(cost, "graded")
 
 
 def _passable(cm: Costmap, cell: tuple[int, int]) -> bool:
