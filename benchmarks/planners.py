@@ -74,9 +74,7 @@ def standin_occupancy() -> np.ndarray:
     return occ
 
 
-def nearest_passable(
-    cm: Costmap, model: CostModel, rc: tuple[int, int], main: np.ndarray
-) -> tuple[int, int]:
+def nearest_passable(cm: Costmap, rc: tuple[int, int], main: np.ndarray) -> tuple[int, int]:
     cells = np.argwhere(main & (cm.costs == 0))
     if len(cells) == 0:
         cells = np.argwhere(main)
@@ -93,9 +91,17 @@ def main_region(cm: Costmap, model: CostModel) -> np.ndarray:
     return lab == int(np.argmax(counts))
 
 
-def random_pairs(cm: Costmap, model: CostModel, count: int, min_cells: float, seed: int) -> list:
+def random_pairs(
+    cm: Costmap,
+    model: CostModel,
+    count: int,
+    min_cells: float,
+    seed: int,
+    main: np.ndarray | None = None,
+) -> list:
     rng = np.random.default_rng(seed)
-    main = main_region(cm, model)
+    if main is None:
+        main = main_region(cm, model)
     cells = np.argwhere(main & (cm.costs == 0))
     out = []
     while len(out) < count:
@@ -105,11 +111,10 @@ def random_pairs(cm: Costmap, model: CostModel, count: int, min_cells: float, se
     return out
 
 
-def corner_pairs(cm: Costmap, model: CostModel) -> dict:
+def corner_pairs(cm: Costmap, main: np.ndarray) -> dict:
     h, w = cm.shape
-    main = main_region(cm, model)
     c = {
-        k: nearest_passable(cm, model, rc, main)
+        k: nearest_passable(cm, rc, main)
         for k, rc in {
             "sw": (0, 0),
             "se": (0, w - 1),
@@ -124,7 +129,8 @@ def build_maps(quick: bool) -> list[BenchMap]:
     maps = []
     name, cm, queries = warehouse_costmap()
     model = CostModel.thesis()
-    named = corner_pairs(cm, model)
+    main = main_region(cm, model)
+    named = corner_pairs(cm, main)
     for q, (sxy, gxy) in queries.items():
         named[f"thesis {q}"] = (
             tuple(int(v) for v in cm.world_to_cell(sxy)),
@@ -132,19 +138,22 @@ def build_maps(quick: bool) -> list[BenchMap]:
         )
     if not queries:
         named["aisle-to-aisle"] = ((123, 100), (455, 900))  # first to last aisle of the stand-in
-    maps.append(BenchMap(name, cm, model, random_pairs(cm, model, 20, 600.0, seed=0), named))
+    maps.append(
+        BenchMap(name, cm, model, random_pairs(cm, model, 20, 600.0, seed=0, main=main), named)
+    )
     uniform = CostModel.uniform()
     for m in MOVINGAI_MAPS[:1] if quick else MOVINGAI_MAPS:
         occ = read_map(DATA / f"{m}.map")
         mcm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
         diag = float(np.hypot(*occ.shape))
+        mmain = main_region(mcm, uniform)
         maps.append(
             BenchMap(
                 m,
                 mcm,
                 uniform,
-                random_pairs(mcm, uniform, 20, diag / 3, seed=0),
-                corner_pairs(mcm, uniform),
+                random_pairs(mcm, uniform, 20, diag / 3, seed=0, main=mmain),
+                corner_pairs(mcm, mmain),
             )
         )
     return maps
