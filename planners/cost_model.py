@@ -11,7 +11,7 @@ symmetric, so one landmark table per landmark gives an exact lower bound both wa
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from numpy.typing import NDArray
@@ -81,6 +81,38 @@ class CostModel:
         if name == "uniform":
             return cls.uniform(**kw)
         raise CostmapError(f"unknown cost model preset {name!r}; choose 'thesis' or 'uniform'")
+
+    def lower_bound(self) -> CostModel:
+        """The same model with ``beta' = min(beta, alpha / 2)``: a floor for cost rises.
+
+        Its weights on a map ``F`` (the floor) are lower bounds of this model's weights on
+        any map ``C`` whose every cell costs at least the floor's (``C >= F`` cell by cell,
+        same passable cells or fewer), so its landmark tables built on ``F`` stay an
+        admissible and consistent heuristic for this model on ``C``.
+
+        Proof. Write ``b = min(beta, alpha / 2)`` and
+        ``g(x, y) = alpha (x + y) / 2 + b |x - y|``. Its slope in ``x`` is ``alpha / 2 + b``
+        or ``alpha / 2 - b``, both >= 0, so ``g`` is nondecreasing in each argument, and
+        for ``cu >= fu``, ``cv >= fv``::
+
+            alpha (cu + cv) / 2 + beta |cu - cv|  >=  g(cu, cv)   (beta >= b)
+                                                  >=  g(fu, fv)   (g monotone)
+
+        Every move of ``C`` is a move of ``F`` (its cells, and the corner cells a diagonal
+        passes, are passable in ``F`` too), so ``w(u, v) on C >= w'(u, v) on F`` for each
+        move. Path costs, hence distances ``d'`` on ``F`` under this model, are then lower
+        bounds of the distances ``d`` on ``C``; the landmark bound
+        ``|d'(L, v) - d'(L, t)| <= d'(v, t) <= d(v, t)`` is admissible, and consistent:
+        ``|d'(L, u) - d'(L, t)| - |d'(L, v) - d'(L, t)| <= d'(u, v) <= w(u, v)``.
+
+        Examples
+        --------
+        >>> CostModel.thesis().lower_bound().beta        # min(5, 0.04 / 2)
+        0.02
+        >>> CostModel.uniform().lower_bound() == CostModel.uniform()
+        True
+        """
+        return replace(self, beta=min(self.beta, self.alpha / 2.0))
 
     def passable(self, costmap: Costmap) -> NDArray[np.bool_]:
         """Bool grid: True where a cell can be entered."""

@@ -3,13 +3,24 @@
 A :class:`Replanner` owns a mutable copy of a costmap's graph. Edits patch the graph in
 place (only the 3 x 3 block around each changed cell), so a replan costs one search.
 
-Landmark tables hold exact costs of the map they were built on. While no move gets
-cheaper, those costs stay lower bounds of the new costs and the heuristic stays
-admissible and consistent: the tables are kept. When an edit makes any move cheaper (a
-cell's cost falls, a cell opens up, or, under the thesis's model, a cost rises to meet
-its neighbour's and shrinks the ``beta |C[u] - C[v]|`` term), the tables could
-overestimate: they are rebuilt before the next MLB A* query (``preprocessing_seconds`` of
-that result says how long it took). Nothing is approximated.
+Two kinds of tables; both are judged against the graph they were built on, never against
+the previous edit, so an obstacle that comes and goes again leaves them valid:
+
+- ``"exact"``: exact costs of the map they were built on. While no move is cheaper than
+  in that map (and none exists that did not), they stay lower bounds of the costs now and
+  the heuristic stays admissible and consistent. Under the thesis's model a cost *rise*
+  can make a move cheaper (a cost rising to meet its neighbour's shrinks the
+  ``beta |C[u] - C[v]|`` term), so an obstacle moving next to an inflated band makes
+  them stale.
+- ``"rise_proof"``: exact costs of the map they were built on (the floor) under
+  :meth:`CostModel.lower_bound`, a model whose weights only grow as costs rise. They stay
+  valid while no cell costs less than in the floor or opens up where the floor was
+  impassable; the price is a weaker heuristic than exact tables.
+
+Both states are tracked exactly and incrementally by the edit kernels (a per-cell mark
+and a running count). Stale tables are rebuilt before the next MLB A* query
+(``preprocessing_seconds`` of that result says how long it took); the rebuilt tables'
+map becomes the new reference. Nothing is approximated.
 """
 
 from __future__ import annotations
@@ -23,15 +34,19 @@ from numpy.typing import NDArray
 from . import _core
 from ._core import Cell, Frame
 from ._editing import EditableMap
-from ._kernels.edits import edit_and_count_cheaper
+from ._kernels.edits import edit_tracking_cheaper, edit_tracking_floor, set_cells
 from ._kernels.search import MODE_LANDMARKS, MODE_NONE, MODE_OCTILE
 from .cost_model import CostModel
 from .costmap import Costmap
+from .errors import LandmarkError
 from .landmarks import Landmarks
 from .planning import DEFAULT_LANDMARKS, DEFAULT_STRATEGY
 from .result import PlanResult
 
-__all__ = ["Replanner"]
+__all__ = ["TABLES", "Replanner"]
+
+#: The kinds of landmark tables a :class:`Replanner` keeps.
+TABLES = ("exact", "rise_proof")
 
 _KINDS = {
     "mlb_astar": MODE_LANDMARKS,
@@ -51,13 +66,21 @@ class Replanner(EditableMap):
     cost_model : CostModel or {"thesis", "uniform"}, optional
         Default ``CostModel.thesis()``.
     landmarks : Landmarks, optional
-        Tables for ``costmap`` (default: 16 landmarks by angle sectors, built on the first
-        MLB A* query).
+        Tables for ``costmap``, built under ``cost_model`` for ``tables="exact"`` and under
+        ``cost_model.lower_bound()`` for ``"rise_proof"`` (default: 16 landmarks by angle
+        sectors, built on the first MLB A* query).
+    tables : {"exact", "rise_proof"}
+        Which tables MLB A* keeps (see the module docstring). ``"exact"`` (default): exact
+        costs, stale as soon as any move is cheaper than in their map. ``"rise_proof"``:
+        costs under ``cost_model.lower_bound()``, stale only when a cell costs less than
+        in their map or opens up; the search itself always uses ``cost_model``.
 
     Attributes
     ----------
+    tables : str
+        The kind of tables kept.
     rebuilds : int
-        How many times the tables were rebuilt because a move got cheaper.
+        How many times stale tables were rebuilt.
 
     Examples
     --------
@@ -67,9 +90,13 @@ class Replanner(EditableMap):
     >>> rp = Replanner(cm, cost_model="uniform")
     >>> rp.plan((20, 0), (20, 59)).cost
     59.0
-    >>> rp.update_cells([(r, 30) for r in range(5, 35)], 254)   # a wall appears: kept tables
+    >>> wall = [(r, 30) for r in range(5, 35)]
+    >>> rp.update_cells(wall, 254)   # a wall appears: kept tables
     >>> round(rp.plan((20, 0), (20, 59)).cost, 4), rp.tables_stale
     (71.4264, False)
+    >>> rp.update_cells(wall, 0)     # and goes again: back to the tables' own map
+    >>> rp.tables_stale, rp.rebuilds
+    (False, 0)
     """
 
     def __init__(
@@ -78,19 +105,51 @@ class Replanner(EditableMap):
         *,
         cost_model: CostModel | str | None = None,
         landmarks: Landmarks | None = None,
+        tables: str = "exact",
     ) -> None:
+        if tables not in TABLES:
+            raise ValueError(f"unknown tables {tables!r}; choose one of {TABLES}")
         cm = _core.as_costmap(costmap)
         self._init_map(cm, _core.as_model(cost_model))
-        if landmarks is not None:
-            landmarks.check(cm, self.model)
-        self._landmarks = landmarks
-        self._stale = False
+        self.tables = tables
+        self._table_model = self.model.lower_bound() if tables == "rise_proof" else self.model
+        self._landmarks: Landmarks | None = None
+        self._count = 0  # moves cheaper than in the tables' map, or cells below the floor
         self.rebuilds = 0
+        if landmarks is not None:
+            try:
+                landmarks.check(cm, self._table_model)
+            except LandmarkError as e:
+                how = "cost_model.lower_bound()" if tables == "rise_proof" else "cost_model"
+                raise LandmarkError(
+                    f"tables={tables!r} needs landmarks built for this costmap under {how}: {e}"
+                ) from e
+            self._keep(landmarks)
+
+    @property
+    def landmarks(self) -> Landmarks | None:
+        """The kept tables (None before the first MLB A* query unless given)."""
+        return self._landmarks
 
     @property
     def tables_stale(self) -> bool:
-        """True when an edit made a move cheaper since the tables were built."""
-        return self._stale
+        """True when the kept tables no longer bound the costs now (rebuilt on the next
+        MLB A* query): for ``"exact"`` a move is cheaper than in the tables' map or did not
+        exist there; for ``"rise_proof"`` a cell costs less than there or opened up."""
+        return self._count > 0
+
+    def _keep(self, landmarks: Landmarks) -> None:
+        """Keep ``landmarks``, built on the map as it is now: it is their reference."""
+        g = self._graph
+        self._landmarks = landmarks
+        self._cval0 = g.cval.copy()
+        if self.tables == "exact":
+            self._ref = g.nbr.copy()  # the moves of the tables' map
+            self._marks = np.zeros(g.n, np.uint8)  # bit d: move d cheaper or new
+        else:
+            self._ref = g.passable_flat.copy()  # the floor's passable cells
+            self._marks = np.zeros(g.n, np.bool_)  # the cell is below the floor
+        self._count = 0
 
     def _apply(
         self,
@@ -101,33 +160,33 @@ class Replanner(EditableMap):
     ) -> None:
         g = self._graph
         h, w = g.shape
-        cheaper = edit_and_count_cheaper(
-            flat,
-            cval,
-            ok,
-            g.cval,
-            g.passable_flat,
-            g.nbr,
-            g.offsets,
-            g.steps,
-            h,
-            w,
-            self.model.alpha,
-            self.model.beta,
-            self.model.corner_cutting,
-        )
-        if cheaper:
-            self._stale = True
+        edit = (flat, cval, ok, g.cval, g.passable_flat, g.nbr, h, w, self.model.corner_cutting)
+        if self._landmarks is None:  # nothing to keep valid
+            set_cells(*edit)
+        elif self.tables == "exact":
+            self._count += edit_tracking_cheaper(
+                *edit,
+                self._cval0,
+                self._ref,
+                self._marks,
+                g.offsets,
+                g.steps,
+                self.model.alpha,
+                self.model.beta,
+            )
+        else:
+            self._count += edit_tracking_floor(*edit, self._cval0, self._ref, self._marks)
 
     def _tables(self) -> tuple[Landmarks, float]:
-        if self._landmarks is None or self._stale:
+        if self._landmarks is None or self.tables_stale:
             t0 = time.perf_counter()
-            self._landmarks = Landmarks.build(
-                self.costmap, self.model, count=DEFAULT_LANDMARKS, strategy=DEFAULT_STRATEGY
+            stale = self._landmarks is not None
+            lm = Landmarks.build(
+                self.costmap, self._table_model, count=DEFAULT_LANDMARKS, strategy=DEFAULT_STRATEGY
             )
-            self.rebuilds += int(self._stale)
-            self._stale = False
-            return self._landmarks, time.perf_counter() - t0
+            self._keep(lm)
+            self.rebuilds += int(stale)
+            return lm, time.perf_counter() - t0
         return self._landmarks, 0.0
 
     def plan(

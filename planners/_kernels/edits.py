@@ -1,5 +1,6 @@
-"""Compiled edits of a grid graph in place: new cell costs, the moves around them, and
-whether any edge got cheaper (which would break kept landmark tables)."""
+"""Compiled edits of a grid graph in place: new cell costs, the moves around them, and the
+exact bookkeeping of what kept landmark tables need (the moves or cells that are now
+cheaper than in the graph the tables were built on)."""
 
 from __future__ import annotations
 
@@ -49,38 +50,71 @@ def set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting):  # 
 
 
 @njit(cache=True, nogil=True)
-def edit_and_count_cheaper(
-    cells, values, ok, cval, passable, nbr, offs, steps, H, W, alpha, beta, corner_cutting
-):  # pragma: no cover - compiled
-    """:func:`set_cells`, returning how many moves became cheaper or newly allowed.
+def cheaper_bits(u, cval, nbr, cval0, nbr0, offs, steps, ha, beta):  # pragma: no cover
+    """Bit d set when move d of cell u is allowed now and either did not exist in the
+    tables' graph (``cval0``, ``nbr0``) or is cheaper now than there."""
+    m = nbr[u]
+    m0 = nbr0[u]
+    bits = 0
+    for d in range(8):
+        if not (m >> d) & 1:
+            continue
+        v = u + offs[d]
+        if not (m0 >> d) & 1:
+            bits |= 1 << d
+        else:
+            w = edge_weight(steps[d], cval[u], cval[v], ha, beta)
+            w0 = edge_weight(steps[d], cval0[u], cval0[v], ha, beta)
+            if w < w0 * (1.0 - 1e-12):
+                bits |= 1 << d
+    return np.uint8(bits)
 
-    Every move whose weight can change starts in the 3 x 3 block around a changed cell.
-    """
+
+@njit(cache=True, nogil=True)
+def popcount8(x):  # pragma: no cover - compiled
+    n = 0
+    while x:
+        n += x & 1
+        x >>= 1
+    return n
+
+
+@njit(cache=True, nogil=True)
+def edit_tracking_cheaper(
+    cells, values, ok, cval, passable, nbr, H, W, corner_cutting,
+    cval0, nbr0, bits, offs, steps, alpha, beta,
+):  # pragma: no cover - compiled
+    """:func:`set_cells`, then redo :func:`cheaper_bits` of the 3 x 3 block around each
+    changed cell (every move whose weight or existence can change starts there) into
+    ``bits``. Returns the change of the total number of set bits (cells listed twice, or
+    in overlapping blocks, add nothing the second time)."""
+    set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting)
     ha = 0.5 * alpha
-    n = cells.shape[0]
-    aff = np.empty(9 * n, dtype=np.int64)
-    old = np.full((9 * n, 8), np.inf)
-    k = 0
-    for i in range(n):
+    delta = 0
+    for i in range(cells.shape[0]):
         r = cells[i] // W
         c = cells[i] - r * W
         for rr in range(max(r - 1, 0), min(r + 2, H)):
             for cc in range(max(c - 1, 0), min(c + 2, W)):
                 u = rr * W + cc
-                aff[k] = u
-                m = nbr[u]
-                for d in range(8):
-                    if (m >> d) & 1:
-                        old[k, d] = edge_weight(steps[d], cval[u], cval[u + offs[d]], ha, beta)
-                k += 1
+                b = cheaper_bits(u, cval, nbr, cval0, nbr0, offs, steps, ha, beta)
+                delta += popcount8(b) - popcount8(bits[u])
+                bits[u] = b
+    return delta
+
+
+@njit(cache=True, nogil=True)
+def edit_tracking_floor(
+    cells, values, ok, cval, passable, nbr, H, W, corner_cutting, cval0, passable0, below
+):  # pragma: no cover - compiled
+    """:func:`set_cells`, then mark in ``below`` each changed cell that is passable and
+    was impassable in the floor map (``cval0``, ``passable0``) or costs less than there.
+    Returns the change of the number of marked cells."""
     set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting)
-    cheaper = 0
-    for j in range(k):
-        u = aff[j]
-        m = nbr[u]
-        for d in range(8):
-            if (m >> d) & 1:
-                w = edge_weight(steps[d], cval[u], cval[u + offs[d]], ha, beta)
-                if w < old[j, d] * (1.0 - 1e-12):
-                    cheaper += 1
-    return cheaper
+    delta = 0
+    for i in range(cells.shape[0]):
+        u = cells[i]
+        b = passable[u] and (not passable0[u] or cval[u] < cval0[u])
+        delta += int(b) - int(below[u])
+        below[u] = b
+    return delta
