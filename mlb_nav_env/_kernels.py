@@ -15,6 +15,8 @@ import math
 
 from numba import njit
 
+from ._agent_kernels import hits_agent, move_agents, ray_to_agents
+
 # Slots of the parameter vector (float64).
 P_DT = 0
 P_VMAX = 1
@@ -51,7 +53,8 @@ S_ARC = 5
 S_SEG = 6
 S_CROSS = 7
 S_GOAL_DIST = 8
-N_STATE = 9
+S_AGENT_HIT = 9  # 1 + index of the agent the robot collided with, 0 for none
+N_STATE = 10
 
 # Slots of the reward-terms vector (float64).
 T_PROGRESS = 0
@@ -257,8 +260,9 @@ def _put_vector(obs, i, dx, dy, cos_t, sin_t, scale):  # pragma: no cover - comp
 
 
 @njit(cache=True, nogil=True)
-def observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges):  # pragma: no cover
-    """Fill ``obs`` (and the lidar ``ranges`` [m]) from the state; see the env docstring."""
+def observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges, agents):  # pragma: no cover
+    """Fill ``obs`` (and the lidar ``ranges`` [m]) from the state; see the env docstring.
+    The lidar sees the occupancy grid and the ``agents``."""
     x = st[S_X]
     y = st[S_Y]
     th = st[S_THETA]
@@ -293,6 +297,8 @@ def observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges):  # pragma: no 
         dx = c * rays[i, 0] - s * rays[i, 1]
         dy = s * rays[i, 0] + c * rays[i, 1]
         d = cast_ray(x, y, dx, dy, max_range, occ, clearance, res, ox, oy)
+        if agents.shape[0]:
+            d = ray_to_agents(x, y, dx, dy, agents, d)
         ranges[i] = d
         obs[base + i] = d / max_range
     base += n
@@ -303,25 +309,32 @@ def observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges):  # pragma: no 
 
 
 @njit(cache=True, nogil=True)
-def start(st, pr, occ, clearance, pts, arc, rays, obs, ranges):  # pragma: no cover
+def start(st, pr, occ, clearance, pts, arc, rays, obs, ranges, agents):  # pragma: no cover
     """Begin an episode from the pose already in ``st``: project, observe, return a status
-    (COLLIDED when the start pose already overlaps an obstacle)."""
+    (COLLIDED when the start pose already overlaps an obstacle or an agent). Also used
+    to re-project the robot on a new reference path."""
     seg, s_arc, cross = project(st[S_X], st[S_Y], pts, arc, 0, 0.0, math.inf)
     st[S_SEG] = seg
     st[S_ARC] = s_arc
     st[S_CROSS] = cross
     m = pts.shape[0]
     st[S_GOAL_DIST] = math.hypot(pts[m - 1, 0] - st[S_X], pts[m - 1, 1] - st[S_Y])
-    observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges)
+    observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges, agents)
     if collides(st[S_X], st[S_Y], pr[P_RADIUS], occ, clearance, pr[P_RES], pr[P_OX], pr[P_OY]):
+        return COLLIDED
+    hit = hits_agent(st[S_X], st[S_Y], pr[P_RADIUS], agents)
+    st[S_AGENT_HIT] = hit + 1
+    if hit >= 0:
         return COLLIDED
     return RUNNING
 
 
 @njit(cache=True, nogil=True)
-def step(st, act, pr, occ, clearance, pts, arc, rays, obs, ranges, terms):  # pragma: no cover
+def step(st, act, pr, occ, clearance, pts, arc, rays, obs, ranges, terms, agents, rpts,
+         rpause):  # pragma: no cover - compiled
     """One control period: returns RUNNING, ARRIVED, COLLIDED or BAD_ACTION (a non-finite
-    action; nothing is changed then). Actions are clipped to [-1, 1]."""
+    action; nothing is changed then). Actions are clipped to [-1, 1]. The agents move
+    first (seeing the robot where it was), then the robot."""
     a0 = act[0]
     a1 = act[1]
     if not (math.isfinite(a0) and math.isfinite(a1)):
@@ -329,6 +342,8 @@ def step(st, act, pr, occ, clearance, pts, arc, rays, obs, ranges, terms):  # pr
     a0 = min(max(a0, -1.0), 1.0)
     a1 = min(max(a1, -1.0), 1.0)
     dt = pr[P_DT]
+    if agents.shape[0]:
+        move_agents(agents, rpts, rpause, st[S_X], st[S_Y], pr[P_RADIUS], dt)
     # Speed and turn rate follow the command within the acceleration limits.
     v_cmd = 0.5 * (a0 + 1.0) * pr[P_VMAX]
     w_cmd = a1 * pr[P_WMAX]
@@ -365,7 +380,9 @@ def step(st, act, pr, occ, clearance, pts, arc, rays, obs, ranges, terms):  # pr
     goal_dist = math.hypot(pts[m - 1, 0] - x, pts[m - 1, 1] - y)
     st[S_GOAL_DIST] = goal_dist
     status = RUNNING
-    if collides(x, y, pr[P_RADIUS], occ, clearance, pr[P_RES], pr[P_OX], pr[P_OY]):
+    hit = hits_agent(x, y, pr[P_RADIUS], agents) if agents.shape[0] else -1
+    st[S_AGENT_HIT] = hit + 1
+    if hit >= 0 or collides(x, y, pr[P_RADIUS], occ, clearance, pr[P_RES], pr[P_OX], pr[P_OY]):
         status = COLLIDED
     elif goal_dist <= pr[P_GOAL_TOL]:
         status = ARRIVED
@@ -380,6 +397,6 @@ def step(st, act, pr, occ, clearance, pts, arc, rays, obs, ranges, terms):  # pr
     terms[T_ARC_GAIN] = gain
     terms[T_CROSS_ERROR] = cross
     terms[T_GOAL_DIST] = goal_dist
-    observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges)
+    observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges, agents)
     return status
 

@@ -13,7 +13,7 @@ import numpy as np
 
 import planners
 
-__all__ = ["EnvConfig", "ObservationMode"]
+__all__ = ["MAP_KNOWLEDGE", "EnvConfig", "ObservationMode"]
 
 
 class ObservationMode(str, Enum):
@@ -45,12 +45,17 @@ def _count(name: str, v: Any, low: int) -> int:
 _POSITIVE = (
     "resolution", "dt", "robot_radius", "max_speed", "max_turn_rate", "max_acceleration",
     "max_angular_acceleration", "goal_tolerance", "waypoint_spacing", "lidar_range",
-    "lidar_fov", "goal_range", "cross_track_range",
+    "lidar_fov", "goal_range", "cross_track_range", "replan_horizon",
 )
 _NON_NEGATIVE = (
     "inflation_radius", "smoothing_threshold", "min_goal_distance",
     "progress_reward", "cross_track_penalty", "time_penalty", "goal_reward", "collision_penalty",
+    "replan_period",
 )
+#: Values of ``map_knowledge``.
+MAP_KNOWLEDGE = ("full", "static_only", "partial")
+#: Planners that need the navigation stack (they keep state over a changing map).
+INCREMENTAL_PLANNERS = ("dstar_lite",)
 
 
 @dataclass(frozen=True)
@@ -101,6 +106,13 @@ class EnvConfig:
     time_penalty: float = 0.01  # per step
     goal_reward: float = 10.0  # once, on arrival
     collision_penalty: float = 10.0  # once, on collision
+    # Dynamic, partially known warehouses (all off by default; MLBWarehouseDynamic-v0).
+    dynamic_obstacles: int = 0  # [agents] moving people and forklifts
+    pallets: int = 0  # pallets placed at reset, half of them on the robot's planned path
+    map_knowledge: str = "full"  # "full" | "static_only" | "partial"
+    replanning: bool = False  # replan on the local costmap (blocked path, replan_period)
+    replan_period: float = 1.0  # [s] between periodic replans; 0: only when blocked
+    replan_horizon: float = 5.0  # [m] of path ahead checked for new obstacles
     # Rendering.
     render_size: tuple[int, int] = (1000, 600)  # [px] (width, height) of a frame
 
@@ -112,14 +124,21 @@ class EnvConfig:
         if self.path_margin is not None:
             object.__setattr__(self, "path_margin", _number("path_margin", self.path_margin, low=0))
         object.__setattr__(self, "layout_seed", _count("layout_seed", self.layout_seed, 0))
-        for name, low in (("layout_pool_size", 1), ("n_waypoints", 1), ("n_rays", 1)):
+        for name, low in (("layout_pool_size", 1), ("n_waypoints", 1), ("n_rays", 1),
+                          ("dynamic_obstacles", 0), ("pallets", 0)):
             object.__setattr__(self, name, _count(name, getattr(self, name), low))
+        if self.map_knowledge not in MAP_KNOWLEDGE:
+            raise ValueError(
+                f"map_knowledge must be one of {MAP_KNOWLEDGE}, got {self.map_knowledge!r}"
+            )
+        if not isinstance(self.replanning, (bool, np.bool_)):
+            raise ValueError(f"replanning must be True or False, got {self.replanning!r}")
+        object.__setattr__(self, "replanning", bool(self.replanning))
         if self.lidar_fov > 2.0 * math.pi + 1e-9:
             raise ValueError(f"lidar_fov must be <= 2 pi rad, got {self.lidar_fov!r}")
-        if not isinstance(self.planner, str) or self.planner not in planners.PLANNERS:
-            raise ValueError(
-                f"unknown planner {self.planner!r}; choose one of {sorted(planners.PLANNERS)}"
-            )
+        names = (*planners.PLANNERS, *INCREMENTAL_PLANNERS)
+        if not isinstance(self.planner, str) or self.planner not in names:
+            raise ValueError(f"unknown planner {self.planner!r}; choose one of {sorted(names)}")
         try:
             mode = ObservationMode(self.observation)
         except ValueError:
@@ -144,6 +163,14 @@ class EnvConfig:
                 f"robot_radius {self.robot_radius} m is below the grid resolution "
                 f"{self.resolution} m; use a finer resolution"
             )
+
+    @property
+    def navigated(self) -> bool:
+        """True when plans come from the navigation stack (:class:`~mlb_nav_env.navigation.
+        Navigator`) on the robot's own map: with replanning, moving agents, pallets,
+        less than full knowledge or D* Lite. False: one plan per reset on the scene."""
+        return bool(self.replanning or self.dynamic_obstacles or self.pallets
+                    or self.map_knowledge != "full" or self.planner in INCREMENTAL_PLANNERS)
 
     @property
     def inscribed_radius(self) -> float:

@@ -45,6 +45,11 @@ class PurePursuit:
         Speed limit per metre to the goal [1/s].
     min_speed : float
         Slowest forward speed [m/s] when driving (not turning on the spot).
+    stop_distance : float
+        Gap [m] to an obstacle in the robot's way (a lidar hit in the corridor of its width
+        and 5 cm each side ahead) at which it stops and turns on the spot only; before,
+        it drives at most the speed from which it can brake to a stop by then. 0 (the
+        default) turns this off; :meth:`for_env` sets 0.4 m when the env has moving agents.
 
     Examples
     --------
@@ -67,11 +72,32 @@ class PurePursuit:
     approach_distance: float = 0.5
     goal_gain: float = 1.2
     min_speed: float = 0.15
+    stop_distance: float = 0.0
 
     @classmethod
     def for_env(cls, env: Any, **params: Any) -> PurePursuit:
-        """A controller for ``env`` (wrapped or not), with ``params`` overriding defaults."""
-        return cls(env.unwrapped.config, **params)
+        """A controller for ``env`` (wrapped or not), with ``params`` overriding defaults
+        (``stop_distance`` 0.4 m when the env has moving agents)."""
+        cfg = env.unwrapped.config
+        if cfg.dynamic_obstacles:
+            params.setdefault("stop_distance", 0.4)
+        return cls(cfg, **params)
+
+    def __post_init__(self) -> None:
+        from .world import ray_directions
+
+        object.__setattr__(self, "_rays", ray_directions(self.config.n_rays,
+                                                         self.config.lidar_fov))
+
+    def _gap_ahead(self, lidar: NDArray[np.float64]) -> float:
+        """Distance [m] from the robot's front to the nearest lidar hit in the corridor of
+        its width (plus 0.05 m each side) straight ahead; inf when there is none."""
+        cfg = self.config
+        r = lidar * cfg.lidar_range
+        x = r * self._rays[:, 0]
+        y = r * self._rays[:, 1]
+        inside = (x > 0.0) & (np.abs(y) < cfg.robot_radius + 0.05) & (lidar < 1.0)
+        return float((x[inside] - cfg.robot_radius).min()) if inside.any() else math.inf
 
     def __call__(self, obs: NDArray[np.float32] | dict[str, NDArray[np.float32]]) -> NDArray:
         """The action (float32, shape (2,)) for one observation, flat or Dict."""
@@ -100,7 +126,10 @@ class PurePursuit:
         x, y = float(wp[i, 0]), float(wp[i, 1])
         d = max(float(dist[i]), 1e-6)
         alpha = math.atan2(y, x)
-        if abs(alpha) > self.rotate_threshold and goal_dist > cfg.goal_tolerance:
+        ahead = self._gap_ahead(lidar) if self.stop_distance > 0.0 else math.inf
+        if (abs(alpha) > self.rotate_threshold or ahead < self.stop_distance) and (
+            goal_dist > cfg.goal_tolerance
+        ):
             v = 0.0
             w = max(-cfg.max_turn_rate, min(cfg.max_turn_rate, self.rotate_gain * alpha))
         else:
@@ -113,6 +142,9 @@ class PurePursuit:
                 v *= max(gap, 0.0) / self.approach_distance
             v = min(v, self.goal_gain * goal_dist)
             v = max(v, self.min_speed)
+            if ahead < math.inf:  # something in the way: brake to stop short of it
+                room = ahead - self.stop_distance - v_now * cfg.dt
+                v = min(v, math.sqrt(2.0 * cfg.max_acceleration * max(room, 0.0)))
             w = v * curvature
             if abs(w) > cfg.max_turn_rate:
                 w = math.copysign(cfg.max_turn_rate, w)

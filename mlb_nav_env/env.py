@@ -14,7 +14,10 @@ from numpy.typing import NDArray
 import planners
 import warehouses
 
+from . import knowledge
+from .agents import Agents, place_pallets, rect_cells, spawn_agents
 from .config import EnvConfig, ObservationMode
+from .navigation import Navigator
 from .reference import ReferencePath, plan_reference
 from .scenes import Scene, SceneSource
 from .world import ARRIVED, COLLIDED, RUNNING, World
@@ -193,6 +196,9 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         self._return = 0.0
         self._static_info: dict[str, Any] = {}
         self._renderer: Any = None
+        #: The navigation stack (its local costmap, plans and replanning statistics) when
+        #: ``config.navigated``, else None.
+        self.navigator = Navigator(cfg) if cfg.navigated else None
 
     # -- gymnasium API ------------------------------------------------------------------
     def reset(self, *, seed: int | None = None,
@@ -212,15 +218,19 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             scene = self.scenes.scene(int(index))
         else:
             scene = self.scenes.pick(rng)
-        start, goal, path = self._trip(scene, opts, rng)
         heading = opts.get("heading")
-        if heading is None:
-            heading = float(rng.uniform(-math.pi, math.pi))
-        elif not isinstance(heading, (int, float, np.integer, np.floating)) or not math.isfinite(
-            heading
+        if heading is not None and (
+            not isinstance(heading, (int, float, np.integer, np.floating))
+            or not math.isfinite(heading)
         ):
             raise ValueError(f"heading must be a finite number [rad], got {heading!r}")
-        status = self.world.begin(scene, path, float(heading), position=start)
+        if self.navigator is None:
+            start, goal, path = self._trip(scene, opts, rng, self.config.planner)
+            if heading is None:
+                heading = float(rng.uniform(-math.pi, math.pi))
+            status = self.world.begin(scene, path, float(heading), position=start)
+        else:
+            start, goal, path, heading, status = self._navigated_reset(scene, opts, rng, heading)
         if status == COLLIDED:
             raise ValueError(f"the start {tuple(start.tolist())} m overlaps an obstacle")
         self._status = RUNNING
@@ -228,10 +238,17 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         self._return = 0.0
         self._static_info = {"path_length": path.length, "planner": path.planner,
                              "expansions": path.expansions}
+        if self.navigator is not None:
+            self._static_info.update(replans=0, collided_with_agent=False)
+            self._follow(self.navigator.update(0.0, self.world.pose, self.world.ranges,
+                                               self.world.ray_angles, self.world.arc_length,
+                                               self.world.agents))
         info = self._info(RUNNING, self.world.terms.tolist())
         info.update(planning_time=path.planning_time, preprocessing_time=path.preprocessing_time,
                     layout=scene.name, start=(float(start[0]), float(start[1])),
                     goal=(float(goal[0]), float(goal[1])))
+        if self.navigator is not None:
+            info.update(agents=len(self.world.agents), pallets=len(self.world.pallets))
         if self.render_mode == "human":
             self.render()
         return self._observation(), info
@@ -241,9 +258,16 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             if self._status is None:
                 raise ResetNeeded("call reset() before step()")
             raise ResetNeeded("the episode has terminated; call reset() before step()")
-        status = self.world.step(action)
+        world = self.world
+        status = world.step(action)
         self._status = status
         self._steps += 1
+        if self.navigator is not None:
+            if status == RUNNING:
+                self._follow(self.navigator.update(self._steps * self.config.dt, world.pose,
+                                                   world.ranges, world.ray_angles,
+                                                   world.arc_length, world.agents))
+            self._static_info["collided_with_agent"] = world.agent_hit >= 0
         t = self.world.terms.tolist()
         reward = t[5]
         self._return += reward
@@ -266,10 +290,12 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         text = (f"step {self._steps}   reward {self.world.terms[5]:+.3f}   "
                 f"return {self._return:+.2f}   speed {self.world.speed:.2f} m/s   "
                 f"{self.world.path.planner}")
+        if self.navigator is not None:
+            text += f"   replans {self.navigator.stats.replans}"
         if self.render_mode == "human":
-            renderer.show(self.world, text)
+            renderer.show(self.world, text, self.navigator)
             return None
-        return renderer.frame(self.world, text)
+        return renderer.frame(self.world, text, self.navigator)
 
     def close(self) -> None:
         if self._renderer is not None:
@@ -318,9 +344,63 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             "reward_collision": t[4],
         }
 
-    def _trip(self, scene: Scene, opts: dict[str, Any],
-              rng: np.random.Generator) -> tuple[NDArray, NDArray, ReferencePath]:
-        """Start, goal and reference path of a reset."""
+    def _follow(self, path: ReferencePath | None) -> None:
+        """Follow a new plan of the navigator (None: keep the current one)."""
+        if path is None:
+            return
+        self.world.follow(path)
+        self._static_info.update(path_length=path.length, expansions=path.expansions,
+                                 replans=self.navigator.stats.replans)
+
+    def _navigated_reset(self, scene: Scene, opts: dict[str, Any], rng: np.random.Generator,
+                         heading: float | None) -> tuple[NDArray, NDArray, ReferencePath, float,
+                                                         int]:
+        """A reset through the navigation stack: start and goal, pallets, agents, the
+        robot's map knowledge and its first plan; begins the world."""
+        cfg = self.config
+        nav = self.navigator
+        sampling = cfg.planner if cfg.planner in planners.PLANNERS else "mlb_astar"
+        floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg)
+        tables = knowledge.floor_tables(floor) if cfg.planner == "mlb_astar" else None
+        radius = cfg.robot_radius
+        for _ in range(_SAMPLE_TRIES):
+            start, goal, static_path = self._trip(scene, opts, rng, sampling)
+            ends = ((float(start[0]), float(start[1])), (float(goal[0]), float(goal[1])))
+            pallets = place_pallets(scene, cfg.pallets, rng, static_path.points,
+                                    keep_clear=ends, clearance=radius + 0.7)
+            while True:  # drop pallets until the goal can be reached
+                cells = [rect_cells(p, scene.resolution, scene.origin, scene.occupancy.shape)
+                         for p in pallets]
+                pallet_cells = np.concatenate(cells) if cells else np.zeros((0, 2), np.int64)
+                grids = knowledge.episode_grids(scene, pallet_cells)
+                if not pallets or knowledge.connected(
+                    grids[1], cfg.inscribed_radius_at(scene.resolution), scene.resolution,
+                    scene.origin, start, goal,
+                ):
+                    break
+                pallets = pallets[:-1]
+            agents = (spawn_agents(scene, cfg.dynamic_obstacles, rng,
+                                   robot=(ends[0][0], ends[0][1], radius), pallets=pallets)
+                      if cfg.dynamic_obstacles else Agents.none())
+            known = knowledge.known_occupancy(scene, cfg.map_knowledge, floor, pallet_cells)
+            try:
+                path = nav.reset(scene, known, floor, tables, start, goal)
+            except planners.NoPathError:
+                if "start" in opts or "query" in opts:
+                    raise
+                continue
+            if heading is None:
+                heading = float(rng.uniform(-math.pi, math.pi))
+            status = self.world.begin(scene, path, float(heading), position=start, grids=grids,
+                                      agents=agents, pallets=pallets)
+            return start, goal, path, float(heading), status
+        raise RuntimeError(
+            f"no connected start and goal found on {scene.name!r} in {_SAMPLE_TRIES} tries"
+        )
+
+    def _trip(self, scene: Scene, opts: dict[str, Any], rng: np.random.Generator,
+              planner: str) -> tuple[NDArray, NDArray, ReferencePath]:
+        """Start, goal and reference path (on the scene) of a reset."""
         cfg = self.config
         if "query" in opts:
             if "start" in opts or "goal" in opts:
@@ -338,14 +418,14 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                 raise ValueError("the reset options 'start' and 'goal' go together")
             start = _point("start", opts["start"])
             goal = _point("goal", opts["goal"])
-            path = plan_reference(scene, start, goal, planner=cfg.planner,
+            path = plan_reference(scene, start, goal, planner=planner,
                                   smoothing_threshold=cfg.smoothing_threshold)
             return start, goal, path
         for _ in range(_SAMPLE_TRIES):
             s, g = warehouses.sample_start_goal(scene.costmap, rng, cfg.min_goal_distance)
             start, goal = _point("start", s), _point("goal", g)
             try:
-                path = plan_reference(scene, start, goal, planner=cfg.planner,
+                path = plan_reference(scene, start, goal, planner=planner,
                                       smoothing_threshold=cfg.smoothing_threshold)
             except planners.NoPathError:
                 continue

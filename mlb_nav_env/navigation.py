@@ -12,6 +12,9 @@ tables while no move gets cheaper. Pure numpy; no pygame, no env.
 from __future__ import annotations
 
 import math
+import time
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -19,7 +22,10 @@ from numpy.typing import ArrayLike, NDArray
 import planners
 from planners.costmap import inflate
 
-__all__ = ["LocalCostmap"]
+from .knowledge import inflation_of
+from .reference import reference_from_result
+
+__all__ = ["NAV_PLANNERS", "LocalCostmap", "NavStats", "Navigator"]
 
 
 class LocalCostmap:
@@ -37,6 +43,20 @@ class LocalCostmap:
         The planner's inflation (radius [cells], inscribed radius [m]).
     cost_model : planners.CostModel, optional
         Default ``CostModel.thesis()``.
+    base : planners.Costmap, optional
+        The map the replanner starts from, with its landmark tables: the inflation of an
+        occupancy (its cells >= 254) that ``known`` contains. The known cells beyond it
+        are added at once. Default: the inflation of ``known``.
+    landmarks : planners.Landmarks, optional
+        Tables for ``base`` (built on the first MLB A* query otherwise).
+    tables : {"exact", "rise_proof"}
+        How the replanner keeps its tables (see :class:`planners.Replanner`).
+
+    Attributes
+    ----------
+    listeners : list
+        More :class:`planners.DStarLite` (or any object with ``update_cells``) told of
+        every cost change, as the replanner is.
 
     Examples
     --------
@@ -56,20 +76,35 @@ class LocalCostmap:
         origin: tuple[float, float],
         inflation: planners.ThesisInflation,
         *,
-        cost_model: planners.CostModel | None = None,
+        cost_model: planners.CostModel | str | None = None,
+        base: planners.Costmap | None = None,
+        landmarks: planners.Landmarks | None = None,
+        tables: str = "exact",
     ) -> None:
         self.known = np.array(known, dtype=bool)
         self.known.flags.writeable = False
-        self.occupancy = self.known.copy()
         self.resolution = float(resolution)
         self.origin = (float(origin[0]), float(origin[1]))
         self.inflation = inflation
-        cm = planners.Costmap.from_occupancy(self.occupancy, resolution=self.resolution,
-                                             origin=self.origin, inflation=inflation)
-        self._costs = np.array(cm.costs)
-        self.replanner = planners.Replanner(cm, cost_model=cost_model)
+        if base is None:
+            base = planners.Costmap.from_occupancy(self.known, resolution=self.resolution,
+                                                   origin=self.origin, inflation=inflation)
+        elif base.shape != self.known.shape:
+            raise ValueError(f"base has shape {base.shape}, known {self.known.shape}")
+        self.occupancy = np.asarray(base.costs >= planners.LETHAL).copy()
+        if (self.occupancy & ~self.known).any():
+            raise ValueError("base has obstacles that known lacks")
+        self._costs = np.array(base.costs)
+        self.replanner = planners.Replanner(base, cost_model=cost_model, landmarks=landmarks,
+                                            tables=tables)
+        self.listeners: list[Any] = []
         reach_cells = max(float(inflation.radius), inflation.inscribed_radius / self.resolution)
         self._reach = math.ceil(reach_cells) + 1
+        self._dynamic = np.zeros((0, 2), np.int64)
+        extra = np.argwhere(self.known & ~self.occupancy)
+        if len(extra):
+            self.occupancy[extra[:, 0], extra[:, 1]] = True
+            self._reinflate(extra, *self.known.shape)
 
     @property
     def costmap(self) -> planners.Costmap:
@@ -98,7 +133,6 @@ class LocalCostmap:
             raise ValueError(f"ranges {r.shape} and angles {a.shape} differ in length")
         if not (np.all(np.isfinite(r)) and np.isfinite(max_range) and max_range > 0):
             raise ValueError("ranges and max_range must be finite, max_range > 0")
-        h, w = self.occupancy.shape
         dx, dy = np.cos(a), np.sin(a)
         # Free: points every half cell along each ray, short of the hit by half a cell.
         step = 0.5 * self.resolution
@@ -110,10 +144,29 @@ class LocalCostmap:
         fy = y + dy[:, None] * t[None, :]
         free = self._cells(fx[ok], fy[ok])
         hits = r < max_range
-        hit = self._cells(x + dx[hits] * r[hits], y + dy[hits] * r[hits])
+        # A hit lies on the obstacle's outline: a hundredth of a cell further is inside.
+        t_hit = r[hits] + 0.01 * self.resolution
+        hit = self._cells(x + dx[hits] * t_hit, y + dy[hits] * t_hit)
+        return self._change(hit, free)
+
+    def track(self, cells: ArrayLike) -> int:
+        """Make ``cells`` ((N, 2) row, col) the obstacles known from outside the lidar (the
+        moving agents' footprints, with full map knowledge): marked now, and cleared when
+        a later call leaves them out. Returns the number of cells that changed."""
+        new = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        w = self.occupancy.shape[1]
+        flat_new = np.unique(new[:, 0] * w + new[:, 1])
+        flat_old = self._dynamic[:, 0] * w + self._dynamic[:, 1]
+        gone = np.setdiff1d(flat_old, flat_new, assume_unique=True)
+        self._dynamic = np.stack(np.divmod(flat_new, w), axis=1)
+        return self._change(self._dynamic, np.stack(np.divmod(gone, w), axis=1))
+
+    def _change(self, marked: NDArray[np.int64], freed: NDArray[np.int64]) -> int:
+        """Mark ``marked``, clear the unknown-map cells of ``freed`` (marks win), re-inflate."""
+        h, w = self.occupancy.shape
         occ = self.occupancy
-        cleared = free[occ[free[:, 0], free[:, 1]] & ~self.known[free[:, 0], free[:, 1]]]
-        marked = hit[~occ[hit[:, 0], hit[:, 1]]]
+        cleared = freed[occ[freed[:, 0], freed[:, 1]] & ~self.known[freed[:, 0], freed[:, 1]]]
+        marked = marked[~occ[marked[:, 0], marked[:, 1]]]
         if len(cleared) == 0 and len(marked) == 0:
             return 0
         occ[cleared[:, 0], cleared[:, 1]] = False
@@ -146,7 +199,10 @@ class LocalCostmap:
         if len(dr) == 0:
             return
         old[dr, dc] = new[dr, dc]
-        self.replanner.update_cells(np.stack([dr + r0, dc + c0], axis=1), new[dr, dc])
+        cells, values = np.stack([dr + r0, dc + c0], axis=1), new[dr, dc]
+        self.replanner.update_cells(cells, values)
+        for listener in self.listeners:
+            listener.update_cells(cells, values)
 
     def plan(self, start_xy: ArrayLike, goal_xy: ArrayLike,
              planner: str = "mlb_astar") -> planners.PlanResult:
@@ -157,3 +213,206 @@ class LocalCostmap:
         """True when a cell of ``path`` ((N, 2) cells) is impassable now."""
         p = np.asarray(path, dtype=np.int64).reshape(-1, 2)
         return bool((self._costs[p[:, 0], p[:, 1]] >= planners.INSCRIBED).any())
+
+
+#: The planners a :class:`Navigator` replans with: the four of ``planners.PLANNERS`` on a
+#: :class:`planners.Replanner`, and D* Lite repairing its own search.
+NAV_PLANNERS = ("dijkstra", "astar", "bidirectional_astar", "mlb_astar", "dstar_lite")
+
+_START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looked for
+
+
+@dataclass
+class NavStats:
+    """What a :class:`Navigator` did in one episode.
+
+    Attributes
+    ----------
+    replans : int
+        Plans made after the first (periodic or because the path was blocked).
+    blocked : int
+        Replans triggered by an obstacle on the path ahead.
+    failed : int
+        Replans that found no path (the old one is kept, the robot waits).
+    times : list of float
+        Wall-clock time [s] of each replan: the search, table rebuilds included, and for
+        D* Lite also the repair of its search after the map changes since the last plan.
+    rebuilds : int
+        Landmark-table rebuilds (MLB A*).
+    """
+
+    replans: int = 0
+    blocked: int = 0
+    failed: int = 0
+    times: list[float] = field(default_factory=list)
+    rebuilds: int = 0
+
+
+class Navigator:
+    """The robot's navigation stack: what it knows of the map, and its plans.
+
+    At :meth:`reset` it builds a :class:`LocalCostmap` on what the robot knows
+    (``map_knowledge``: ``"full"`` the whole map with the moving agents, ``"static_only"``
+    the static map with the pallets of the episode, ``"partial"`` the static map without
+    object areas and pallets) and plans. At each :meth:`update` the lidar scan (or, with
+    full knowledge, the agents' true footprints) updates the costmap; it replans when a
+    cell of the path within ``replan_horizon`` metres ahead became impassable, and every
+    ``replan_period`` seconds (0: only when blocked), if ``replanning`` is on.
+
+    Parameters
+    ----------
+    config : EnvConfig
+        Uses ``planner``, ``map_knowledge``, ``replanning``, ``replan_period``,
+        ``replan_horizon``, ``smoothing_threshold`` and the lidar settings.
+    """
+
+    def __init__(self, config: Any) -> None:
+        self.config = config
+        self.local: LocalCostmap | None = None
+        self.stats = NavStats()
+        #: The latest plans' polylines [m], oldest first (at most 8), for drawing.
+        self.plans: list[NDArray[np.float64]] = []
+        self._dstar: planners.DStarLite | None = None
+        self._cells: NDArray[np.int64] = np.zeros((0, 2), np.int64)
+        self._arc_cells: NDArray[np.float64] = np.zeros(0)
+        self._goal: NDArray[np.float64] = np.zeros(2)
+        self._last = 0.0
+        self._repairs: _Timed | None = None
+
+    def reset(self, scene: Any, known: NDArray[np.bool_], base: planners.Costmap,
+              landmarks: planners.Landmarks | None, start: NDArray[np.float64],
+              goal: NDArray[np.float64]) -> Any:
+        """Start an episode: the local costmap on ``known`` (occupancy) over ``base`` (its
+        floor map, with ``landmarks`` for it), and the first plan (a ReferencePath).
+
+        Raises planners.NoPathError when the known map has no path."""
+        cfg = self.config
+        self.local = LocalCostmap(known, scene.resolution, scene.origin,
+                                  inflation_of(scene, cfg), base=base, landmarks=landmarks,
+                                  tables="rise_proof")
+        self.stats = NavStats()
+        self.plans = []
+        self._goal = np.asarray(goal, dtype=np.float64)
+        self._dstar = None
+        self._repairs = None
+        if cfg.planner == "dstar_lite":
+            lc = self.local
+            cell = self._passable_near(self._cell(start))
+            self._dstar = planners.DStarLite(lc.costmap, cell, self._cell(goal),
+                                             smoothing_threshold=cfg.smoothing_threshold)
+            self._repairs = _Timed(self._dstar)
+            lc.listeners.append(self._repairs)
+        t0 = time.perf_counter()
+        result = self._search(start)
+        path = reference_from_result(result, start, goal, time.perf_counter() - t0)
+        self._adopt(result, path)
+        self._last = 0.0
+        return path
+
+    def update(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
+               angles: NDArray[np.float64], arc: float, agents: Any = None) -> Any:
+        """Fold in the sensing of time ``t`` [s]; return a new ReferencePath when it
+        replanned, else None. ``arc``: the robot's arc length on the current path [m];
+        ``agents``: the true agents (used only with full knowledge)."""
+        cfg = self.config
+        lc = self.local
+        if lc is None:
+            raise RuntimeError("Navigator.update before reset")
+        if cfg.map_knowledge == "full":
+            cells = (agents.footprint_cells(lc.resolution, lc.origin, lc.occupancy.shape,
+                                            0.5 * lc.resolution)
+                     if agents is not None and len(agents) else np.zeros((0, 2), np.int64))
+            changed = lc.track(cells)
+        else:
+            changed = lc.observe(pose, ranges, angles, cfg.lidar_range)
+        if not cfg.replanning:
+            return None
+        blocked = changed > 0 and self._blocked_ahead(arc)
+        due = cfg.replan_period > 0 and t - self._last >= cfg.replan_period - 1e-9
+        if not (blocked or due):
+            return None
+        self._last = t
+        start = np.array(pose[:2], dtype=np.float64)
+        t0 = time.perf_counter()
+        try:
+            result = self._search(start)
+        except (planners.NoPathError, planners.InvalidCellError):
+            self.stats.failed += 1
+            self.stats.times.append(time.perf_counter() - t0 + self._repair_seconds())
+            return None
+        seconds = time.perf_counter() - t0 + self._repair_seconds()
+        self.stats.replans += 1
+        self.stats.blocked += int(blocked)
+        self.stats.times.append(seconds)
+        self.stats.rebuilds = lc.replanner.rebuilds
+        path = reference_from_result(result, start, self._goal, seconds)
+        self._adopt(result, path)
+        return path
+
+    def _search(self, start: NDArray[np.float64]) -> planners.PlanResult:
+        """A plan from ``start`` [m] (or the nearest passable cell to it) to the goal."""
+        lc = self.local
+        cfg = self.config
+        cell = self._passable_near(self._cell(start))
+        if self._dstar is not None:
+            self._dstar.move_start(cell)
+            return self._dstar.plan()
+        return lc.replanner.plan(cell, self._cell(self._goal), cfg.planner,
+                                 smoothing_threshold=cfg.smoothing_threshold)
+
+    def _cell(self, xy: NDArray[np.float64]) -> tuple[int, int]:
+        lc = self.local
+        r, c = planners.world_to_cell(xy, lc.resolution, lc.origin).tolist()
+        return int(r), int(c)
+
+    def _repair_seconds(self) -> float:
+        """D* Lite's time spent taking in map changes since the last call."""
+        if self._repairs is None:
+            return 0.0
+        s, self._repairs.seconds = self._repairs.seconds, 0.0
+        return s
+
+    def _passable_near(self, cell: tuple[int, int]) -> tuple[int, int]:
+        costs = self.local._costs
+        h, w = costs.shape
+        r, c = cell
+        if 0 <= r < h and 0 <= c < w and costs[r, c] < planners.INSCRIBED:
+            return cell
+        k = max(1, round(_START_SEARCH / self.local.resolution))
+        r0, r1, c0, c1 = max(r - k, 0), min(r + k + 1, h), max(c - k, 0), min(c + k + 1, w)
+        ok = np.argwhere(costs[r0:r1, c0:c1] < planners.INSCRIBED)
+        if len(ok) == 0:
+            return cell  # the planner says what is wrong
+        d = (ok[:, 0] + r0 - r) ** 2 + (ok[:, 1] + c0 - c) ** 2
+        best = ok[int(np.argmin(d))]
+        return int(best[0] + r0), int(best[1] + c0)
+
+    def _adopt(self, result: planners.PlanResult, path: Any) -> None:
+        self._cells = np.asarray(result.path, dtype=np.int64)
+        xy = planners.cell_to_world(self._cells, self.local.resolution, self.local.origin)
+        along = np.hypot(*np.diff(xy, axis=0).T) if len(xy) > 1 else np.zeros(0)
+        self._arc_cells = np.concatenate([[0.0], np.cumsum(along)])
+        self.plans = [*self.plans[-7:], path.points]
+
+    def _blocked_ahead(self, arc: float) -> bool:
+        """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""
+        a = self._arc_cells
+        if len(a) == 0:
+            return False
+        i0 = int(np.searchsorted(a, arc - 0.5))
+        i1 = int(np.searchsorted(a, arc + self.config.replan_horizon))
+        seg = self._cells[max(i0, 1) : i1 + 1]  # the start cell itself may be in a band
+        return bool(len(seg)) and self.local.blocked(seg)
+
+
+class _Timed:
+    """Passes edits on to ``target`` and adds up the time they take."""
+
+    def __init__(self, target: Any) -> None:
+        self.target = target
+        self.seconds = 0.0
+
+    def update_cells(self, cells: NDArray[np.int64], values: NDArray[np.uint8]) -> None:
+        t0 = time.perf_counter()
+        self.target.update_cells(cells, values)
+        self.seconds += time.perf_counter() - t0

@@ -11,7 +11,7 @@ import planners
 
 from .scenes import Scene
 
-__all__ = ["ReferencePath", "plan_reference"]
+__all__ = ["ReferencePath", "plan_reference", "reference_from_result"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -103,6 +103,14 @@ def plan_reference(
         scene.costmap, start, goal, planner=planner, frame="world",
         smoothing_threshold=smoothing_threshold,
     )
+    return reference_from_result(result, start, goal)
+
+
+def reference_from_result(result: planners.PlanResult, start: NDArray[np.float64],
+                          goal: NDArray[np.float64],
+                          planning_time: float | None = None) -> ReferencePath:
+    """The reference path of a planner's result (world frame), from the exact ``start``
+    to the exact ``goal`` [m]; ``planning_time`` [s] replaces the result's search time."""
     pts = np.array(result.waypoints_xy, dtype=np.float64)
     if len(pts) == 1:
         pts = np.vstack([pts, pts])
@@ -113,7 +121,7 @@ def plan_reference(
         points=points,
         arc=arc,
         planner=result.planner,
-        planning_time=float(result.seconds),
+        planning_time=float(result.seconds if planning_time is None else planning_time),
         preprocessing_time=float(result.preprocessing_seconds),
         expansions=int(result.expansions),
         cost=float(result.cost),

@@ -13,6 +13,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels as K
+from ._agent_kernels import hits_agent
+from .agents import Agents
 from .config import EnvConfig
 from .observation import ObservationLayout
 from .reference import ReferencePath
@@ -106,6 +108,13 @@ class World:
         self.terms = np.zeros(K.N_TERMS)
         self.scene: Scene | None = None
         self.path: ReferencePath | None = None
+        #: The moving agents of the episode (none in the static environment).
+        self.agents = Agents.none()
+        #: Occupancy (uint8) and clearance [m] grids of the episode: the scene's, plus
+        #: any pallets placed at reset.
+        self.occupancy: NDArray[np.uint8] | None = None
+        self.clearance: NDArray[np.float64] | None = None
+        self.pallets: tuple = ()
         self._args: tuple | None = None
 
     @property
@@ -115,11 +124,24 @@ class World:
         return cfg.n_waypoints * cfg.waypoint_spacing + cfg.cross_track_range
 
     def begin(self, scene: Scene, path: ReferencePath, heading: float,
-              position: ArrayLike | None = None) -> int:
+              position: ArrayLike | None = None, *,
+              grids: tuple[NDArray[np.uint8], NDArray[np.float64]] | None = None,
+              agents: Agents | None = None, pallets: tuple = ()) -> int:
         """Put the robot at rest at ``position`` (default: the path's start), facing
-        ``heading`` [rad]; returns COLLIDED if that pose overlaps an obstacle, else RUNNING."""
+        ``heading`` [rad]; returns COLLIDED if that pose overlaps an obstacle, else RUNNING.
+
+        ``grids``: (occupancy, clearance) of the episode instead of the scene's (a scene
+        with pallets on it); ``agents``: the moving agents (updated in place by steps);
+        ``pallets``: the (x, y, w, h) [m] rectangles of the pallets in ``grids``, to draw.
+        """
         self.scene = scene
         self.path = path
+        occ, clr = (scene.occupancy, scene.clearance) if grids is None else grids
+        if occ.shape != scene.occupancy.shape or clr.shape != occ.shape:
+            raise ValueError(f"grids must have the scene's shape {scene.occupancy.shape}")
+        self.occupancy, self.clearance = occ, clr
+        self.agents = Agents.none() if agents is None else agents
+        self.pallets = tuple(pallets)
         p = self.params
         p[K.P_RES] = scene.resolution
         p[K.P_OX], p[K.P_OY] = scene.origin
@@ -128,14 +150,35 @@ class World:
         xy = path.points[0] if position is None else np.asarray(position, dtype=np.float64)
         st[K.S_X], st[K.S_Y] = float(xy[0]), float(xy[1])
         st[K.S_THETA] = math.remainder(float(heading), 2.0 * math.pi)
-        self._args = (st, self.action, p, scene.occupancy, scene.clearance, path.points,
-                      path.arc, self.rays, self.obs, self.ranges, self.terms)
-        status = int(K.start(st, p, scene.occupancy, scene.clearance, path.points, path.arc,
-                             self.rays, self.obs, self.ranges))
+        status = self._project(path)
         self.terms[:] = 0.0
         self.terms[K.T_CROSS_ERROR] = st[K.S_CROSS]
         self.terms[K.T_GOAL_DIST] = st[K.S_GOAL_DIST]
         return status
+
+    def _project(self, path: ReferencePath) -> int:
+        a = self.agents
+        self._args = (self.state, self.action, self.params, self.occupancy, self.clearance,
+                      path.points, path.arc, self.rays, self.obs, self.ranges, self.terms,
+                      a.state, a.route_points, a.route_pauses)
+        return int(K.start(self.state, self.params, self.occupancy, self.clearance,
+                           path.points, path.arc, self.rays, self.obs, self.ranges, a.state))
+
+    def follow(self, path: ReferencePath) -> None:
+        """Follow ``path`` from now on (a new plan): the robot is projected on it and the
+        observation's look-ahead points come from it. The pose and speed are kept, and
+        the next step's progress counts along the new path from the projection."""
+        if self._args is None:
+            raise RuntimeError("World.follow before World.begin")
+        self.path = path
+        self._project(path)
+        self.terms[K.T_CROSS_ERROR] = self.state[K.S_CROSS]
+        self.terms[K.T_GOAL_DIST] = self.state[K.S_GOAL_DIST]
+
+    @property
+    def agent_hit(self) -> int:
+        """Index of the agent the robot collided with, or -1."""
+        return int(self.state[K.S_AGENT_HIT]) - 1
 
     def step(self, action: ArrayLike) -> int:
         """Apply ``action`` (2 numbers in [-1, 1], clipped) for one period ``dt``.
@@ -200,5 +243,7 @@ class World:
         if self.scene is None:
             raise RuntimeError("no scene yet")
         s = self.scene
-        return bool(K.collides(float(x), float(y), self.config.robot_radius, s.occupancy,
-                               s.clearance, s.resolution, s.origin[0], s.origin[1]))
+        r = self.config.robot_radius
+        return bool(K.collides(float(x), float(y), r, self.occupancy, self.clearance,
+                               s.resolution, s.origin[0], s.origin[1])
+                    or hits_agent(float(x), float(y), r, self.agents.state) >= 0)

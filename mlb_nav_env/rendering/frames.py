@@ -2,7 +2,9 @@
 
 A frame shows the costmap with its inflated band, the shelves coloured by kind, the
 reference path and its waypoints, the look-ahead points, the lidar rays, the robot with
-its heading, the goal and a text line. The static part (map, shelves) is drawn once per
+its heading, the goal and a text line; in the dynamic env also the pallets, the moving
+agents (people as discs, forklifts as rectangles), the obstacles the robot discovered
+and that it does not know from its map (magenta), and its earlier plans (pale red). The static part (map, shelves) is drawn once per
 scene and the reference path once per episode; a frame blits those and draws the robot.
 The canvas is a 24-bit RGB surface, so a frame is one contiguous copy of its pixels.
 """
@@ -16,10 +18,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+import planners
 from planners.pictures import costmap_rgb
 from warehouses import ShelfKind
 from warehouses.preview import SHELF_COLORS
 
+from .. import _agent_kernels as AK
 from ..world import World
 from ._pygame import import_pygame, rgb_surface, surface_rgb
 
@@ -40,6 +44,12 @@ COLOURS: dict[str, tuple[int, int, int]] = {
     "goal": (30, 160, 60),
     "text": (20, 20, 20),
     "text_bg": (255, 255, 255),
+    "person": (235, 120, 30),
+    "forklift": (240, 190, 20),
+    "agent_edge": (60, 40, 10),
+    "pallet": (150, 100, 50),
+    "discovered": (200, 40, 160),  # obstacles the robot found with its lidar
+    "old_plan": (240, 160, 160),
 }
 
 _SHELF_COLOUR = {"LARGE_SHELF": "large_shelf", "SMALL_SHELF": "small_shelf",
@@ -148,14 +158,58 @@ class Renderer:
         return layer
 
     # -- frames -------------------------------------------------------------------------
-    def draw(self, world: World, text: str = "") -> Any:
-        """Draw the world onto the canvas (a pygame Surface) and return it."""
+    def _dynamic(self, canvas: Any, world: World, navigator: Any) -> None:
+        """Pallets, discovered obstacles, earlier plans and the moving agents."""
+        pg = self._pg
+        scale = self._transform[0]
+        for x, y, w, h in world.pallets:
+            (px, py), = self.to_px(np.array([[x, y + h]]))
+            pg.draw.rect(canvas, COLOURS["pallet"], pg.Rect(round(px), round(py),
+                                                            max(1, round(w * scale)),
+                                                            max(1, round(h * scale))))
+        if navigator is not None and navigator.local is not None:
+            lc = navigator.local
+            cells = np.argwhere(lc.occupancy & ~lc.known)
+            if len(cells):
+                xy = planners.cell_to_world(cells, lc.resolution, lc.origin)
+                side = max(1, round(lc.resolution * scale))
+                for px, py in self.to_px(xy).tolist():
+                    canvas.fill(COLOURS["discovered"],
+                                (round(px - side / 2), round(py - side / 2), side, side))
+            for pts in navigator.plans[:-1]:
+                if len(pts) >= 2:
+                    pg.draw.lines(canvas, COLOURS["old_plan"], False,
+                                  self.to_px(pts).tolist(), 1)
+        agents = world.agents
+        for a, kind in zip(agents.state, agents.kinds, strict=True):
+            colour = COLOURS.get(kind, COLOURS["person"])
+            (cx, cy), = self.to_px(a[[AK.A_X, AK.A_Y]][None])
+            c, s = math.cos(a[AK.A_THETA]), math.sin(a[AK.A_THETA])
+            hl, hw = a[AK.A_HALF_LENGTH], a[AK.A_HALF_WIDTH]
+            if a[AK.A_SHAPE] == AK.SHAPE_DISC:
+                rad = max(2, round(hl * scale))
+                pg.draw.circle(canvas, colour, (round(cx), round(cy)), rad)
+                pg.draw.circle(canvas, COLOURS["agent_edge"], (round(cx), round(cy)), rad, 1)
+            else:
+                corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw]])
+                xy = a[[AK.A_X, AK.A_Y]] + corners @ np.array([[c, s], [-s, c]])
+                poly = self.to_px(xy).tolist()
+                pg.draw.polygon(canvas, colour, poly)
+                pg.draw.polygon(canvas, COLOURS["agent_edge"], poly, 1)
+            pg.draw.line(canvas, COLOURS["agent_edge"], (cx, cy),
+                         (cx + c * hl * scale, cy - s * hl * scale), 2)
+
+    def draw(self, world: World, text: str = "", navigator: Any = None) -> Any:
+        """Draw the world onto the canvas (a pygame Surface) and return it; with the
+        env's ``navigator`` (:class:`~mlb_nav_env.navigation.Navigator`) also what the
+        robot discovered and its earlier plans."""
         if world.scene is None or world.path is None:
             raise RuntimeError("nothing to draw before the first reset")
         pg = self._pygame()
         self._fit(world)
         canvas = self._canvas
         canvas.blit(self._path_layer(world), (0, 0))
+        self._dynamic(canvas, world, navigator)
         scale = self._transform[0]
         x, y, th = world.pose
         (rx, ry), = self.to_px(np.array([[x, y]]))
@@ -187,11 +241,11 @@ class Renderer:
             canvas.blit(label, (6, 6))
         return canvas
 
-    def frame(self, world: World, text: str = "") -> NDArray[np.uint8]:
+    def frame(self, world: World, text: str = "", navigator: Any = None) -> NDArray[np.uint8]:
         """The world as a new (H, W, 3) uint8 RGB array."""
-        return surface_rgb(self.draw(world, text))
+        return surface_rgb(self.draw(world, text, navigator))
 
-    def show(self, world: World, text: str = "") -> None:
+    def show(self, world: World, text: str = "", navigator: Any = None) -> None:
         """Draw the world into a window and wait to keep ``fps``."""
         pg = self._pygame()
         if self._window is None:
@@ -199,7 +253,7 @@ class Renderer:
             self._window = pg.display.set_mode(self.size)
             pg.display.set_caption("MLBWarehouse-v0")
             self._clock = pg.time.Clock()
-        canvas = self.draw(world, text)
+        canvas = self.draw(world, text, navigator)
         pg.event.pump()
         self._window.blit(canvas, (0, 0))
         pg.display.flip()

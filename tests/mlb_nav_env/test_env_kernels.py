@@ -19,8 +19,12 @@ from nav_reference import (
 
 from mlb_nav_env import EnvConfig
 from mlb_nav_env import _kernels as K
+from mlb_nav_env.agents import Agents
 from mlb_nav_env.reference import polyline
 from mlb_nav_env.scenes import clearance_field
+
+_none = Agents.none()
+NO_AGENTS = (_none.state, _none.route_points, _none.route_pauses)
 
 
 def random_grid(rng, h=24, w=30, density=0.12):
@@ -125,7 +129,7 @@ def test_step_integrates_the_unicycle_and_limits_acceleration(seed):
     act = rng.uniform(-1.3, 1.3, 2)  # beyond [-1, 1] too: clipped
     obs = np.zeros(world.observation_layout.size, np.float32)
     ranges, terms = np.zeros(cfg.n_rays), np.zeros(K.N_TERMS)
-    K.step(state, act, p, occ, clr, points, arc, world.rays, obs, ranges, terms)
+    K.step(state, act, p, occ, clr, points, arc, world.rays, obs, ranges, terms, *NO_AGENTS)
     a = np.clip(act, -1, 1)
     v_cmd, w_cmd = (a[0] + 1) / 2 * cfg.max_speed, a[1] * cfg.max_turn_rate
     dv, dw = cfg.max_acceleration * cfg.dt, cfg.max_angular_acceleration * cfg.dt
@@ -158,7 +162,7 @@ def test_observation_matches_reference(seed):
     state[[K.S_X, K.S_Y, K.S_THETA, K.S_V, K.S_W]] = x, y, th, 0.4, -0.3
     obs = np.zeros(world.observation_layout.size, np.float32)
     ranges = np.zeros(cfg.n_rays)
-    K.start(state, p, occ, clr, points, arc, world.rays, obs, ranges)
+    K.start(state, p, occ, clr, points, arc, world.rays, obs, ranges, NO_AGENTS[0])
     lay = world.observation_layout
     _, s, cross = project(x, y, points)
     wp = lookahead_points(points, s, cfg.waypoint_spacing, cfg.n_waypoints)
@@ -188,7 +192,7 @@ def test_non_finite_action_changes_nothing():
     obs = np.zeros(world.observation_layout.size, np.float32)
     for bad in ([np.nan, 0.0], [0.0, np.inf], [-np.inf, np.nan]):
         status = K.step(state, np.array(bad), p, occ, clr, points, arc, world.rays, obs,
-                        np.zeros(cfg.n_rays), np.zeros(K.N_TERMS))
+                        np.zeros(cfg.n_rays), np.zeros(K.N_TERMS), *NO_AGENTS)
         assert status == K.BAD_ACTION
         np.testing.assert_array_equal(state, before)
 

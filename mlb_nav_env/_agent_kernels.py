@@ -1,0 +1,188 @@
+"""Compiled kernels of the moving agents (private; numba only).
+
+An agent is a disc (a person) or an oriented rectangle (a forklift) that drives a closed
+route of straight segments: it turns on the spot at each vertex, waits there for the
+vertex's pause, then drives the next segment at its cruise speed. It stops while the
+robot stands in its way (within ``STOP_GAP`` ahead of its front), and a forklift does not
+turn while the robot is within reach of its corners. Agents are seen by the
+lidar (rays hit their outlines exactly) and a robot overlapping one has collided.
+
+The slots ``A_*`` name the columns of the (N, N_AGENT) float64 agent array;
+:mod:`mlb_nav_env.agents` fills it.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+A_X = 0
+A_Y = 1
+A_THETA = 2
+A_SHAPE = 3  # SHAPE_DISC or SHAPE_RECT
+A_HALF_LENGTH = 4  # [m] radius of a disc; half the length of a rectangle (along heading)
+A_HALF_WIDTH = 5  # [m] radius of a disc; half the width of a rectangle
+A_SPEED = 6  # [m/s] cruise speed
+A_V = 7  # [m/s] speed now
+A_SEG = 8  # index into the route points of the segment's first vertex
+A_S = 9  # [m] distance driven along the segment
+A_WAIT = 10  # [s] of pause left at the vertex
+A_ROUTE_START = 11  # first route point of this agent
+A_ROUTE_END = 12  # last route point of this agent (the route is closed: same as the first)
+N_AGENT = 13
+
+SHAPE_DISC = 0.0
+SHAPE_RECT = 1.0
+
+TURN_RATE = 1.5  # [rad/s] agents turn on the spot at this rate
+STOP_GAP = 0.8  # [m] agents stop while the robot's disc is this close ahead of their front
+_TURN_MARGIN = 0.02  # [m] a turning rectangle stays inside its bounding circle
+_SIDE_MARGIN = 0.1  # [m] beyond their half-width, to each side, that counts as "ahead"
+
+
+@njit(cache=True, nogil=True)
+def _wrap(a):  # pragma: no cover - compiled
+    a = (a + math.pi) % (2.0 * math.pi) - math.pi  # into [-pi, pi)
+    return a
+
+
+@njit(cache=True, nogil=True)
+def move_agents(agents, rpts, rpause, rx, ry, rr, dt):  # pragma: no cover - compiled
+    """Advance every agent by ``dt`` [s]; the robot is the disc (rx, ry, rr)."""
+    for i in range(agents.shape[0]):
+        a = agents[i]
+        a[A_V] = 0.0
+        if a[A_WAIT] > 0.0:
+            a[A_WAIT] = max(a[A_WAIT] - dt, 0.0)
+            continue
+        seg = int(a[A_SEG])
+        x0 = rpts[seg, 0]
+        y0 = rpts[seg, 1]
+        ex = rpts[seg + 1, 0] - x0
+        ey = rpts[seg + 1, 1] - y0
+        length = math.hypot(ex, ey)
+        if length > 1e-9:
+            err = _wrap(math.atan2(ey, ex) - a[A_THETA])
+            turn = TURN_RATE * dt
+            if abs(err) > 1e-6:  # turn on the spot first, unless the robot is too close
+                if a[A_SHAPE] == SHAPE_DISC or math.hypot(rx - a[A_X], ry - a[A_Y]) > (
+                    math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH]) + rr + _TURN_MARGIN
+                ):
+                    a[A_THETA] = _wrap(a[A_THETA] + min(max(err, -turn), turn))
+                continue
+        # Stop while the robot is in the way.
+        c = math.cos(a[A_THETA])
+        s = math.sin(a[A_THETA])
+        fx = c * (rx - a[A_X]) + s * (ry - a[A_Y])
+        fy = -s * (rx - a[A_X]) + c * (ry - a[A_Y])
+        if 0.0 < fx < a[A_HALF_LENGTH] + STOP_GAP + rr and abs(fy) < (
+            a[A_HALF_WIDTH] + rr + _SIDE_MARGIN
+        ):
+            continue
+        a[A_V] = a[A_SPEED]
+        s_new = a[A_S] + a[A_SPEED] * dt
+        if s_new >= length:  # reach the vertex, stop there: pause, then turn
+            seg += 1
+            if seg >= int(a[A_ROUTE_END]):
+                seg = int(a[A_ROUTE_START])
+            a[A_SEG] = seg
+            a[A_S] = 0.0
+            a[A_X] = rpts[seg, 0]
+            a[A_Y] = rpts[seg, 1]
+            a[A_WAIT] = rpause[seg]
+        else:
+            a[A_S] = s_new
+            a[A_X] = x0 + ex * (s_new / length)
+            a[A_Y] = y0 + ey * (s_new / length)
+
+
+@njit(cache=True, nogil=True)
+def disc_overlaps_agent(x, y, r, a):  # pragma: no cover - compiled
+    """True when the disc (x, y, r) overlaps agent row ``a`` (touching is not overlap)."""
+    dx = x - a[A_X]
+    dy = y - a[A_Y]
+    if a[A_SHAPE] == SHAPE_DISC:
+        rad = a[A_HALF_LENGTH] + r
+        return dx * dx + dy * dy < rad * rad
+    c = math.cos(a[A_THETA])
+    s = math.sin(a[A_THETA])
+    lx = c * dx + s * dy
+    ly = -s * dx + c * dy
+    qx = min(max(lx, -a[A_HALF_LENGTH]), a[A_HALF_LENGTH]) - lx
+    qy = min(max(ly, -a[A_HALF_WIDTH]), a[A_HALF_WIDTH]) - ly
+    return qx * qx + qy * qy < r * r
+
+
+@njit(cache=True, nogil=True)
+def hits_agent(x, y, r, agents):  # pragma: no cover - compiled
+    """Index of the first agent the disc (x, y, r) overlaps, or -1."""
+    for i in range(agents.shape[0]):
+        if disc_overlaps_agent(x, y, r, agents[i]):
+            return i
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def ray_to_agent(x, y, dx, dy, a):  # pragma: no cover - compiled
+    """Distance along the unit ray (x, y) + t (dx, dy), t >= 0, to agent ``a``'s outline
+    (0 from inside), or inf."""
+    ox = x - a[A_X]
+    oy = y - a[A_Y]
+    if a[A_SHAPE] == SHAPE_DISC:
+        rad = a[A_HALF_LENGTH]
+        b = ox * dx + oy * dy
+        cc = ox * ox + oy * oy - rad * rad
+        if cc <= 0.0:
+            return 0.0
+        disc = b * b - cc
+        if disc < 0.0 or b > 0.0:
+            return math.inf
+        return -b - math.sqrt(disc)
+    c = math.cos(a[A_THETA])
+    s = math.sin(a[A_THETA])
+    px = c * ox + s * oy  # the ray in the rectangle's frame
+    py = -s * ox + c * oy
+    vx = c * dx + s * dy
+    vy = -s * dx + c * dy
+    t0 = 0.0
+    t1 = math.inf
+    for k in range(2):
+        p = px if k == 0 else py
+        v = vx if k == 0 else vy
+        h = a[A_HALF_LENGTH] if k == 0 else a[A_HALF_WIDTH]
+        if abs(v) < 1e-15:
+            if p < -h or p > h:
+                return math.inf
+            continue
+        ta = (-h - p) / v
+        tb = (h - p) / v
+        if ta > tb:
+            ta, tb = tb, ta
+        t0 = max(t0, ta)
+        t1 = min(t1, tb)
+        if t0 > t1:
+            return math.inf
+    return t0
+
+
+@njit(cache=True, nogil=True)
+def ray_to_agents(x, y, dx, dy, agents, limit):  # pragma: no cover - compiled
+    """min(limit, the distance to the nearest agent along the ray)."""
+    best = limit
+    for i in range(agents.shape[0]):
+        a = agents[i]
+        # Cheap reject: the agent's bounding circle lies beyond ``best`` or behind.
+        bound = math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH])
+        ox = a[A_X] - x
+        oy = a[A_Y] - y
+        along = ox * dx + oy * dy
+        if along + bound < 0.0 or along - bound > best:
+            continue
+        across = ox * dy - oy * dx
+        if abs(across) > bound:
+            continue
+        t = ray_to_agent(x, y, dx, dy, a)
+        if t < best:
+            best = t
+    return best

@@ -1,0 +1,386 @@
+"""Moving agents (people and forklifts) and pallets dropped at reset.
+
+Each agent drives a closed, seeded route through the aisles: from a start to three
+destinations and back, along MLB A* paths planned for its own footprint (its own
+costmap, cached per scene), turning on the spot at corners, pausing 1 to 4 s at each
+destination and stopping while the robot stands in its way. Routes cross aisles
+wherever the destinations lie. Everything is drawn from the generator the caller passes
+(the env's ``np_random``), so one seed gives one set of routes.
+
+Pallets are the partially known part of the static map: rectangles placed at reset,
+half of them on the robot's planned path (that is where they matter).
+"""
+
+from __future__ import annotations
+
+import math
+import weakref
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+import planners
+
+from . import _agent_kernels as AK
+from .scenes import Scene
+
+__all__ = ["AGENT_KINDS", "PALLET_SIZE", "AgentKind", "Agents", "place_pallets", "spawn_agents"]
+
+#: Pallet footprint [m] (a EUR pallet with its load), (along x, along y) before rotation.
+PALLET_SIZE = (1.2, 0.8)
+
+_CLEAR_MARGIN = 0.15  # [m] agents keep this much more than their bounding radius from shelves
+_DESTINATIONS = 3
+_PAUSE = (1.0, 4.0)  # [s] at each destination
+_LEG_TRIES = 12
+_KEEP_AWAY = 1.0  # [m] between an agent's start footprint and the robot's start disc
+
+
+@dataclass(frozen=True)
+class AgentKind:
+    """A kind of moving agent.
+
+    Attributes
+    ----------
+    name : str
+        ``"person"`` or ``"forklift"``.
+    shape : float
+        ``SHAPE_DISC`` or ``SHAPE_RECT`` of :mod:`mlb_nav_env._agent_kernels`.
+    half_length, half_width : float
+        [m]; a disc's radius twice.
+    speeds : (float, float)
+        Cruise speed range [m/s], drawn uniformly per agent.
+    share : float
+        Probability that an agent is of this kind.
+    """
+
+    name: str
+    shape: float
+    half_length: float
+    half_width: float
+    speeds: tuple[float, float]
+    share: float
+
+    @property
+    def bound(self) -> float:
+        """Radius [m] of the circle around the footprint."""
+        return math.hypot(self.half_length, self.half_width) if self.shape else self.half_length
+
+
+AGENT_KINDS = (
+    AgentKind("person", AK.SHAPE_DISC, 0.3, 0.3, (0.3, 1.2), 0.6),
+    AgentKind("forklift", AK.SHAPE_RECT, 0.9, 0.45, (0.5, 1.5), 0.4),
+)
+
+
+@dataclass(frozen=True, eq=False)
+class Agents:
+    """The moving agents of one episode, in the arrays the step kernel reads.
+
+    Attributes
+    ----------
+    state : ndarray of float64, shape (N, N_AGENT)
+        Pose, footprint, speed and route progress of each agent (slots ``A_*`` of
+        :mod:`mlb_nav_env._agent_kernels`); the kernel updates it in place.
+    route_points : ndarray of float64, shape (M, 2)
+        Every agent's closed route, one after another [m].
+    route_pauses : ndarray of float64, shape (M,)
+        Pause [s] at each route point.
+    kinds : tuple of str
+        Each agent's kind name.
+    """
+
+    state: NDArray[np.float64]
+    route_points: NDArray[np.float64]
+    route_pauses: NDArray[np.float64]
+    kinds: tuple[str, ...]
+
+    @classmethod
+    def none(cls) -> Agents:
+        """No agents (the static environment)."""
+        return cls(np.zeros((0, AK.N_AGENT)), np.zeros((1, 2)), np.zeros(1), ())
+
+    def __len__(self) -> int:
+        return len(self.kinds)
+
+    def route(self, i: int) -> NDArray[np.float64]:
+        """Agent ``i``'s closed route, (K, 2) [m]."""
+        a = self.state[i]
+        return self.route_points[int(a[AK.A_ROUTE_START]) : int(a[AK.A_ROUTE_END]) + 1]
+
+    def footprint_cells(self, resolution: float, origin: tuple[float, float],
+                        shape: tuple[int, int], pad: float = 0.0) -> NDArray[np.int64]:
+        """(row, col) of every cell whose centre lies inside some agent's footprint grown
+        by ``pad`` [m] (half a cell by default covers each touched cell's centre)."""
+        out = [footprint_cells(a, resolution, origin, shape, pad) for a in self.state]
+        return np.concatenate(out) if out else np.zeros((0, 2), np.int64)
+
+
+def footprint_cells(a: NDArray[np.float64], resolution: float, origin: tuple[float, float],
+                    shape: tuple[int, int], pad: float = 0.0) -> NDArray[np.int64]:
+    """Cells whose centres lie within ``pad`` [m] of agent row ``a``'s footprint."""
+    bound = math.hypot(a[AK.A_HALF_LENGTH], a[AK.A_HALF_WIDTH]) + pad
+    x, y = a[AK.A_X], a[AK.A_Y]
+    rr, cc, px, py = _centres((x - bound, y - bound, x + bound, y + bound), resolution,
+                              origin, shape)
+    dx, dy = px - x, py - y
+    if a[AK.A_SHAPE] == AK.SHAPE_DISC:
+        inside = dx * dx + dy * dy <= (a[AK.A_HALF_LENGTH] + pad) ** 2
+    else:
+        c, s = math.cos(a[AK.A_THETA]), math.sin(a[AK.A_THETA])
+        lx = np.abs(c * dx + s * dy) - a[AK.A_HALF_LENGTH]
+        ly = np.abs(-s * dx + c * dy) - a[AK.A_HALF_WIDTH]
+        inside = np.hypot(np.maximum(lx, 0), np.maximum(ly, 0)) <= pad
+    return np.stack([rr[inside], cc[inside]], axis=1).astype(np.int64)
+
+
+class _KindMap:
+    """One kind's costmap on one scene: cells its footprint may visit, with tables."""
+
+    def __init__(self, scene: Scene, kind: AgentKind) -> None:
+        blocked = scene.occupancy.astype(bool)
+        self.inscribed = kind.bound + _CLEAR_MARGIN
+        self.costmap = planners.Costmap.from_occupancy(
+            blocked, resolution=scene.resolution, origin=scene.origin,
+            inflation=planners.ThesisInflation(0, self.inscribed),
+        )
+        self.free = np.argwhere(self.costmap.costs == 0)
+        self._landmarks: planners.Landmarks | None = None
+
+    @property
+    def landmarks(self) -> planners.Landmarks:
+        if self._landmarks is None:
+            self._landmarks = planners.Landmarks.build(self.costmap, planners.CostModel.uniform())
+        return self._landmarks
+
+
+_KIND_MAPS: weakref.WeakKeyDictionary[Scene, dict[str, _KindMap]] = weakref.WeakKeyDictionary()
+
+
+def _kind_map(scene: Scene, kind: AgentKind) -> _KindMap:
+    maps = _KIND_MAPS.setdefault(scene, {})
+    if kind.name not in maps:
+        maps[kind.name] = _KindMap(scene, kind)
+    return maps[kind.name]
+
+
+def spawn_agents(
+    scene: Scene,
+    n: int,
+    rng: np.random.Generator,
+    *,
+    robot: tuple[float, float, float] | None = None,
+    pallets: tuple[tuple[float, float, float, float], ...] = (),
+) -> Agents:
+    """``n`` agents with seeded routes on ``scene``.
+
+    Parameters
+    ----------
+    scene : Scene
+        The static map.
+    n : int
+        Number of agents, >= 0.
+    rng : numpy.random.Generator
+        Every random choice comes from it.
+    robot : (x, y, radius), optional
+        The robot's start disc [m]; no agent starts within 1 m of it.
+    pallets : tuple of (x, y, w, h)
+        Axis-aligned pallets [m] the routes keep clear of.
+
+    Raises
+    ------
+    ValueError
+        ``n`` < 0, or no kind of agent fits anywhere on the map.
+    """
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"the number of agents must be an int >= 0, got {n!r}")
+    if n == 0:
+        return Agents.none()
+    maps = {k.name: _kind_map(scene, k) for k in AGENT_KINDS}
+    kinds = [k for k in AGENT_KINDS if len(maps[k.name].free) > 0]
+    if not kinds:
+        raise ValueError(f"no agent fits anywhere on {scene.name!r}: every aisle is too narrow")
+    shares = np.array([k.share for k in kinds])
+    planners_by_kind = {k.name: _route_planner(scene, maps[k.name], pallets) for k in kinds}
+    rows, points, pauses, names = [], [], [], []
+    offset = 0
+    for _ in range(n):
+        kind = kinds[int(rng.choice(len(kinds), p=shares / shares.sum()))]
+        km = maps[kind.name]
+        replanner = planners_by_kind[kind.name]
+        route = _route(replanner, km, scene, rng, robot, kind)
+        if route is None:
+            continue
+        pts, pause = route
+        a = np.zeros(AK.N_AGENT)
+        a[AK.A_X], a[AK.A_Y] = pts[0]
+        a[AK.A_THETA] = math.atan2(pts[1, 1] - pts[0, 1], pts[1, 0] - pts[0, 0])
+        a[AK.A_SHAPE] = kind.shape
+        a[AK.A_HALF_LENGTH] = kind.half_length
+        a[AK.A_HALF_WIDTH] = kind.half_width
+        a[AK.A_SPEED] = rng.uniform(*kind.speeds)
+        a[AK.A_SEG] = offset
+        a[AK.A_WAIT] = rng.uniform(0.0, 2.0)
+        a[AK.A_ROUTE_START] = offset
+        a[AK.A_ROUTE_END] = offset + len(pts) - 1
+        rows.append(a)
+        points.append(pts)
+        pauses.append(pause)
+        names.append(kind.name)
+        offset += len(pts)
+    if not rows:
+        return Agents.none()
+    return Agents(np.ascontiguousarray(np.stack(rows)),
+                  np.ascontiguousarray(np.concatenate(points)),
+                  np.ascontiguousarray(np.concatenate(pauses)), tuple(names))
+
+
+def _route_planner(scene: Scene, km: _KindMap,
+                   pallets: tuple[tuple[float, float, float, float], ...]) -> planners.Replanner:
+    """A replanner on the kind's costmap with the pallets (grown by its clearance) closed;
+    the tables stay exact: under the uniform model closing cells makes nothing cheaper."""
+    rp = planners.Replanner(km.costmap, cost_model="uniform", landmarks=km.landmarks)
+    if pallets:
+        shape = km.costmap.shape
+        cells = [rect_cells(p, scene.resolution, scene.origin, shape, km.inscribed)
+                 for p in pallets]
+        rp.update_cells(np.concatenate(cells), planners.LETHAL)
+    return rp
+
+
+def _route(replanner: planners.Replanner, km: _KindMap, scene: Scene,
+           rng: np.random.Generator, robot: tuple[float, float, float] | None,
+           kind: AgentKind) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
+    """A closed route: start, three destinations, back; its points and pauses."""
+    free = km.free
+    costs = replanner.costmap.costs
+    res, origin = scene.resolution, scene.origin
+
+    def draw() -> NDArray[np.int64]:
+        for _ in range(_LEG_TRIES):
+            cell = free[int(rng.integers(len(free)))]
+            if costs[cell[0], cell[1]] == 0:
+                return cell
+        return cell
+
+    start = None
+    for _ in range(_LEG_TRIES):
+        cell = draw()
+        xy = planners.cell_to_world(cell, res, origin)
+        if robot is None or math.hypot(xy[0] - robot[0], xy[1] - robot[1]) > (
+            kind.bound + robot[2] + _KEEP_AWAY
+        ):
+            start = cell
+            break
+    if start is None:
+        return None
+    here = start
+    points: list[NDArray[np.float64]] = [planners.cell_to_world(start, res, origin)[None]]
+    ends: list[int] = []  # index of each destination in the route
+    count = 1
+    for i in range(_DESTINATIONS + 1):
+        for _ in range(_LEG_TRIES):
+            target = start if i == _DESTINATIONS else draw()
+            try:
+                leg = replanner.plan(tuple(here), tuple(target), "mlb_astar")
+            except (planners.NoPathError, planners.InvalidCellError):
+                if i == _DESTINATIONS:
+                    return None
+                continue
+            if len(leg.waypoints) < 2:
+                continue
+            pts = planners.cell_to_world(np.asarray(leg.waypoints[1:]), res, origin)
+            points.append(pts)
+            count += len(pts)
+            ends.append(count - 1)
+            here = target
+            break
+        else:
+            return None
+    route = np.concatenate(points)
+    if len(route) < 3:
+        return None
+    pause = np.zeros(len(route))
+    pause[ends[:-1]] = rng.uniform(*_PAUSE, size=len(ends) - 1)  # not at the start again
+    return route, pause
+
+
+def _centres(box: tuple[float, float, float, float], resolution: float,
+             origin: tuple[float, float], shape: tuple[int, int]) -> tuple[NDArray, ...]:
+    """Rows, columns and centres (x, y) [m] of the in-grid cells meeting ``box``
+    ``(x0, y0, x1, y1)`` [m], as 2-D arrays (empty when it misses the grid)."""
+    c0 = max(math.floor((box[0] - origin[0]) / resolution), 0)
+    c1 = min(math.ceil((box[2] - origin[0]) / resolution), shape[1])
+    r0 = max(math.floor((box[1] - origin[1]) / resolution), 0)
+    r1 = min(math.ceil((box[3] - origin[1]) / resolution), shape[0])
+    rr, cc = np.mgrid[r0 : max(r1, r0), c0 : max(c1, c0)]
+    return (rr, cc, origin[0] + (cc + 0.5) * resolution, origin[1] + (rr + 0.5) * resolution)
+
+
+def rect_cells(rect: tuple[float, float, float, float], resolution: float,
+               origin: tuple[float, float], shape: tuple[int, int],
+               pad: float = 0.0) -> NDArray[np.int64]:
+    """(row, col) of the cells whose centres lie within ``pad`` [m] of the axis-aligned
+    rectangle ``(x, y, w, h)`` [m] (inside it for ``pad=0``)."""
+    x, y, w, h = rect
+    rr, cc, px, py = _centres((x - pad, y - pad, x + w + pad, y + h + pad), resolution,
+                              origin, shape)
+    dx = np.maximum(np.maximum(x - px, px - (x + w)), 0.0)
+    dy = np.maximum(np.maximum(y - py, py - (y + h)), 0.0)
+    inside = np.hypot(dx, dy) <= pad if pad > 0 else (dx == 0) & (dy == 0)
+    return np.stack([rr[inside], cc[inside]], axis=1).astype(np.int64)
+
+
+def place_pallets(
+    scene: Scene,
+    n: int,
+    rng: np.random.Generator,
+    path: NDArray[np.float64],
+    *,
+    keep_clear: tuple[tuple[float, float], ...] = (),
+    clearance: float = 1.0,
+) -> tuple[tuple[float, float, float, float], ...]:
+    """Up to ``n`` pallets ``(x, y, w, h)`` [m]: the even-numbered on ``path`` (a polyline
+    [m]), the others anywhere in the aisles; none overlaps a static obstacle or comes
+    within ``clearance`` [m] of a point of ``keep_clear`` (the robot's start and goal)."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 0:
+        raise ValueError(f"the number of pallets must be an int >= 0, got {n!r}")
+    occ = scene.occupancy
+    res, origin = scene.resolution, scene.origin
+    seg = np.hypot(*np.diff(path, axis=0).T)
+    arc = np.concatenate([[0.0], np.cumsum(seg)])
+    free = np.argwhere(scene.costmap.costs == 0)
+    out: list[tuple[float, float, float, float]] = []
+    for i in range(n):
+        for _ in range(20):
+            if i % 2 == 0 and arc[-1] > 4.0 * clearance:
+                s = rng.uniform(0.25, 0.75) * arc[-1]
+                j = min(int(np.searchsorted(arc, s, side="right")) - 1, len(seg) - 1)
+                u = (s - arc[j]) / max(seg[j], 1e-12)
+                cx, cy = path[j] + u * (path[j + 1] - path[j]) + rng.uniform(-0.3, 0.3, 2)
+            else:
+                cx, cy = planners.cell_to_world(free[int(rng.integers(len(free)))], res, origin)
+            w, h = PALLET_SIZE if rng.random() < 0.5 else PALLET_SIZE[::-1]
+            rect = (float(cx - w / 2), float(cy - h / 2), float(w), float(h))
+            cells = rect_cells(rect, res, origin, occ.shape)
+            if len(cells) == 0 or occ[cells[:, 0], cells[:, 1]].any():
+                continue
+            if any(_rect_distance(rect, p) < clearance for p in keep_clear):
+                continue
+            if any(_rects_overlap(rect, o) for o in out):
+                continue
+            out.append(rect)
+            break
+    return tuple(out)
+
+
+def _rect_distance(rect: tuple[float, float, float, float], p: tuple[float, float]) -> float:
+    x, y, w, h = rect
+    dx = max(x - p[0], 0.0, p[0] - (x + w))
+    dy = max(y - p[1], 0.0, p[1] - (y + h))
+    return math.hypot(dx, dy)
+
+
+def _rects_overlap(a: tuple[float, ...], b: tuple[float, ...]) -> bool:
+    return a[0] < b[0] + b[2] and b[0] < a[0] + a[2] and a[1] < b[1] + b[3] and b[1] < a[1] + a[3]
