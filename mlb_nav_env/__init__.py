@@ -13,8 +13,8 @@ from .agents import Agents
 from .config import EnvConfig, ObservationMode
 from .controllers import PurePursuit
 from .env import MLBWarehouseEnv
-from .navigation import Navigator
 from .episodes import Episode, Evaluation, evaluate, rollout, save_frames
+from .navigation import Navigator
 
 __all__ = [
     "DYNAMIC_DEFAULTS",

@@ -3,9 +3,11 @@
 An agent is a disc (a person) or an oriented rectangle (a forklift) that drives a closed
 route of straight segments: it turns on the spot at each vertex, waits there for the
 vertex's pause, then drives the next segment at its cruise speed. It stops while the
-robot stands in its way (within ``STOP_GAP`` ahead of its front), and a forklift does not
-turn while the robot is within reach of its corners. Agents are seen by the
-lidar (rays hit their outlines exactly) and a robot overlapping one has collided.
+robot stands in its way (within ``STOP_GAP`` ahead of its front); kept waiting for
+``GIVE_WAY`` seconds, it turns back along its route (a forklift reverses, without
+turning). A forklift does not turn while the robot is within reach of its corners.
+Agents are seen by the lidar (rays hit their outlines exactly) and a robot overlapping
+one has collided.
 
 The slots ``A_*`` name the columns of the (N, N_AGENT) float64 agent array;
 :mod:`mlb_nav_env.agents` fills it.
@@ -30,13 +32,18 @@ A_S = 9  # [m] distance driven along the segment
 A_WAIT = 10  # [s] of pause left at the vertex
 A_ROUTE_START = 11  # first route point of this agent
 A_ROUTE_END = 12  # last route point of this agent (the route is closed: same as the first)
-N_AGENT = 13
+A_DIR = 13  # +1: along the route, -1: back along it
+A_BLOCKED = 14  # [s] the agent has waited for the robot
+A_BACKWARDS = 15  # 1: a forklift reversing (heading opposite to its way)
+N_AGENT = 16
 
 SHAPE_DISC = 0.0
 SHAPE_RECT = 1.0
 
 TURN_RATE = 1.5  # [rad/s] agents turn on the spot at this rate
 STOP_GAP = 0.8  # [m] agents stop while the robot's disc is this close ahead of their front
+GIVE_WAY = 2.0  # [s] an agent kept waiting this long by the robot turns back along its route
+_ALIGNED = 0.02  # [rad] closer headings are snapped (the corners move 2 cm at most)
 _TURN_MARGIN = 0.02  # [m] a turning rectangle stays inside its bounding circle
 _SIDE_MARGIN = 0.1  # [m] beyond their half-width, to each side, that counts as "ahead"
 
@@ -45,6 +52,18 @@ _SIDE_MARGIN = 0.1  # [m] beyond their half-width, to each side, that counts as 
 def _wrap(a):  # pragma: no cover - compiled
     a = (a + math.pi) % (2.0 * math.pi) - math.pi  # into [-pi, pi)
     return a
+
+
+@njit(cache=True, nogil=True)
+def _turn_back(a, nxt, way, length):  # pragma: no cover - compiled
+    """Go back the way it came: the same segment, the other way (rounded at the route's
+    ends next time). A forklift reverses (keeps its heading); a person turns."""
+    a[A_BLOCKED] = 0.0
+    a[A_SEG] = nxt
+    a[A_DIR] = -way
+    a[A_S] = max(length - a[A_S], 0.0)
+    if a[A_SHAPE] != SHAPE_DISC:
+        a[A_BACKWARDS] = 1.0 - a[A_BACKWARDS]
 
 
 @njit(cache=True, nogil=True)
@@ -57,40 +76,59 @@ def move_agents(agents, rpts, rpause, rx, ry, rr, dt):  # pragma: no cover - com
             a[A_WAIT] = max(a[A_WAIT] - dt, 0.0)
             continue
         seg = int(a[A_SEG])
+        way = int(a[A_DIR])
+        if way > 0 and seg >= int(a[A_ROUTE_END]):  # round the closed route
+            seg = int(a[A_ROUTE_START])
+        elif way < 0 and seg <= int(a[A_ROUTE_START]):
+            seg = int(a[A_ROUTE_END])
+        a[A_SEG] = seg
+        nxt = seg + way
         x0 = rpts[seg, 0]
         y0 = rpts[seg, 1]
-        ex = rpts[seg + 1, 0] - x0
-        ey = rpts[seg + 1, 1] - y0
+        ex = rpts[nxt, 0] - x0
+        ey = rpts[nxt, 1] - y0
         length = math.hypot(ex, ey)
+        travel = math.atan2(ey, ex)
         if length > 1e-9:
-            err = _wrap(math.atan2(ey, ex) - a[A_THETA])
+            err = _wrap(travel + math.pi * a[A_BACKWARDS] - a[A_THETA])
             turn = TURN_RATE * dt
-            if abs(err) > 1e-6:  # turn on the spot first, unless the robot is too close
+            if abs(err) <= _ALIGNED:
+                a[A_THETA] = _wrap(a[A_THETA] + err)
+            else:  # turn on the spot first, unless the robot is too close
                 if a[A_SHAPE] == SHAPE_DISC or math.hypot(rx - a[A_X], ry - a[A_Y]) > (
                     math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH]) + rr + _TURN_MARGIN
                 ):
                     a[A_THETA] = _wrap(a[A_THETA] + min(max(err, -turn), turn))
+                    a[A_BLOCKED] = 0.0
+                else:
+                    a[A_BLOCKED] += dt
+                    if a[A_BLOCKED] >= GIVE_WAY - 1e-9:
+                        _turn_back(a, nxt, way, length)
                 continue
-        # Stop while the robot is in the way.
-        c = math.cos(a[A_THETA])
-        s = math.sin(a[A_THETA])
+        # Stop while the robot is in the way; after GIVE_WAY seconds turn back.
+        c = math.cos(travel)
+        s = math.sin(travel)
         fx = c * (rx - a[A_X]) + s * (ry - a[A_Y])
         fy = -s * (rx - a[A_X]) + c * (ry - a[A_Y])
         if 0.0 < fx < a[A_HALF_LENGTH] + STOP_GAP + rr and abs(fy) < (
             a[A_HALF_WIDTH] + rr + _SIDE_MARGIN
         ):
+            a[A_BLOCKED] += dt
+            if a[A_BLOCKED] >= GIVE_WAY - 1e-9:
+                _turn_back(a, nxt, way, length)
             continue
+        a[A_BLOCKED] = 0.0
         a[A_V] = a[A_SPEED]
         s_new = a[A_S] + a[A_SPEED] * dt
         if s_new >= length:  # reach the vertex, stop there: pause, then turn
-            seg += 1
-            if seg >= int(a[A_ROUTE_END]):
-                seg = int(a[A_ROUTE_START])
+            seg = nxt
             a[A_SEG] = seg
             a[A_S] = 0.0
             a[A_X] = rpts[seg, 0]
             a[A_Y] = rpts[seg, 1]
             a[A_WAIT] = rpause[seg]
+            if a[A_WAIT] > 0.0:
+                a[A_BACKWARDS] = 0.0  # at a destination it turns to face its way
         else:
             a[A_S] = s_new
             a[A_X] = x0 + ex * (s_new / length)

@@ -224,6 +224,7 @@ def spawn_agents(
         a[AK.A_WAIT] = rng.uniform(0.0, 2.0)
         a[AK.A_ROUTE_START] = offset
         a[AK.A_ROUTE_END] = offset + len(pts) - 1
+        a[AK.A_DIR] = 1.0
         rows.append(a)
         points.append(pts)
         pauses.append(pause)

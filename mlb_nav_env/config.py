@@ -50,7 +50,7 @@ _POSITIVE = (
 _NON_NEGATIVE = (
     "inflation_radius", "smoothing_threshold", "min_goal_distance",
     "progress_reward", "cross_track_penalty", "time_penalty", "goal_reward", "collision_penalty",
-    "replan_period",
+    "replan_period", "obstacle_margin",
 )
 #: Values of ``map_knowledge``.
 MAP_KNOWLEDGE = ("full", "static_only", "partial")
@@ -113,6 +113,7 @@ class EnvConfig:
     replanning: bool = False  # replan on the local costmap (blocked path, replan_period)
     replan_period: float = 1.0  # [s] between periodic replans; 0: only when blocked
     replan_horizon: float = 5.0  # [m] of path ahead checked for new obstacles
+    obstacle_margin: float = 0.2  # [m] kept beyond the inscribed radius from added obstacles
     # Rendering.
     render_size: tuple[int, int] = (1000, 600)  # [px] (width, height) of a frame
 

@@ -47,9 +47,10 @@ class PurePursuit:
         Slowest forward speed [m/s] when driving (not turning on the spot).
     stop_distance : float
         Gap [m] to an obstacle in the robot's way (a lidar hit in the corridor of its width
-        and 5 cm each side ahead) at which it stops and turns on the spot only; before,
-        it drives at most the speed from which it can brake to a stop by then. 0 (the
-        default) turns this off; :meth:`for_env` sets 0.4 m when the env has moving agents.
+        and 5 cm each side, straight ahead or towards the look-ahead point) at which it
+        stops and turns on the spot only; before, it drives at most the speed from which
+        it can brake to a stop by then. 0 (the default) turns this off; :meth:`for_env`
+        sets 0.4 m when the env has moving agents.
 
     Examples
     --------
@@ -89,13 +90,15 @@ class PurePursuit:
         object.__setattr__(self, "_rays", ray_directions(self.config.n_rays,
                                                          self.config.lidar_fov))
 
-    def _gap_ahead(self, lidar: NDArray[np.float64]) -> float:
+    def _gap_ahead(self, lidar: NDArray[np.float64], angle: float = 0.0) -> float:
         """Distance [m] from the robot's front to the nearest lidar hit in the corridor of
-        its width (plus 0.05 m each side) straight ahead; inf when there is none."""
+        its width (plus 0.05 m each side) towards ``angle`` [rad] from the heading; inf
+        when there is none."""
         cfg = self.config
         r = lidar * cfg.lidar_range
-        x = r * self._rays[:, 0]
-        y = r * self._rays[:, 1]
+        c, s = math.cos(angle), math.sin(angle)
+        x = r * (c * self._rays[:, 0] + s * self._rays[:, 1])
+        y = r * (-s * self._rays[:, 0] + c * self._rays[:, 1])
         inside = (x > 0.0) & (np.abs(y) < cfg.robot_radius + 0.05) & (lidar < 1.0)
         return float((x[inside] - cfg.robot_radius).min()) if inside.any() else math.inf
 
@@ -126,7 +129,9 @@ class PurePursuit:
         x, y = float(wp[i, 0]), float(wp[i, 1])
         d = max(float(dist[i]), 1e-6)
         alpha = math.atan2(y, x)
-        ahead = self._gap_ahead(lidar) if self.stop_distance > 0.0 else math.inf
+        ahead = math.inf
+        if self.stop_distance > 0.0:  # straight on, and where it steers
+            ahead = min(self._gap_ahead(lidar), self._gap_ahead(lidar, alpha))
         if (abs(alpha) > self.rotate_threshold or ahead < self.stop_distance) and (
             goal_dist > cfg.goal_tolerance
         ):

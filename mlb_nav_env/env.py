@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -199,6 +200,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         #: The navigation stack (its local costmap, plans and replanning statistics) when
         #: ``config.navigated``, else None.
         self.navigator = Navigator(cfg) if cfg.navigated else None
+        self._tables_seconds = 0.0
 
     # -- gymnasium API ------------------------------------------------------------------
     def reset(self, *, seed: int | None = None,
@@ -249,6 +251,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                     goal=(float(goal[0]), float(goal[1])))
         if self.navigator is not None:
             info.update(agents=len(self.world.agents), pallets=len(self.world.pallets))
+            info["preprocessing_time"] += self._tables_seconds
         if self.render_mode == "human":
             self.render()
         return self._observation(), info
@@ -360,8 +363,6 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         cfg = self.config
         nav = self.navigator
         sampling = cfg.planner if cfg.planner in planners.PLANNERS else "mlb_astar"
-        floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg)
-        tables = knowledge.floor_tables(floor) if cfg.planner == "mlb_astar" else None
         radius = cfg.robot_radius
         for _ in range(_SAMPLE_TRIES):
             start, goal, static_path = self._trip(scene, opts, rng, sampling)
@@ -382,7 +383,11 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             agents = (spawn_agents(scene, cfg.dynamic_obstacles, rng,
                                    robot=(ends[0][0], ends[0][1], radius), pallets=pallets)
                       if cfg.dynamic_obstacles else Agents.none())
-            known = knowledge.known_occupancy(scene, cfg.map_knowledge, floor, pallet_cells)
+            floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg, pallet_cells)
+            known = np.asarray(floor.costs >= planners.LETHAL)
+            t0 = time.perf_counter()
+            tables = planners.default_landmarks(floor) if cfg.planner == "mlb_astar" else None
+            self._tables_seconds = time.perf_counter() - t0
             try:
                 path = nav.reset(scene, known, floor, tables, start, goal)
             except planners.NoPathError:

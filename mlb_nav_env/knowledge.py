@@ -5,10 +5,14 @@
 - ``"partial"``: the static map without its object areas (staging areas of small
   packages) and without the pallets; the lidar finds them.
 
-The robot's landmark tables are built once per scene on its *floor* map (the static map,
-or the static map without object areas), as rise-proof tables
-(:class:`planners.Replanner`, ``tables="rise_proof"``): whatever the robot then adds to
-its map only raises costs, so the tables stay admissible through every episode.
+The robot's landmark tables are built on its *floor* map, the static map it knows at
+reset: once per scene for ``"partial"`` (the static map without object areas), at each
+reset with pallets otherwise (the scene's map with the pallets; 86 ms at 300 x 500
+cells). They are the exact tables MLB A* uses on that map.
+Everything the robot adds on top of the floor (pallets, discoveries, agents) is inflated
+only out to the inscribed radius (``LocalCostmap(band="inscribed")``): it makes cells
+impassable and changes no other cost, so no move ever gets cheaper than on the floor and
+the tables stay exact lower bounds through every episode, never rebuilt.
 """
 
 from __future__ import annotations
@@ -27,13 +31,10 @@ import warehouses
 from .scenes import Scene, clearance_field
 
 __all__ = [
-    "connected", "episode_grids", "floor_map", "floor_tables", "inflation_of", "known_occupancy",
+    "connected", "episode_grids", "floor_map", "inflation_of",
 ]
 
 _FLOORS: weakref.WeakKeyDictionary[Scene, dict[Any, planners.Costmap]] = (
-    weakref.WeakKeyDictionary()
-)
-_TABLES: weakref.WeakKeyDictionary[planners.Costmap, planners.Landmarks] = (
     weakref.WeakKeyDictionary()
 )
 
@@ -45,10 +46,21 @@ def inflation_of(scene: Scene, config: Any) -> planners.ThesisInflation:
                                     config.inscribed_radius_at(res))
 
 
-def floor_map(scene: Scene, knowledge: str, config: Any) -> planners.Costmap:
-    """The costmap under everything the robot may know: the scene's costmap, or for
-    ``"partial"`` that of its layout without object areas (cached per scene)."""
-    if knowledge != "partial" or scene.layout is None:
+def floor_map(scene: Scene, knowledge: str, config: Any,
+              pallet_cells: NDArray[np.int64] | None = None) -> planners.Costmap:
+    """The static map the robot knows at reset, as a costmap: the scene's with the
+    episode's pallets (``"full"``, ``"static_only"``; a new costmap when there are
+    pallets), or for ``"partial"`` the scene's layout without object areas (cached per
+    scene)."""
+    if knowledge != "partial":
+        if pallet_cells is None or len(pallet_cells) == 0:
+            return scene.costmap
+        known = scene.occupancy.astype(bool)
+        known[pallet_cells[:, 0], pallet_cells[:, 1]] = True
+        return planners.Costmap.from_occupancy(known, resolution=scene.resolution,
+                                               origin=scene.origin,
+                                               inflation=inflation_of(scene, config))
+    if scene.layout is None:
         return scene.costmap
     shelves = tuple(s for s in scene.layout.shelves
                     if s.kind is not warehouses.ShelfKind.OBJECT_AREA)
@@ -62,26 +74,6 @@ def floor_map(scene: Scene, knowledge: str, config: Any) -> planners.Costmap:
                                               inflation_radius=inflation.radius,
                                               inscribed_radius=inflation.inscribed_radius)
     return floors["partial"]
-
-
-def floor_tables(costmap: planners.Costmap) -> planners.Landmarks:
-    """Rise-proof landmark tables of ``costmap`` (thesis model), built once and cached."""
-    lm = _TABLES.get(costmap)
-    if lm is None:
-        model = planners.CostModel.thesis().lower_bound()
-        lm = planners.Landmarks.build(costmap, model)
-        _TABLES[costmap] = lm
-    return lm
-
-
-def known_occupancy(scene: Scene, knowledge: str, floor: planners.Costmap,
-                    pallet_cells: NDArray[np.int64]) -> NDArray[np.bool_]:
-    """The obstacles the robot knows at reset (True = obstacle)."""
-    if knowledge == "partial":
-        return np.asarray(floor.costs >= planners.LETHAL).copy()
-    known = scene.occupancy.astype(bool)
-    known[pallet_cells[:, 0], pallet_cells[:, 1]] = True
-    return known
 
 
 def episode_grids(scene: Scene, pallet_cells: NDArray[np.int64]

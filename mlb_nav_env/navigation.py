@@ -51,6 +51,16 @@ class LocalCostmap:
         Tables for ``base`` (built on the first MLB A* query otherwise).
     tables : {"exact", "rise_proof"}
         How the replanner keeps its tables (see :class:`planners.Replanner`).
+    band : {"full", "inscribed"}
+        How the obstacles beyond ``base`` are inflated. ``"full"``: with ``inflation``, as
+        ``base``'s (costs equal those of the whole occupancy inflated). ``"inscribed"``:
+        only out to the inscribed radius, so that an added obstacle only makes cells
+        impassable; every other cell keeps ``base``'s cost. Then costs only rise, to
+        impassable, no move ever gets cheaper than on ``base``, and exact landmark tables
+        of ``base`` stay exact lower bounds for good (never stale).
+    margin : float
+        [m] With ``band="inscribed"``, added obstacles make cells impassable out to the
+        inscribed radius plus ``margin`` (room for obstacles that move).
 
     Attributes
     ----------
@@ -80,7 +90,11 @@ class LocalCostmap:
         base: planners.Costmap | None = None,
         landmarks: planners.Landmarks | None = None,
         tables: str = "exact",
+        band: str = "full",
+        margin: float = 0.0,
     ) -> None:
+        if band not in ("full", "inscribed"):
+            raise ValueError(f"band must be 'full' or 'inscribed', got {band!r}")
         self.known = np.array(known, dtype=bool)
         self.known.flags.writeable = False
         self.resolution = float(resolution)
@@ -92,13 +106,17 @@ class LocalCostmap:
         elif base.shape != self.known.shape:
             raise ValueError(f"base has shape {base.shape}, known {self.known.shape}")
         self.occupancy = np.asarray(base.costs >= planners.LETHAL).copy()
+        self._base = base.costs
+        self._added = (inflation if band == "full" else
+                       planners.ThesisInflation(0, inflation.inscribed_radius + margin))
         if (self.occupancy & ~self.known).any():
             raise ValueError("base has obstacles that known lacks")
         self._costs = np.array(base.costs)
         self.replanner = planners.Replanner(base, cost_model=cost_model, landmarks=landmarks,
                                             tables=tables)
         self.listeners: list[Any] = []
-        reach_cells = max(float(inflation.radius), inflation.inscribed_radius / self.resolution)
+        reach_cells = max(float(self._added.radius),
+                          self._added.inscribed_radius / self.resolution)
         self._reach = math.ceil(reach_cells) + 1
         self._dynamic = np.zeros((0, 2), np.int64)
         extra = np.argwhere(self.known & ~self.occupancy)
@@ -192,8 +210,10 @@ class LocalCostmap:
         r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, h), min(c1, w)
         # The obstacles that decide a box cell's cost lie within k of it.
         pr0, pc0, pr1, pc1 = max(r0 - k, 0), max(c0 - k, 0), min(r1 + k, h), min(c1 + k, w)
-        window = inflate(self.occupancy[pr0:pr1, pc0:pc1], self.inflation, self.resolution)
+        window = inflate(self.occupancy[pr0:pr1, pc0:pc1], self._added, self.resolution)
         new = window[r0 - pr0 : r1 - pr0, c0 - pc0 : c1 - pc0]
+        if self._added is not self.inflation:
+            new = np.maximum(new, self._base[r0:r1, c0:c1])
         old = self._costs[r0:r1, c0:c1]
         dr, dc = np.nonzero(new != old)
         if len(dr) == 0:
@@ -220,6 +240,7 @@ class LocalCostmap:
 NAV_PLANNERS = ("dijkstra", "astar", "bidirectional_astar", "mlb_astar", "dstar_lite")
 
 _START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looked for
+_BLOCKED_INTERVAL = 0.3  # [s] at least between two replans for a blocked path
 
 
 @dataclass
@@ -235,8 +256,9 @@ class NavStats:
     failed : int
         Replans that found no path (the old one is kept, the robot waits).
     times : list of float
-        Wall-clock time [s] of each replan: the search, table rebuilds included, and for
-        D* Lite also the repair of its search after the map changes since the last plan.
+        Wall-clock time [s] of each replan that found a path: the search, table rebuilds
+        included, and for D* Lite also the repair of its search after the map changes
+        since the last plan.
     rebuilds : int
         Landmark-table rebuilds (MLB A*).
     """
@@ -256,14 +278,18 @@ class Navigator:
     the static map with the pallets of the episode, ``"partial"`` the static map without
     object areas and pallets) and plans. At each :meth:`update` the lidar scan (or, with
     full knowledge, the agents' true footprints) updates the costmap; it replans when a
-    cell of the path within ``replan_horizon`` metres ahead became impassable, and every
-    ``replan_period`` seconds (0: only when blocked), if ``replanning`` is on.
+    cell of the path within ``replan_horizon`` metres ahead became impassable (at most
+    every 0.3 s), and every ``replan_period`` seconds (0: only when blocked), if
+    ``replanning`` is on. The robot's map is the floor map (the tables' map) with what it
+    knows beyond it inflated to the inscribed radius only (``band="inscribed"``), so the
+    floor's exact landmark tables serve every replan.
 
     Parameters
     ----------
     config : EnvConfig
         Uses ``planner``, ``map_knowledge``, ``replanning``, ``replan_period``,
-        ``replan_horizon``, ``smoothing_threshold`` and the lidar settings.
+        ``replan_horizon``, ``obstacle_margin``, ``smoothing_threshold`` and the lidar
+        settings.
     """
 
     def __init__(self, config: Any) -> None:
@@ -289,7 +315,7 @@ class Navigator:
         cfg = self.config
         self.local = LocalCostmap(known, scene.resolution, scene.origin,
                                   inflation_of(scene, cfg), base=base, landmarks=landmarks,
-                                  tables="rise_proof")
+                                  band="inscribed", margin=cfg.obstacle_margin)
         self.stats = NavStats()
         self.plans = []
         self._goal = np.asarray(goal, dtype=np.float64)
@@ -327,8 +353,9 @@ class Navigator:
             changed = lc.observe(pose, ranges, angles, cfg.lidar_range)
         if not cfg.replanning:
             return None
-        blocked = changed > 0 and self._blocked_ahead(arc)
-        due = cfg.replan_period > 0 and t - self._last >= cfg.replan_period - 1e-9
+        since = t - self._last
+        blocked = changed > 0 and since >= _BLOCKED_INTERVAL - 1e-9 and self._blocked_ahead(arc)
+        due = cfg.replan_period > 0 and since >= cfg.replan_period - 1e-9
         if not (blocked or due):
             return None
         self._last = t
@@ -337,8 +364,8 @@ class Navigator:
         try:
             result = self._search(start)
         except (planners.NoPathError, planners.InvalidCellError):
-            self.stats.failed += 1
-            self.stats.times.append(time.perf_counter() - t0 + self._repair_seconds())
+            self.stats.failed += 1  # not timed: most fail at once (the goal is covered)
+            self._repair_seconds()
             return None
         seconds = time.perf_counter() - t0 + self._repair_seconds()
         self.stats.replans += 1

@@ -13,7 +13,15 @@ from .dstar_lite import DStarLite
 from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
 from .graphs import distance_field, to_csgraph
 from .landmarks import Landmarks
-from .planning import PLANNERS, astar, bidirectional_astar, dijkstra, mlb_astar, plan
+from .planning import (
+    PLANNERS,
+    astar,
+    bidirectional_astar,
+    default_landmarks,
+    dijkstra,
+    mlb_astar,
+    plan,
+)
 from .replanning import Replanner
 from .result import PlanResult
 from .smoothing import smooth_path
@@ -40,6 +48,7 @@ __all__ = [
     "astar",
     "bidirectional_astar",
     "cell_to_world",
+    "default_landmarks",
     "dijkstra",
     "distance_field",
     "mlb_astar",

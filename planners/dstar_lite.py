@@ -18,7 +18,7 @@ from ._kernels.dstar import apply_changes, compute_shortest_path, extract_path, 
 from ._kernels.search import octile
 from .cost_model import CostModel
 from .costmap import Costmap
-from .errors import InvalidCellError, NoPathError
+from .errors import NoPathError
 from .result import PlanResult
 
 __all__ = ["DStarLite"]
@@ -121,11 +121,15 @@ class DStarLite(EditableMap):
         Raises
         ------
         NoPathError
-            The goal is unreachable from the current start.
+            The goal is unreachable from the current start, or an update made the start or
+            the goal cell impassable (the search is kept; move the start or wait).
         """
         t0 = time.perf_counter()
         before = int(self._state[1])
         g, m = self._graph, self.model
+        for name, cell in (("start", self.start), ("goal", self.goal)):
+            if not g.passable_flat[cell]:
+                raise NoPathError(f"the {name} cell {divmod(cell, g.width)} is impassable now")
         while not compute_shortest_path(
             g.cval,
             g.nbr,
@@ -176,12 +180,6 @@ class DStarLite(EditableMap):
         ok: NDArray[np.bool_],
     ) -> None:
         g, m = self._graph, self.model
-        for name, cell in (("start", self.start), ("goal", self.goal)):
-            hit = flat == cell
-            if hit.any() and not ok[hit].all():
-                raise InvalidCellError(
-                    f"the update makes the {name} cell {divmod(cell, g.width)} impassable"
-                )
         h, w = g.shape
         while not apply_changes(
             flat,

@@ -17,7 +17,10 @@ from .costmap import Costmap
 from .landmarks import Landmarks
 from .result import PlanResult
 
-__all__ = ["PLANNERS", "astar", "bidirectional_astar", "dijkstra", "mlb_astar", "plan"]
+__all__ = [
+    "PLANNERS", "astar", "bidirectional_astar", "default_landmarks", "dijkstra", "mlb_astar",
+    "plan",
+]
 
 #: Default landmarks of ``mlb_astar`` (count chosen by ``benchmarks/planners.py --sweep``).
 DEFAULT_LANDMARKS = 16
@@ -169,15 +172,39 @@ def _landmarks_for(
             )
         landmarks.check(q.costmap, q.model)
         return landmarks, 0.0
-    graph: _graph.GridGraph = q.graph
+    return _cached_landmarks(q.costmap, q.model, q.graph, key)
+
+
+def _cached_landmarks(costmap: Costmap, model: CostModel, graph: _graph.GridGraph,
+                      key: tuple[str, int]) -> tuple[Landmarks, float]:
+    """The tables cached on ``graph`` under ``key`` (built now if missing), and the build
+    seconds spent by this call."""
     with graph.lock:
         lm = graph.landmarks.get(key)
         if lm is None:
             strategy, count = key
-            lm = Landmarks.build(q.costmap, q.model, count=count, strategy=strategy)
+            lm = Landmarks.build(costmap, model, count=count, strategy=strategy)
             graph.landmarks[key] = lm
             return lm, lm.seconds
     return lm, 0.0
+
+
+def default_landmarks(costmap: Costmap, cost_model: CostModel | str | None = None) -> Landmarks:
+    """The landmark tables ``mlb_astar`` uses on ``costmap`` by default: the ones cached on
+    it (built now if no query built them yet), so others can share them (a
+    :class:`Replanner`, say).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cm = Costmap.from_occupancy(np.zeros((20, 30), bool), inflation=None)
+    >>> default_landmarks(cm) is default_landmarks(cm), default_landmarks(cm).count
+    (True, 16)
+    """
+    cm = _core.as_costmap(costmap)
+    model = _core.as_model(cost_model)
+    graph = _graph.graph_for(cm, model)
+    return _cached_landmarks(cm, model, graph, (DEFAULT_STRATEGY, DEFAULT_LANDMARKS))[0]
 
 
 def mlb_astar(

@@ -4,8 +4,9 @@ A frame shows the costmap with its inflated band, the shelves coloured by kind, 
 reference path and its waypoints, the look-ahead points, the lidar rays, the robot with
 its heading, the goal and a text line; in the dynamic env also the pallets, the moving
 agents (people as discs, forklifts as rectangles), the obstacles the robot discovered
-and that it does not know from its map (magenta), and its earlier plans (pale red). The static part (map, shelves) is drawn once per
-scene and the reference path once per episode; a frame blits those and draws the robot.
+and that it does not know from its map (magenta), and its earlier plans (pale red).
+The static part (map, shelves) is drawn once per scene and the reference path once per
+plan; a frame blits those and draws the rest.
 The canvas is a 24-bit RGB surface, so a frame is one contiguous copy of its pixels.
 """
 

@@ -98,11 +98,29 @@ def test_unreachable_then_reachable_again() -> None:
 def test_bad_updates_are_refused() -> None:
     cm = Costmap.from_occupancy(np.zeros((10, 10), bool), inflation=None)
     d = DStarLite(cm, (0, 0), (9, 9))
-    with pytest.raises(planners.InvalidCellError, match="goal"):
-        d.update_cells([(9, 9)], 254)
     with pytest.raises(planners.InvalidCellError, match="outside"):
         d.update_cells([(10, 0)], 0)
     with pytest.raises(planners.CostmapError, match=r"0\.\.255"):
         d.update_cells([(1, 1)], 300)
     with pytest.raises(planners.CostmapError, match="shape"):
         d.update(Costmap.from_occupancy(np.zeros((5, 5), bool)))
+
+
+def test_an_obstacle_on_the_start_or_goal_pauses_the_search_until_it_moves_on() -> None:
+    """A person stepping onto the robot's cell (or its goal) is a map change like any
+    other: plan() says "no path" while it stands there, and the search goes on after."""
+    model = CostModel.uniform()
+    cm = Costmap.from_occupancy(np.zeros((12, 16), bool), inflation=None)
+    costs = np.array(cm.costs)
+    d = DStarLite(cm, (6, 1), (6, 14), cost_model=model)
+    assert d.plan().cost == pytest.approx(oracle_cost(costs, model, (6, 1), (6, 14)))
+    for cell in ((6, 1), (6, 14)):
+        d.update_cells([cell], 254)
+        with pytest.raises(NoPathError, match="impassable now"):
+            d.plan()
+        d.update_cells([cell], 0)
+        assert d.plan().cost == pytest.approx(13.0)
+    d.update_cells([(6, 1)], 254)  # the robot steps aside and plans from there
+    d.move_start((5, 1))
+    costs[6, 1] = 254
+    assert d.plan().cost == pytest.approx(oracle_cost(costs, model, (5, 1), (6, 14)))
