@@ -50,7 +50,7 @@ class PurePursuit:
         and 5 cm each side, straight ahead or towards the look-ahead point) at which it
         stops and turns on the spot only; before, it drives at most the speed from which
         it can brake to a stop by then. 0 (the default) turns this off; :meth:`for_env`
-        sets 0.4 m when the env has moving agents.
+        sets 0.4 m in the dynamic env (``config.navigated``).
 
     Examples
     --------
@@ -78,9 +78,9 @@ class PurePursuit:
     @classmethod
     def for_env(cls, env: Any, **params: Any) -> PurePursuit:
         """A controller for ``env`` (wrapped or not), with ``params`` overriding defaults
-        (``stop_distance`` 0.4 m when the env has moving agents)."""
+        (``stop_distance`` 0.4 m in the dynamic env: moving agents, pallets, replanning)."""
         cfg = env.unwrapped.config
-        if cfg.dynamic_obstacles:
+        if cfg.navigated:
             params.setdefault("stop_distance", 0.4)
         return cls(cfg, **params)
 

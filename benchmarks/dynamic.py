@@ -1,0 +1,205 @@
+"""Dynamic, partially known warehouses: success, collisions and replanning, measured.
+
+Run ``python -m benchmarks.dynamic`` (the study of issue 7: 200 seeded episodes for each
+number of moving agents, each ``map_knowledge`` and each controller setting; about an
+hour on two cores). ``--episodes``, ``--agents``, ``--knowledge``, ``--layout`` and
+``--resolution`` shrink or move it; ``--quick`` is a smoke run.
+
+Every episode is ``MLBWarehouseDynamic-v0`` (4 pallets, 32 lidar rays) driven by the
+scripted :class:`mlb_nav_env.PurePursuit`, with the reset seeds 0..N-1: every setting
+meets the same layouts, trips, pallets and agent routes. The settings are the scripted
+controller without replanning (it follows its first MLB A* plan) and with replanning
+(the navigation stack, ``replan_period`` 1 s and whenever the path ahead is blocked) on
+each planner: Dijkstra, A*, bidirectional A*, MLB A* and D* Lite.
+
+Reported per setting: success rate, collision rate (and how many with an agent), mean
+time to goal of the successful episodes, replans per episode, and the median and 95th
+percentile of the replanning time (every replan that found a path, pooled; for D* Lite
+its repair work on map changes is included). The replanning times are wall clock on a
+shared machine; the ratio of MLB A* to Dijkstra is taken within one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from benchmarks._report import check, markdown
+
+AGENTS = (0, 5, 10, 20)
+KNOWLEDGE = ("full", "static_only", "partial")
+#: (label, planner, replanning)
+SETTINGS = (
+    ("no replanning", "mlb_astar", False),
+    ("dijkstra", "dijkstra", True),
+    ("astar", "astar", True),
+    ("bidirectional_astar", "bidirectional_astar", True),
+    ("mlb_astar", "mlb_astar", True),
+    ("dstar_lite", "dstar_lite", True),
+)
+_CHUNK = 25
+
+
+@dataclass
+class Cell:
+    """The episodes of one (agents, knowledge, setting)."""
+
+    agents: int
+    knowledge: str
+    setting: str
+    episodes: int = 0
+    success: int = 0
+    collisions: int = 0
+    agent_collisions: int = 0
+    truncated: int = 0
+    goal_times: list[float] = field(default_factory=list)
+    replans: list[int] = field(default_factory=list)
+    failed_replans: int = 0
+    replan_seconds: list[float] = field(default_factory=list)
+
+    def add(self, other: Cell) -> None:
+        for name in ("episodes", "success", "collisions", "agent_collisions", "truncated",
+                     "failed_replans"):
+            setattr(self, name, getattr(self, name) + getattr(other, name))
+        self.goal_times += other.goal_times
+        self.replans += other.replans
+        self.replan_seconds += other.replan_seconds
+
+    def row(self) -> list[str]:
+        n = max(self.episodes, 1)
+        t = np.array(self.replan_seconds) * 1e3
+        return [
+            str(self.agents), self.knowledge, self.setting, str(self.episodes),
+            f"{100 * self.success / n:.1f} %",
+            f"{100 * self.collisions / n:.1f} % ({self.agent_collisions})",
+            f"{np.mean(self.goal_times):.1f}" if self.goal_times else "-",
+            f"{np.mean(self.replans):.1f}" if self.replans else "-",
+            f"{np.median(t):.2f}" if len(t) else "-",
+            f"{np.percentile(t, 95):.2f}" if len(t) else "-",
+        ]
+
+
+HEADER = ["agents", "knowledge", "controller", "episodes", "success", "collisions (agent)",
+          "time to goal [s]", "replans / ep", "replan median [ms]", "replan p95 [ms]"]
+
+
+def run_task(task: tuple[int, str, str, int, int, dict[str, Any]]) -> Cell:
+    """Run the episodes ``seeds`` of one setting (in a worker process)."""
+    os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+    import gymnasium as gym
+
+    import mlb_nav_env
+
+    agents, knowledge, setting, first, count, env_kw = task
+    _, planner, replanning = next(s for s in SETTINGS if s[0] == setting)
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
+                   map_knowledge=knowledge, replanning=replanning, planner=planner, **env_kw)
+    policy = mlb_nav_env.PurePursuit.for_env(env)
+    nav = env.unwrapped.navigator
+    dt = env.unwrapped.config.dt
+    out = Cell(agents, knowledge, setting)
+    for seed in range(first, first + count):
+        obs, info = env.reset(seed=seed)
+        steps = 0
+        while True:
+            obs, _, terminated, truncated, info = env.step(policy(obs))
+            steps += 1
+            if terminated or truncated:
+                break
+        out.episodes += 1
+        out.success += bool(info["is_success"])
+        out.collisions += bool(info["collision"])
+        out.agent_collisions += bool(info["collided_with_agent"])
+        out.truncated += bool(truncated and not terminated)
+        if info["is_success"]:
+            out.goal_times.append(steps * dt)
+        out.replans.append(nav.stats.replans)
+        out.failed_replans += nav.stats.failed
+        out.replan_seconds += nav.stats.times
+    env.close()
+    return out
+
+
+def run(agents: tuple[int, ...], knowledge: tuple[str, ...], settings: tuple[str, ...],
+        episodes: int, env_kw: dict[str, Any], workers: int) -> list[Cell]:
+    """Every (agents, knowledge, setting) over ``episodes`` seeds, in ``workers`` processes."""
+    tasks = [(a, k, s, first, min(_CHUNK, episodes - first), env_kw)
+             for a in agents for k in knowledge for s in settings
+             for first in range(0, episodes, _CHUNK)]
+    cells = {(a, k, s): Cell(a, k, s) for a in agents for k in knowledge for s in settings}
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(workers) as pool:
+        for part in tqdm(pool.imap_unordered(run_task, tasks), total=len(tasks),
+                         desc="episode batches", unit="batch"):
+            cells[(part.agents, part.knowledge, part.setting)].add(part)
+    return [cells[(a, k, s)] for a in agents for k in knowledge for s in settings]
+
+
+def targets(cells: list[Cell]) -> list[str]:
+    """The issue's targets at 10 agents: success >= 90 % with replanning, MLB A*
+    replanning >= 10x faster than Dijkstra's (ratio of medians)."""
+    lines = []
+    by = {(c.agents, c.knowledge, c.setting): c for c in cells}
+    for k in KNOWLEDGE:
+        mlb = by.get((10, k, "mlb_astar"))
+        dij = by.get((10, k, "dijkstra"))
+        if mlb is not None and mlb.episodes:
+            rate = mlb.success / mlb.episodes
+            lines.append(check(f"10 agents, {k}: success with MLB A* replanning >= 90 %",
+                               rate >= 0.9, f"{100 * rate:.1f} %"))
+        if mlb is not None and dij is not None and mlb.replan_seconds and dij.replan_seconds:
+            ratio = float(np.median(dij.replan_seconds) / np.median(mlb.replan_seconds))
+            lines.append(check(f"10 agents, {k}: MLB A* replans >= 10x faster than Dijkstra",
+                               ratio >= 10.0, f"{ratio:.1f}x (medians "
+                               f"{1e3 * np.median(mlb.replan_seconds):.2f} vs "
+                               f"{1e3 * np.median(dij.replan_seconds):.2f} ms)"))
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=200)
+    ap.add_argument("--agents", type=int, nargs="+", default=list(AGENTS))
+    ap.add_argument("--knowledge", nargs="+", default=list(KNOWLEDGE), choices=KNOWLEDGE)
+    ap.add_argument("--settings", nargs="+", default=[s[0] for s in SETTINGS],
+                    choices=[s[0] for s in SETTINGS])
+    ap.add_argument("--layout", default="random", help="layout name (default: random pool)")
+    ap.add_argument("--resolution", type=float, default=0.1, help="[m/cell]")
+    ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument("--out", default=None, help="write the cells as JSON here")
+    ap.add_argument("--quick", action="store_true", help="4 episodes, 10 agents, static_only")
+    args = ap.parse_args(argv)
+    if args.quick:
+        args.episodes, args.agents, args.knowledge = 4, [10], ["static_only"]
+    env_kw = {"layout": args.layout, "resolution": args.resolution}
+    t0 = time.perf_counter()
+    cells = run(tuple(args.agents), tuple(args.knowledge), tuple(args.settings),
+                args.episodes, env_kw, args.workers)
+    wall = time.perf_counter() - t0
+    print(f"MLBWarehouseDynamic-v0, layout {args.layout!r} at {args.resolution} m/cell, "
+          f"{args.episodes} episodes per row (seeds 0..{args.episodes - 1}), {wall:.0f} s\n")
+    print(markdown(HEADER, [c.row() for c in cells]))
+    lines = targets(cells)
+    if lines:
+        print()
+        print("\n".join(lines))
+    if args.out:
+        path = Path(args.out)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps({"args": vars(args), "seconds": wall,
+                                    "cells": [asdict(c) for c in cells]}, indent=1))
+        print(f"\nwrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
