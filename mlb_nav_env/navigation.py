@@ -210,10 +210,14 @@ class LocalCostmap:
         r0, c0, r1, c1 = max(r0, 0), max(c0, 0), min(r1, h), min(c1, w)
         # The obstacles that decide a box cell's cost lie within k of it.
         pr0, pc0, pr1, pc1 = max(r0 - k, 0), max(c0 - k, 0), min(r1 + k, h), min(c1 + k, w)
-        window = inflate(self.occupancy[pr0:pr1, pc0:pc1], self._added, self.resolution)
-        new = window[r0 - pr0 : r1 - pr0, c0 - pc0 : c1 - pc0]
-        if self._added is not self.inflation:
-            new = np.maximum(new, self._base[r0:r1, c0:c1])
+        occ = self.occupancy[pr0:pr1, pc0:pc1]
+        if self._added is self.inflation:
+            new = inflate(occ, self._added, self.resolution)
+        else:  # only what is not in the base, inscribed, over the base's costs
+            added = occ & (self._base[pr0:pr1, pc0:pc1] < planners.LETHAL)
+            new = np.maximum(inflate(added, self._added, self.resolution),
+                             self._base[pr0:pr1, pc0:pc1])
+        new = new[r0 - pr0 : r1 - pr0, c0 - pc0 : c1 - pc0]
         old = self._costs[r0:r1, c0:c1]
         dr, dc = np.nonzero(new != old)
         if len(dr) == 0:
