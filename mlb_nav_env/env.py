@@ -164,13 +164,33 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
       ``time_penalty=0.01`` [per step], ``goal_reward=10``, ``collision_penalty=10``.
     - ``render_size=(1000, 600)`` [px].
     - ``max_episode_steps`` (an argument of ``gymnasium.make``): 2000 by default.
+    - Dynamic, partially known warehouses (all off by default; ``MLBWarehouseDynamic-v0``
+      turns them on: 10 agents, 4 pallets, ``static_only``, replanning, 32 rays):
+      ``dynamic_obstacles=0`` moving agents (people: 0.3 m discs at 0.3-1.2 m/s;
+      forklifts: 1.8 m x 0.9 m at 0.5-1.5 m/s) on seeded closed routes through the
+      aisles; they turn on the spot, pause at their destinations, stop while the robot is
+      in their way and turn back after 2 s; the lidar sees them and touching one ends
+      the episode (``info["collided_with_agent"]``). ``pallets=0`` pallets (1.2 m x
+      0.8 m) placed at reset, half on the robot's first plan, never cutting the goal
+      off. ``map_knowledge="full"`` (the robot's planner knows the whole map and the
+      agents), ``"static_only"`` (the static map and the pallets, not the agents) or
+      ``"partial"`` (neither the layout's object areas nor the pallets nor the agents,
+      until the lidar sees them). ``replanning=False``; ``replan_period=1.0`` [s] (0:
+      only when the path is blocked); ``replan_horizon=5.0`` [m] of path checked for new
+      obstacles; ``obstacle_margin=0.2`` [m] kept beyond the inscribed radius from what
+      the robot adds to its map. With any of these (or ``planner="dstar_lite"``) the plans
+      come from ``env.unwrapped.navigator`` (:class:`~mlb_nav_env.navigation.Navigator`):
+      a local costmap the lidar keeps up to date and, with ``replanning``, new plans that
+      replace the reference path (the look-ahead points follow; progress counts along the
+      new path). Step infos add ``replans`` and ``collided_with_agent``, the reset info
+      ``agents`` and ``pallets``; replanning times are in ``navigator.stats``.
 
     Scenes (costmaps, grids, landmark tables) are cached per process, so resets on a
     layout already seen do no preprocessing; ``env.unwrapped.preload()`` builds them all.
 
     ## Version History
 
-    - v0: initial version.
+    - v0: initial version; the dynamic options are off by default and leave it as it was.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}

@@ -10,6 +10,7 @@ from typing import Any
 
 #: The environment id with its module, importable by subprocess workers.
 ENV_ID = "mlb_nav_env:MLBWarehouse-v0"
+DYNAMIC_ENV_ID = "mlb_nav_env:MLBWarehouseDynamic-v0"
 
 Policy = Callable[[Any], Any]
 

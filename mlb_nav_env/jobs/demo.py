@@ -1,8 +1,10 @@
 """``mlb-nav demo`` (and ``make demo``): the planner comparison on the thesis warehouse,
-quick settings, then one scripted episode of ``MLBWarehouse-v0``.
+quick settings, then one scripted episode of ``MLBWarehouse-v0`` and one of
+``MLBWarehouseDynamic-v0`` (moving agents, unknown pallets, replanning).
 
 Writes ``<out>/planners.png`` (every planner's path over the warehouse, the thesis's
-figure, on Test 1), ``<out>/episode.gif`` and ``<out>/demo.md`` (the table).
+figure, on Test 1), ``<out>/episode.gif``, ``<out>/dynamic.gif`` and ``<out>/demo.md``
+(the table).
 """
 
 from __future__ import annotations
@@ -13,6 +15,9 @@ from pathlib import Path
 from typing import Any
 
 __all__ = ["DemoResult", "run_demo"]
+
+#: The reset seed of the demo's dynamic episode (10 agents, pallets found on the way).
+DYNAMIC_SEED = 3
 
 
 @dataclass(frozen=True)
@@ -25,6 +30,8 @@ class DemoResult:
     planners_png: Path
     episode_gif: Path
     table_md: Path
+    dynamic: Any = None
+    dynamic_gif: Path | None = None
 
 
 def run_demo(out: str | Path = "out", *, repeats: int = 3, layout: str = "thesis",
@@ -41,6 +48,7 @@ def run_demo(out: str | Path = "out", *, repeats: int = 3, layout: str = "thesis
 
     from ._common import out_dir
     from .bench import bench, bench_queries, markdown_report, overlay
+    from ._common import DYNAMIC_ENV_ID
     from .record import record_episode
 
     folder = out_dir(out)
@@ -52,7 +60,10 @@ def run_demo(out: str | Path = "out", *, repeats: int = 3, layout: str = "thesis
     md = folder / "demo.md"
     md.write_text(table + "\n")
     gif, ep = record_episode(folder / "episode.gif", layout=layout, query=first.name)
-    return DemoResult(report, ep, table, png, gif, md)
+    dyn_gif, dyn = record_episode(folder / "dynamic.gif", layout=layout, query=None,
+                                  seed=DYNAMIC_SEED, frame_every=3, env_id=DYNAMIC_ENV_ID,
+                                  env_kwargs={"map_knowledge": "partial"})
+    return DemoResult(report, ep, table, png, gif, md, dyn, dyn_gif)
 
 
 # -- mlb-nav demo --------------------------------------------------------------------------
@@ -78,6 +89,9 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     print(f"\nscripted episode on {ep.layout}: {outcome(ep)} after {ep.steps} steps, "
           f"reference path {ep.path_length:.1f} m ({ep.planner}, planned in "
           f"{ep.planning_time * 1e3:.2f} ms)")
-    for path in (r.table_md, r.planners_png, r.episode_gif):
+    d = r.dynamic
+    print(f"dynamic episode (10 agents, partial map, replanning): {outcome(d)} after "
+          f"{d.steps} steps")
+    for path in (r.table_md, r.planners_png, r.episode_gif, r.dynamic_gif):
         print(f"wrote {path}")
     return 0

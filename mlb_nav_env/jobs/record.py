@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ._common import ENV_ID, headless, load_policy, out_dir
+from ._common import DYNAMIC_ENV_ID, ENV_ID, headless, load_policy, out_dir
 
 __all__ = ["record_episode"]
 
@@ -15,10 +15,12 @@ __all__ = ["record_episode"]
 def record_episode(path: str | Path, *, policy_path: str | None = None, layout: str = "thesis",
                    query: str | None = "long", seed: int = 0, frame_every: int = 2,
                    render_size: tuple[int, int] = (750, 450),
-                   env_kwargs: dict[str, Any] | None = None) -> tuple[Path, Any]:
+                   env_kwargs: dict[str, Any] | None = None,
+                   env_id: str = ENV_ID) -> tuple[Path, Any]:
     """Run one episode with frames and write them to ``path`` (``.gif``, or ``.png`` for
     the last frame). The scripted controller drives unless ``policy_path`` names an SB3
-    model. Returns the path and the :class:`mlb_nav_env.Episode`.
+    model. ``env_id``: ``MLBWarehouse-v0`` or ``MLBWarehouseDynamic-v0``. Returns the path
+    and the :class:`mlb_nav_env.Episode`.
 
     Examples
     --------
@@ -30,7 +32,7 @@ def record_episode(path: str | Path, *, policy_path: str | None = None, layout: 
 
     headless()
     kwargs = {"layout": layout, **(env_kwargs or {})}
-    env = gym.make(ENV_ID, render_mode="rgb_array", render_size=tuple(render_size), **kwargs)
+    env = gym.make(env_id, render_mode="rgb_array", render_size=tuple(render_size), **kwargs)
     try:
         policy = (load_policy(policy_path, kwargs) if policy_path
                   else mlb_nav_env.PurePursuit.for_env(env))
@@ -57,7 +59,8 @@ def outcome(ep: Any) -> str:
 def _add_record(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "record", help="write a GIF of one episode (a trained policy or the scripted one)",
-        description="Drive one episode of MLBWarehouse-v0 and write it as an animated GIF.")
+        description=("Drive one episode of MLBWarehouse-v0 (MLBWarehouseDynamic-v0 with "
+                     "--dynamic) and write it as an animated GIF."))
     who = p.add_mutually_exclusive_group(required=True)
     who.add_argument("--policy", help="an SB3 model (.zip) from mlb-nav train")
     who.add_argument("--scripted", action="store_true", help="the pure-pursuit controller")
@@ -66,6 +69,11 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
                    help="a named query of the layout (long, medium, short; 'none' samples "
                         "a trip with --seed)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--dynamic", action="store_true",
+                   help="MLBWarehouseDynamic-v0: moving agents, pallets, replanning")
+    p.add_argument("--knowledge", default="static_only",
+                   choices=("full", "static_only", "partial"),
+                   help="map_knowledge with --dynamic (default static_only)")
     p.add_argument("--frame-every", type=int, default=2, help="keep every n-th frame")
     p.add_argument("--size", type=int, nargs=2, default=[750, 450], metavar=("W", "H"))
     p.add_argument("--out", default="out")
@@ -75,9 +83,12 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
 
 def _cmd_record(args: argparse.Namespace) -> int:
     query = None if args.query.lower() == "none" else args.query
+    dynamic = {"env_id": DYNAMIC_ENV_ID,
+               "env_kwargs": {"map_knowledge": args.knowledge}} if args.dynamic else {}
     path, ep = record_episode(Path(args.out) / args.name, policy_path=args.policy,
                               layout=args.layout, query=query, seed=args.seed,
-                              frame_every=args.frame_every, render_size=tuple(args.size))
+                              frame_every=args.frame_every, render_size=tuple(args.size),
+                              **dynamic)
     who = args.policy or "scripted pure pursuit"
     print(f"{who} on {ep.layout}: {outcome(ep)} after {ep.steps} steps "
           f"({ep.steps * 0.1:.1f} s), path {ep.path_length:.1f} m, return {ep.episode_return:.2f}")

@@ -39,3 +39,11 @@ def test_benchmark_quick_run():
     for key in ("CartPole-v1 steps/s", "MLBWarehouse-v0 / CartPole-v1", "reset, random pool",
                 "rgb_array frames/s", "RSS growth"):
         assert key in out, key
+
+
+def test_dynamic_warehouse_example(tmp_path):
+    png = tmp_path / "dynamic.png"
+    out = run("examples/dynamic_warehouse.py", "--episodes", "2", "--layout", "open",
+              "--agents", "4", "--snapshot", str(png), "--snapshot-step", "20")
+    assert out.count("seed ") == 2 and "replans" in out
+    assert png.stat().st_size > 10_000
