@@ -46,9 +46,8 @@ def run_demo(out: str | Path = "out", *, repeats: int = 3, layout: str = "thesis
     """
     from planners.pictures import save_png
 
-    from ._common import out_dir
+    from ._common import DYNAMIC_ENV_ID, out_dir
     from .bench import bench, bench_queries, markdown_report, overlay
-    from ._common import DYNAMIC_ENV_ID
     from .record import record_episode
 
     folder = out_dir(out)
