@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 A_X = 0
@@ -224,3 +225,42 @@ def ray_to_agents(x, y, dx, dy, agents, limit):  # pragma: no cover - compiled
         if t < best:
             best = t
     return best
+
+
+@njit(cache=True, nogil=True)
+def footprints(agents, pad, res, ox, oy, h, w):  # pragma: no cover - compiled
+    """(row, col) of every in-grid cell whose centre lies within ``pad`` [m] of an agent's
+    footprint (several agents may list a cell twice), as an (n, 2) int64 array."""
+    total = 0
+    for i in range(agents.shape[0]):
+        a = agents[i]
+        side = 2.0 * (math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH]) + pad) / res + 2.0
+        total += int(side * side) + 1
+    out = np.empty((total, 2), dtype=np.int64)
+    n = 0
+    for i in range(agents.shape[0]):
+        a = agents[i]
+        x = a[A_X]
+        y = a[A_Y]
+        bound = math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH]) + pad
+        c0 = max(math.floor((x - bound - ox) / res), 0)
+        c1 = min(math.ceil((x + bound - ox) / res), w)
+        r0 = max(math.floor((y - bound - oy) / res), 0)
+        r1 = min(math.ceil((y + bound - oy) / res), h)
+        c = math.cos(a[A_THETA])
+        s = math.sin(a[A_THETA])
+        for r in range(r0, r1):
+            dy = oy + (r + 0.5) * res - y
+            for col in range(c0, c1):
+                dx = ox + (col + 0.5) * res - x
+                if a[A_SHAPE] == SHAPE_DISC:
+                    inside = dx * dx + dy * dy <= (a[A_HALF_LENGTH] + pad) ** 2
+                else:
+                    lx = max(abs(c * dx + s * dy) - a[A_HALF_LENGTH], 0.0)
+                    ly = max(abs(-s * dx + c * dy) - a[A_HALF_WIDTH], 0.0)
+                    inside = lx * lx + ly * ly <= pad * pad
+                if inside:
+                    out[n, 0] = r
+                    out[n, 1] = col
+                    n += 1
+    return out[:n]

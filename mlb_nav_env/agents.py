@@ -112,27 +112,9 @@ class Agents:
     def footprint_cells(self, resolution: float, origin: tuple[float, float],
                         shape: tuple[int, int], pad: float = 0.0) -> NDArray[np.int64]:
         """(row, col) of every cell whose centre lies inside some agent's footprint grown
-        by ``pad`` [m] (half a cell by default covers each touched cell's centre)."""
-        out = [footprint_cells(a, resolution, origin, shape, pad) for a in self.state]
-        return np.concatenate(out) if out else np.zeros((0, 2), np.int64)
-
-
-def footprint_cells(a: NDArray[np.float64], resolution: float, origin: tuple[float, float],
-                    shape: tuple[int, int], pad: float = 0.0) -> NDArray[np.int64]:
-    """Cells whose centres lie within ``pad`` [m] of agent row ``a``'s footprint."""
-    bound = math.hypot(a[AK.A_HALF_LENGTH], a[AK.A_HALF_WIDTH]) + pad
-    x, y = a[AK.A_X], a[AK.A_Y]
-    rr, cc, px, py = _centres((x - bound, y - bound, x + bound, y + bound), resolution,
-                              origin, shape)
-    dx, dy = px - x, py - y
-    if a[AK.A_SHAPE] == AK.SHAPE_DISC:
-        inside = dx * dx + dy * dy <= (a[AK.A_HALF_LENGTH] + pad) ** 2
-    else:
-        c, s = math.cos(a[AK.A_THETA]), math.sin(a[AK.A_THETA])
-        lx = np.abs(c * dx + s * dy) - a[AK.A_HALF_LENGTH]
-        ly = np.abs(-s * dx + c * dy) - a[AK.A_HALF_WIDTH]
-        inside = np.hypot(np.maximum(lx, 0), np.maximum(ly, 0)) <= pad
-    return np.stack([rr[inside], cc[inside]], axis=1).astype(np.int64)
+        by ``pad`` [m] (one compiled pass over all agents)."""
+        return AK.footprints(self.state, float(pad), float(resolution), float(origin[0]),
+                             float(origin[1]), int(shape[0]), int(shape[1]))
 
 
 class _KindMap:

@@ -203,7 +203,32 @@ class LocalCostmap:
         return np.stack(np.divmod(flat, w), axis=1)
 
     def _reinflate(self, changed: NDArray[np.int64], h: int, w: int) -> None:
-        """Recompute the costs of the box around ``changed`` from the occupancy around it."""
+        """Recompute the costs around ``changed``: one box around them all when they lie
+        close together (a lidar scan), else one box per tile of cells that changed (the
+        agents of the whole map, with full knowledge)."""
+        lo, hi = changed.min(axis=0), changed.max(axis=0)
+        if (hi - lo).max() <= _ONE_BOX:
+            parts = [self._reinflate_box(changed, h, w)]
+        else:
+            tile = changed // _TILE
+            key = tile[:, 0] * (w // _TILE + 1) + tile[:, 1]
+            order = np.argsort(key, kind="stable")
+            key = key[order]
+            starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+            parts = [self._reinflate_box(p, h, w) for p in np.split(changed[order], starts[1:])]
+        parts = [p for p in parts if p is not None]
+        if not parts:
+            return
+        cells = np.concatenate([p[0] for p in parts])
+        values = np.concatenate([p[1] for p in parts])
+        self.replanner.update_cells(cells, values)
+        for listener in self.listeners:
+            listener.update_cells(cells, values)
+
+    def _reinflate_box(self, changed: NDArray[np.int64], h: int,
+                       w: int) -> tuple[NDArray[np.int64], NDArray[np.uint8]] | None:
+        """Recompute the costs of the box around ``changed`` from the occupancy around it;
+        return the cells whose cost changed and their new costs (None for none)."""
         k = self._reach
         r0, c0 = changed.min(axis=0) - k
         r1, c1 = changed.max(axis=0) + k + 1
@@ -221,12 +246,9 @@ class LocalCostmap:
         old = self._costs[r0:r1, c0:c1]
         dr, dc = np.nonzero(new != old)
         if len(dr) == 0:
-            return
+            return None
         old[dr, dc] = new[dr, dc]
-        cells, values = np.stack([dr + r0, dc + c0], axis=1), new[dr, dc]
-        self.replanner.update_cells(cells, values)
-        for listener in self.listeners:
-            listener.update_cells(cells, values)
+        return np.stack([dr + r0, dc + c0], axis=1), new[dr, dc]
 
     def plan(self, start_xy: ArrayLike, goal_xy: ArrayLike,
              planner: str = "mlb_astar") -> planners.PlanResult:
@@ -244,7 +266,9 @@ class LocalCostmap:
 NAV_PLANNERS = ("dijkstra", "astar", "bidirectional_astar", "mlb_astar", "dstar_lite")
 
 _START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looked for
-_BLOCKED_INTERVAL = 0.3  # [s] at least between two replans for a blocked path
+_BLOCKED_INTERVAL = 0.3
+_ONE_BOX = 96  # [cells] changes spread wider are re-inflated tile by tile
+_TILE = 64  # [cells]  # [s] at least between two replans for a blocked path
 
 
 @dataclass

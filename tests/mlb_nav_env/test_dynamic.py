@@ -18,7 +18,7 @@ import mlb_nav_env
 import planners
 from mlb_nav_env import _agent_kernels as AK
 from mlb_nav_env import _kernels as K
-from mlb_nav_env.agents import Agents, footprint_cells, rect_cells, spawn_agents
+from mlb_nav_env.agents import Agents, rect_cells, spawn_agents
 from mlb_nav_env.navigation import LocalCostmap
 
 DYN = mlb_nav_env.DYNAMIC_ENV_ID
@@ -89,6 +89,33 @@ def test_rays_hit_agent_outlines_as_a_ray_march_does(rng):
         assert AK.ray_to_agents(x, y, dx, dy, agents, 4.0) == pytest.approx(min(nearest, 4.0))
 
 
+def test_footprint_cells_are_the_cells_whose_centres_lie_in_a_grown_footprint(rng):
+    res, origin, shape = 0.1, (-1.5, -1.2), (30, 36)
+    for _ in range(30):
+        agents = np.stack([random_agent(rng) for _ in range(3)])
+        pad = float(rng.choice([0.0, 0.05, 0.2]))
+        got = AK.footprints(agents, pad, res, *origin, *shape)
+        got = {tuple(c) for c in got.tolist()}
+        want = set()
+        for r in range(shape[0]):
+            for c in range(shape[1]):
+                px, py = origin[0] + (c + 0.5) * res, origin[1] + (r + 0.5) * res
+                for a in agents:
+                    grown = a.copy()
+                    if a[AK.A_SHAPE] == AK.SHAPE_DISC:
+                        grown[AK.A_HALF_LENGTH] += pad
+                        if inside_agent(px, py, grown):
+                            want.add((r, c))
+                    else:  # distance to the rectangle <= pad
+                        cs, sn = math.cos(a[AK.A_THETA]), math.sin(a[AK.A_THETA])
+                        dx, dy = px - a[AK.A_X], py - a[AK.A_Y]
+                        lx = max(abs(cs * dx + sn * dy) - a[AK.A_HALF_LENGTH], 0.0)
+                        ly = max(abs(-sn * dx + cs * dy) - a[AK.A_HALF_WIDTH], 0.0)
+                        if math.hypot(lx, ly) <= pad + 1e-12:
+                            want.add((r, c))
+        assert got == want
+
+
 def test_driving_into_a_standing_agent_ends_the_episode_as_a_collision_with_it():
     env = make(dynamic_obstacles=0, pallets=0, replanning=False, layout="open")
     obs, info = env.reset(seed=3)
@@ -155,9 +182,8 @@ def test_agents_keep_off_shelves_drive_at_their_speeds_and_pause_and_turn():
         env.step(np.array([-1.0, 0.0]))  # the robot stands still at its start
         headings.append(agents.state[:, AK.A_THETA].copy())
         stood |= agents.state[:, AK.A_V] == 0.0
-        for a in agents.state:  # no agent overlaps a shelf or a pallet
-            cells = footprint_cells(a, res, origin, world.occupancy.shape)
-            assert not world.occupancy[cells[:, 0], cells[:, 1]].any()
+        cells = agents.footprint_cells(res, origin, world.occupancy.shape)
+        assert not world.occupancy[cells[:, 0], cells[:, 1]].any()  # off shelves, pallets
         v = agents.state[:, AK.A_V]
         assert ((v == 0.0) | np.isclose(v, agents.state[:, AK.A_SPEED])).all()
     moved = np.hypot(*(agents.state[:, [AK.A_X, AK.A_Y]] - start).T)

@@ -89,3 +89,27 @@ def test_bad_scans_are_refused() -> None:
         lc.observe((0.5, 0.5, 0.0), [1.0, 2.0], [0.0], 3.0)
     with pytest.raises(ValueError, match="finite"):
         lc.observe((0.5, 0.5, 0.0), [float("nan")], [0.0], 3.0)
+
+
+@pytest.mark.parametrize("band", ["full", "inscribed"])
+def test_changes_spread_over_the_map_reinflate_tile_by_tile_like_a_full_rebuild(band) -> None:
+    rng = np.random.default_rng(7)
+    known = np.zeros((260, 300), bool)
+    known[[0, -1], :] = known[:, [0, -1]] = True
+    known[100:110, 20:280] = True
+    base = planners.Costmap.from_occupancy(known, resolution=0.1, inflation=INFL)
+    lc = LocalCostmap(known, 0.1, (0.0, 0.0), INFL, base=base, band=band, margin=0.1)
+    added = INFL if band == "full" else planners.ThesisInflation(0, INFL.inscribed_radius + 0.1)
+    for _ in range(6):  # blobs all over the map at once, as agents with full knowledge
+        blobs = [np.argwhere(np.ones((4, 5), bool)) + rng.integers([0, 0], [255, 294])
+                 for _ in range(int(rng.integers(2, 9)))]
+        cells = np.concatenate(blobs)
+        lc.track(cells)
+        extra = np.zeros_like(known)
+        extra[cells[:, 0], cells[:, 1]] = True
+        if band == "full":
+            want = full_costs(known | extra)
+        else:
+            want = np.maximum(base.costs, planners.Costmap.from_occupancy(
+                extra & ~known, resolution=0.1, inflation=added).costs)
+        np.testing.assert_array_equal(lc.costmap.costs, want)
