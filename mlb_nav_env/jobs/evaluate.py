@@ -180,15 +180,15 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     >>> [s.successes for s in rep.summaries()]
     [2, 2]
     """
-    import planners as _planners
+    from ..navigation import NAV_PLANNERS
 
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
     for p in planners:
-        if p not in _planners.PLANNERS:
-            raise ValueError(f"unknown planner {p!r}; choose from {sorted(_planners.PLANNERS)}")
+        if p not in NAV_PLANNERS:  # the four of planners.PLANNERS and D* Lite
+            raise ValueError(f"unknown planner {p!r}; choose from {sorted(NAV_PLANNERS)}")
     if not planners:
         raise ValueError("give at least one planner")
     kwargs = dict(env_kwargs or {})
@@ -292,21 +292,24 @@ def _add_eval(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--with-scripted", action="store_true",
                    help="with --policy, also run the scripted controller on the same episodes")
     p.add_argument("--env-arg", action="append", default=[], metavar="NAME=VALUE",
-                   help="extra gym.make argument (JSON value), e.g. layout_seed=1")
+                   help=("extra gym.make argument (JSON value), e.g. layout_seed=1; the "
+                         "dynamic env: dynamic_obstacles=10 pallets=4 replanning=true "
+                         "map_knowledge=partial (planners may then include dstar_lite)"))
     p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_eval)
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
+    env_kwargs = {"layout": args.layout, **parse_kv(args.env_arg)}
     report = evaluate_planners(args.planners, episodes=args.episodes, seed=args.seed,
                                workers=args.workers, policy=args.policy,
                                scripted=args.policy is None or args.with_scripted,
-                               env_kwargs={"layout": args.layout, **parse_kv(args.env_arg)},
-                               progress=True)
+                               env_kwargs=env_kwargs, progress=True)
     print(markdown_table(report))
     last = args.seed + args.episodes - 1
-    print(f"\n{args.episodes} episodes per agent on {args.layout!r}, seeds {args.seed}..{last}")
+    print(f"\n{args.episodes} episodes per agent on {env_kwargs['layout']!r}, "
+          f"seeds {args.seed}..{last}")
     for path in save_outputs(report, args.out):
         print(f"wrote {path}")
     return 0
