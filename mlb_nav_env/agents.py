@@ -147,6 +147,14 @@ def _kind_map(scene: Scene, kind: AgentKind) -> _KindMap:
     return maps[kind.name]
 
 
+def warm_routes(scene: Scene) -> None:
+    """Build the agents' route maps and tables of ``scene`` now (else the first reset)."""
+    for kind in AGENT_KINDS:
+        km = _kind_map(scene, kind)
+        if len(km.free):
+            km.landmarks  # noqa: B018 - built on first access
+
+
 def spawn_agents(
     scene: Scene,
     n: int,

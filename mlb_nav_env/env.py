@@ -16,7 +16,7 @@ import planners
 import warehouses
 
 from . import knowledge
-from .agents import Agents, place_pallets, rect_cells, spawn_agents
+from .agents import Agents, place_pallets, rect_cells, spawn_agents, warm_routes
 from .config import EnvConfig, ObservationMode
 from .navigation import Navigator
 from .reference import ReferencePath, plan_reference
@@ -327,9 +327,20 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
 
     # -- helpers ------------------------------------------------------------------------
     def preload(self) -> None:
-        """Build every scene of the layout pool now, with the planner's landmark tables,
-        so that no reset pays for preprocessing."""
-        self.scenes.preload(self.config.planner)
+        """Build every scene of the layout pool now, with the planner's landmark tables
+        (and in the dynamic env the agents' route maps and the partial floor maps), so
+        that no reset pays for preprocessing but the per-episode tables of known pallets."""
+        cfg = self.config
+        scenes = self.scenes.preload(cfg.planner if cfg.planner in planners.PLANNERS
+                                     else None)
+        if self.navigator is None:
+            return
+        for scene in scenes:
+            if cfg.dynamic_obstacles:
+                warm_routes(scene)
+            floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg)
+            if cfg.planner == "mlb_astar":
+                planners.default_landmarks(floor)
 
     @property
     def scene(self) -> Scene | None:
