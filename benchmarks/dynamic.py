@@ -144,6 +144,42 @@ def run(agents: tuple[int, ...], knowledge: tuple[str, ...], settings: tuple[str
     return [cells[(a, k, s)] for a in agents for k in knowledge for s in settings]
 
 
+SUMMARY = ["agents", "knowledge", "success: no replanning / MLB A* replanning",
+           "collisions: no replanning / MLB A*", "time to goal [s]: no replanning / MLB A*",
+           "replans / ep", "replan median [ms]: MLB A* / A* / D* Lite / Dijkstra",
+           "Dijkstra / MLB A*"]
+
+
+def summary(cells: list[Cell]) -> list[list[str]]:
+    """One row per (agents, knowledge): the controller without and with MLB A* replanning,
+    and the median replanning times of the planners side by side."""
+    by = {(c.agents, c.knowledge, c.setting): c for c in cells}
+
+    def rate(c: Cell, n: int) -> str:
+        return f"{100 * n / max(c.episodes, 1):.1f} %"
+
+    def goal(c: Cell) -> str:
+        return f"{np.mean(c.goal_times):.1f}" if c.goal_times else "-"
+
+    def med(c: Cell | None) -> float:
+        return float(np.median(c.replan_seconds)) * 1e3 if c and c.replan_seconds else np.nan
+
+    rows = []
+    for a, k in dict.fromkeys((c.agents, c.knowledge) for c in cells):
+        none, mlb = by.get((a, k, "no replanning")), by.get((a, k, "mlb_astar"))
+        if none is None or mlb is None:
+            continue
+        times = [med(by.get((a, k, s))) for s in ("mlb_astar", "astar", "dstar_lite", "dijkstra")]
+        rows.append([
+            str(a), k, f"{rate(none, none.success)} / {rate(mlb, mlb.success)}",
+            f"{rate(none, none.collisions)} / {rate(mlb, mlb.collisions)}",
+            f"{goal(none)} / {goal(mlb)}", f"{np.mean(mlb.replans):.1f}",
+            " / ".join(f"{t:.2f}" for t in times),
+            f"{times[3] / times[0]:.1f}x" if times[0] > 0 else "-",
+        ])
+    return rows
+
+
 def targets(cells: list[Cell]) -> list[str]:
     """The issue's targets at 10 agents: success >= 90 % with replanning, MLB A*
     replanning >= 10x faster than Dijkstra's (ratio of medians)."""
@@ -165,6 +201,19 @@ def targets(cells: list[Cell]) -> list[str]:
     return lines
 
 
+def print_tables(cells: list[Cell]) -> None:
+    """The full table, the summary and the target checks."""
+    print(markdown(HEADER, [c.row() for c in cells]))
+    rows = summary(cells)
+    if rows:
+        print()
+        print(markdown(SUMMARY, rows))
+    lines = targets(cells)
+    if lines:
+        print()
+        print("\n".join(lines))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=200)
@@ -177,7 +226,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
     ap.add_argument("--out", default=None, help="write the cells as JSON here")
     ap.add_argument("--quick", action="store_true", help="4 episodes, 10 agents, static_only")
+    ap.add_argument("--report", default=None,
+                    help="print the tables of a JSON file written by --out, run nothing")
     args = ap.parse_args(argv)
+    if args.report:
+        data = json.loads(Path(args.report).read_text())
+        cells = [Cell(**c) for c in data["cells"]]
+        print_tables(cells)
+        return 0
     if args.quick:
         args.episodes, args.agents, args.knowledge = 4, [10], ["static_only"]
     env_kw = {"layout": args.layout, "resolution": args.resolution}
@@ -187,11 +243,7 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.perf_counter() - t0
     print(f"MLBWarehouseDynamic-v0, layout {args.layout!r} at {args.resolution} m/cell, "
           f"{args.episodes} episodes per row (seeds 0..{args.episodes - 1}), {wall:.0f} s\n")
-    print(markdown(HEADER, [c.row() for c in cells]))
-    lines = targets(cells)
-    if lines:
-        print()
-        print("\n".join(lines))
+    print_tables(cells)
     if args.out:
         path = Path(args.out)
         path.parent.mkdir(parents=True, exist_ok=True)

@@ -47,3 +47,14 @@ def test_dynamic_warehouse_example(tmp_path):
               "--agents", "4", "--snapshot", str(png), "--snapshot-step", "20")
     assert out.count("seed ") == 2 and "replans" in out
     assert png.stat().st_size > 10_000
+
+
+def test_dynamic_benchmark_smoke_run(tmp_path):
+    out_json = tmp_path / "dyn.json"
+    out = run("-m", "benchmarks.dynamic", "--episodes", "1", "--agents", "3", "--knowledge",
+              "partial", "--workers", "1", "--layout", "open", "--out", str(out_json))
+    for setting in ("no replanning", "dijkstra", "astar", "bidirectional_astar",
+                    "mlb_astar", "dstar_lite"):
+        assert f"| 3 | partial | {setting} | 1 |" in out
+    again = run("-m", "benchmarks.dynamic", "--report", str(out_json))
+    assert "Dijkstra / MLB A*" in again
