@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from reference import Reference
 
@@ -201,6 +201,8 @@ def stale_oracle(before: Reference, now: Reference, tables: str) -> bool:
     unknown=st.booleans(),
     tables=st.sampled_from(["exact", "rise_proof"]),
 )
+@example(seed=29348, size=(6, 7), preset="thesis", corner=False, unknown=False,
+         tables="exact")  # a start and goal in different regions (found by CI)
 def test_staleness_is_judged_against_the_tables_map(
     seed, size, preset, corner, unknown, tables
 ) -> None:
@@ -213,8 +215,12 @@ def test_staleness_is_judged_against_the_tables_map(
     if pair is None:
         return
     s, t = pair
-    rp.plan(s, t)
     built = Reference(Costmap(costs), model)
+    if np.isinf(built.costs_from([s])[0][t]):
+        with pytest.raises(NoPathError):  # two cells of different regions
+            rp.plan(s, t)
+        return
+    rp.plan(s, t)
     rebuilds = 0
     for _ in range(10):
         # random edits, or an undo of everything since the tables were built
