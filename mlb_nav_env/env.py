@@ -262,9 +262,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                              "expansions": path.expansions}
         if self.navigator is not None:
             self._static_info.update(replans=0, collided_with_agent=False)
-            self._follow(self.navigator.update(0.0, self.world.pose, self.world.ranges,
-                                               self.world.ray_angles, self.world.arc_length,
-                                               self.world.agents))
+            self._sense()
         info = self._info(RUNNING, self.world.terms.tolist())
         info.update(planning_time=path.planning_time, preprocessing_time=path.preprocessing_time,
                     layout=scene.name, start=(float(start[0]), float(start[1])),
@@ -287,9 +285,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         self._steps += 1
         if self.navigator is not None:
             if status == RUNNING:
-                self._follow(self.navigator.update(self._steps * self.config.dt, world.pose,
-                                                   world.ranges, world.ray_angles,
-                                                   world.arc_length, world.agents))
+                self._sense()
             self._static_info["collided_with_agent"] = world.agent_hit >= 0
         t = self.world.terms.tolist()
         reward = t[5]
@@ -378,11 +374,14 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             "reward_collision": t[4],
         }
 
-    def _follow(self, path: ReferencePath | None) -> None:
-        """Follow a new plan of the navigator (None: keep the current one)."""
+    def _sense(self) -> None:
+        """Hand the navigator this step's sensing; follow its new plan, if it made one."""
+        world = self.world
+        path = self.navigator.update(self._steps * self.config.dt, world.pose, world.ranges,
+                                     world.ray_angles, world.arc_length, world.agents)
         if path is None:
             return
-        self.world.follow(path)
+        world.follow(path)
         self._static_info.update(path_length=path.length, expansions=path.expansions,
                                  replans=self.navigator.stats.replans)
 
@@ -415,12 +414,11 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                                    robot=(ends[0][0], ends[0][1], radius), pallets=pallets)
                       if cfg.dynamic_obstacles else Agents.none())
             floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg, pallet_cells)
-            known = np.asarray(floor.costs >= planners.LETHAL)
             t0 = time.perf_counter()
             tables = planners.default_landmarks(floor) if cfg.planner == "mlb_astar" else None
             self._tables_seconds = time.perf_counter() - t0
             try:
-                path = nav.reset(scene, known, floor, tables, start, goal)
+                path = nav.reset(scene, floor, tables, start, goal)
             except planners.NoPathError:
                 if "start" in opts or "query" in opts:
                     raise

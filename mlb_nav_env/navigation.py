@@ -266,9 +266,9 @@ class LocalCostmap:
 NAV_PLANNERS = ("dijkstra", "astar", "bidirectional_astar", "mlb_astar", "dstar_lite")
 
 _START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looked for
-_BLOCKED_INTERVAL = 0.3
+_BLOCKED_INTERVAL = 0.3  # [s] at least between two replans for a blocked path
 _ONE_BOX = 96  # [cells] changes spread wider are re-inflated tile by tile
-_TILE = 64  # [cells]  # [s] at least between two replans for a blocked path
+_TILE = 64  # [cells]
 
 
 @dataclass
@@ -287,15 +287,12 @@ class NavStats:
         Wall-clock time [s] of each replan that found a path: the search, table rebuilds
         included, and for D* Lite also the repair of its search after the map changes
         since the last plan.
-    rebuilds : int
-        Landmark-table rebuilds (MLB A*).
     """
 
     replans: int = 0
     blocked: int = 0
     failed: int = 0
     times: list[float] = field(default_factory=list)
-    rebuilds: int = 0
 
 
 class Navigator:
@@ -333,14 +330,14 @@ class Navigator:
         self._last = 0.0
         self._repairs: _Timed | None = None
 
-    def reset(self, scene: Any, known: NDArray[np.bool_], base: planners.Costmap,
-              landmarks: planners.Landmarks | None, start: NDArray[np.float64],
-              goal: NDArray[np.float64]) -> Any:
-        """Start an episode: the local costmap on ``known`` (occupancy) over ``base`` (its
-        floor map, with ``landmarks`` for it), and the first plan (a ReferencePath).
+    def reset(self, scene: Any, base: planners.Costmap, landmarks: planners.Landmarks | None,
+              start: NDArray[np.float64], goal: NDArray[np.float64]) -> Any:
+        """Start an episode: the local costmap on ``base`` (the floor map, all the robot
+        knows at reset, with ``landmarks`` for it), and the first plan (a ReferencePath).
 
         Raises planners.NoPathError when the known map has no path."""
         cfg = self.config
+        known = base.costs >= planners.LETHAL
         self.local = LocalCostmap(known, scene.resolution, scene.origin,
                                   inflation_of(scene, cfg), base=base, landmarks=landmarks,
                                   band="inscribed", margin=cfg.obstacle_margin)
@@ -375,7 +372,7 @@ class Navigator:
         if cfg.map_knowledge == "full":
             cells = (agents.footprint_cells(lc.resolution, lc.origin, lc.occupancy.shape,
                                             0.5 * lc.resolution)
-                     if agents is not None and len(agents) else np.zeros((0, 2), np.int64))
+                     if agents is not None else np.zeros((0, 2), np.int64))
             changed = lc.track(cells)
         else:
             changed = lc.observe(pose, ranges, angles, cfg.lidar_range)
@@ -399,7 +396,6 @@ class Navigator:
         self.stats.replans += 1
         self.stats.blocked += int(blocked)
         self.stats.times.append(seconds)
-        self.stats.rebuilds = lc.replanner.rebuilds
         path = reference_from_result(result, start, self._goal, seconds)
         self._adopt(result, path)
         return path
