@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 
 from . import _graph
 from ._kernels.bidirectional import bidir_search, nba_search, thesis_search
+from ._kernels.paths import extract
 from ._kernels.search import (
     MODE_LANDMARKS,
     STATUS_BUDGET,
@@ -23,7 +24,6 @@ from ._kernels.search import (
     STATUS_NO_PATH,
     join,
     octile,
-    path_cost,
     trace,
     uni_search,
 )
@@ -48,6 +48,7 @@ Cell = Sequence[float] | NDArray[Any]
 Frame = Literal["cell", "world"]
 _EMPTY_TABLE = np.zeros((1, 1))
 _EMPTY_ROW = np.zeros(1)
+_NO_CLEAR = np.zeros((1, 1), np.int32)
 
 
 def as_costmap(costmap: Costmap | NDArray[np.uint8]) -> Costmap:
@@ -331,6 +332,17 @@ def run(
     return finish(q, name, flat, expansions, t0, q.prep_seconds + prep_seconds, searched)
 
 
+def smooth_cells(
+    graph: _graph.GridGraph, rc: NDArray[np.int64], threshold: float
+) -> NDArray[np.int64]:
+    """Indices of the waypoints the smoothing keeps of the path ``rc`` on ``graph``."""
+    clear = graph.clear_table
+    return smooth(
+        rc, graph.width, graph.passable_flat, graph.cval, threshold, graph.model.corner_cutting,
+        _NO_CLEAR if clear is None else clear, clear is not None,
+    )
+
+
 def finish(
     q: Query,
     name: str,
@@ -342,23 +354,20 @@ def finish(
 ) -> PlanResult:
     """Cost, cells and smoothing of a found path, as a :class:`PlanResult`."""
     graph, model, cm = q.graph, q.model, q.costmap
-    w = graph.width
-    cost = path_cost(flat, graph.cval, w, model.alpha, model.beta)
-    rc = np.stack(np.divmod(flat, w), axis=1)
-    seconds = time.perf_counter() - t_start
-    keep = smooth(
-        rc, w, graph.passable_flat, graph.cval, q.smoothing_threshold, model.corner_cutting
+    rc, cost, straight, diagonal, top = extract(
+        flat, graph.cval, cm.costs.ravel(), graph.width, model.alpha, model.beta
     )
+    seconds = time.perf_counter() - t_start
+    keep = smooth_cells(graph, rc, q.smoothing_threshold)
     smoothing_seconds = time.perf_counter() - t_start - seconds
-    steps = np.abs(np.diff(rc, axis=0)).sum(axis=1)
-    length = float(np.count_nonzero(steps == 1) + math.sqrt(2.0) * np.count_nonzero(steps == 2))
+    length = float(straight + math.sqrt(2.0) * diagonal)
     return PlanResult(
         planner=name,
         path=rc,
         waypoints=rc[keep],
         cost=float(cost),
         length=length * cm.resolution,
-        max_cost=int(cm.costs.ravel()[flat].max()),
+        max_cost=int(top),
         expansions=int(expansions),
         seconds=seconds,
         smoothing_seconds=smoothing_seconds,

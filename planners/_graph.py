@@ -103,6 +103,8 @@ class GridGraph:
         self.labels = labels.ravel()
         self.n_components = int(count)
         self._workspace: Workspace | None = None
+        self._clear: NDArray[np.int32] | None = None
+        self.mutable = False
         self.landmarks: dict[tuple, object] = {}
         self.lock = threading.Lock()
 
@@ -119,6 +121,8 @@ class GridGraph:
         g.labels = None
         g.n_components = self.n_components
         g._workspace = None
+        g._clear = None
+        g.mutable = True
         g.landmarks = {}
         g.lock = threading.Lock()
         return g
@@ -128,6 +132,20 @@ class GridGraph:
         if self._workspace is None:
             self._workspace = Workspace(self.n)
         return self._workspace
+
+    @property
+    def clear_table(self) -> NDArray[np.int32] | None:
+        """Summed-area table (int32[H + 1, W + 1]) of the cells that are impassable or cost
+        more than 0, for the smoothing's fast line-of-sight accept; None on a mutable copy,
+        whose cells change under it."""
+        if self.mutable:
+            return None
+        if self._clear is None:
+            blocked = ~self.passable | (self.cval.reshape(self.shape) != 0.0)
+            table = np.zeros((self.shape[0] + 1, self.shape[1] + 1), np.int32)
+            np.cumsum(np.cumsum(blocked, axis=0, dtype=np.int32), axis=1, out=table[1:, 1:])
+            self._clear = table
+        return self._clear
 
     def largest_component(self) -> int:
         """Label of the largest connected region (0 if nothing is passable)."""

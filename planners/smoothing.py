@@ -7,8 +7,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _graph
-from ._kernels.smoothing import smooth
+from . import _core, _graph
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import CostmapError
@@ -66,5 +65,4 @@ def smooth_path(
         raise CostmapError(f"path has cells outside the {h} x {w} grid")
     graph = _graph.graph_for(costmap, model)
     p = np.ascontiguousarray(p, dtype=np.int64)
-    keep = smooth(p, w, graph.passable_flat, graph.cval, float(threshold), model.corner_cutting)
-    return p[keep]
+    return p[_core.smooth_cells(graph, p, float(threshold))]

@@ -6,6 +6,18 @@ import numpy as np
 from numba import njit
 
 
+@njit(cache=True, nogil=True, inline="always")
+def box_is_clear(r0, c0, r1, c1, clear):  # pragma: no cover - compiled
+    """True when every cell of the box spanned by (r0, c0) and (r1, c1) is passable with
+    cost value 0. ``clear`` is the summed-area table of the cells that are not
+    (int32[H + 1, W + 1], ``clear[r, c]`` = count in rows < r, cols < c)."""
+    ra = min(r0, r1)
+    rb = max(r0, r1) + 1
+    ca = min(c0, c1)
+    cb = max(c0, c1) + 1
+    return clear[rb, cb] - clear[ra, cb] - clear[rb, ca] + clear[ra, ca] == 0
+
+
 @njit(cache=True, nogil=True)
 def line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting):  # pragma: no cover
     """True when the Bresenham line (r0, c0) -> (r1, c1) may replace the path between them.
@@ -56,8 +68,16 @@ def line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting):  # 
 
 
 @njit(cache=True, nogil=True)
-def smooth(path_rc, W, passable, cval, theta, corner_cutting):  # pragma: no cover - compiled
-    """Greedy pass: drop B of A, B, C while the line A-C has line of sight. Returns indices."""
+def smooth(
+    path_rc, W, passable, cval, theta, corner_cutting, clear, use_clear
+):  # pragma: no cover - compiled
+    """Greedy pass: drop B of A, B, C while the line A-C has line of sight. Returns indices.
+
+    With ``use_clear``, a line whose bounding box holds only passable cost-0 cells (read
+    from the summed-area table ``clear``, see :func:`box_is_clear`) has line of sight for
+    every theta >= 0 and is accepted without walking it: the same answer, without the
+    walk that makes long straight runs quadratic.
+    """
     n = path_rc.shape[0]
     keep = np.empty(n, dtype=np.int64)
     if n <= 2:
@@ -68,6 +88,10 @@ def smooth(path_rc, W, passable, cval, theta, corner_cutting):  # pragma: no cov
     k = 1
     a = 0
     for i in range(1, n - 1):
+        if use_clear and box_is_clear(
+            path_rc[a, 0], path_rc[a, 1], path_rc[i + 1, 0], path_rc[i + 1, 1], clear
+        ):
+            continue
         if not line_of_sight(
             path_rc[a, 0],
             path_rc[a, 1],
