@@ -315,7 +315,14 @@ def main(argv: list[str] | None = None) -> int:
         "--repeats", type=int, default=None, help="repeats per query (default 7, quick 3)"
     )
     ap.add_argument("--sweep", action="store_true", help="also sweep landmark count and strategy")
+    ap.add_argument("--suite", action="store_true",
+                    help="only the suite of maps of many structures (benchmarks/planner_suite.py)")
     args = ap.parse_args(argv)
+    if args.suite:
+        from benchmarks.planner_suite import report, run_suite
+
+        print(report(run_suite(quick=args.quick, repeats=args.repeats or 3)))
+        return 0
     repeats = args.repeats or (3 if args.quick else 7)
     maps = build_maps(args.quick)
     all_rows, all_facts = [], []

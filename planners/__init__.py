@@ -6,6 +6,7 @@
 (20, 2)
 """
 
+from .batch import plan_many
 from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
 from .costmap import FREE, INSCRIBED, LETHAL, UNKNOWN, Costmap, Nav2Inflation, ThesisInflation
@@ -53,6 +54,7 @@ __all__ = [
     "distance_field",
     "mlb_astar",
     "plan",
+    "plan_many",
     "smooth_path",
     "to_csgraph",
     "world_to_cell",

@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 import threading
 import weakref
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -78,6 +80,22 @@ class Workspace:
         return self.qid
 
 
+_LOCAL = threading.local()
+
+
+@contextmanager
+def own_workspace(graph: GridGraph, workspace: Workspace) -> Iterator[None]:
+    """Queries on ``graph`` from this thread use ``workspace`` inside the block."""
+    own = getattr(_LOCAL, "workspaces", None)
+    if own is None:
+        own = _LOCAL.workspaces = {}
+    own[graph] = workspace
+    try:
+        yield
+    finally:
+        del own[graph]
+
+
 class GridGraph:
     """Flat arrays of a costmap's 8-connected graph under one cost model.
 
@@ -129,9 +147,22 @@ class GridGraph:
 
     @property
     def workspace(self) -> Workspace:
+        """The workspace queries on this graph use: the thread's own while
+        :func:`own_workspace` holds one for it, else the graph's shared one."""
+        own = getattr(_LOCAL, "workspaces", None)
+        if own is not None and self in own:
+            return own[self]
         if self._workspace is None:
             self._workspace = Workspace(self.n)
         return self._workspace
+
+    def workspace_pool(self, count: int) -> list[Workspace]:
+        """``count`` workspaces for concurrent queries (kept for later batches)."""
+        with self.lock:
+            pool = self.__dict__.setdefault("_pool", [])
+            while len(pool) < count:
+                pool.append(Workspace(self.n))
+            return pool[:count]
 
     @property
     def clear_table(self) -> NDArray[np.int32] | None:
