@@ -208,22 +208,39 @@ def graph_for(costmap: Costmap, model: CostModel) -> GridGraph:
         return g
 
 
+class FieldBuffers:
+    """The bucket queue of :func:`cost_field`, kept between fields of one graph (one per
+    thread): a field of 600 x 1000 cells would otherwise allocate and fault in 38 MB."""
+
+    def __init__(self, graph: GridGraph) -> None:
+        model = graph.model
+        cmax = float(graph.cval[graph.passable_flat].max()) if graph.n_components else 0.0
+        widest = math.sqrt(2.0) * (1.0 + model.alpha * cmax + model.beta * cmax)
+        self.nbuckets = int(widest) + 2
+        self.head = np.empty(self.nbuckets, np.int32)
+        self.grow(4 * graph.n + 64)
+
+    def grow(self, cap: int) -> None:
+        self.node, self.key, self.nxt = np.empty(cap, np.int32), np.empty(cap), np.empty(
+            cap, np.int32
+        )
+
+
 def cost_field(
-    graph: GridGraph, sources: NDArray[np.int64], out: NDArray[np.float64] | None = None
+    graph: GridGraph,
+    sources: NDArray[np.int64],
+    out: NDArray[np.float64] | None = None,
+    buffers: FieldBuffers | None = None,
 ) -> NDArray[np.float64]:
     """Flat float64 cost from the nearest of ``sources`` (flat cells) to every cell; inf if none.
 
-    Written into ``out`` (float64[N], contiguous) when given.
+    Written into ``out`` (float64[N]; a column of a cell-major table will do) when given,
+    with the queue of ``buffers`` when given.
     """
     model = graph.model
-    cmax = float(graph.cval[graph.passable_flat].max()) if graph.n_components else 0.0
-    widest = math.sqrt(2.0) * (1.0 + model.alpha * cmax + model.beta * cmax)
-    nbuckets = int(widest) + 2
-    head = np.empty(nbuckets, np.int32)
+    buf = FieldBuffers(graph) if buffers is None else buffers
     dist = np.empty(graph.n) if out is None else out
-    cap = 4 * graph.n + 64
     while True:
-        node, key, nxt = np.empty(cap, np.int32), np.empty(cap), np.empty(cap, np.int32)
         _, status = bucket_field(
             graph.cval,
             graph.nbr,
@@ -233,12 +250,12 @@ def cost_field(
             model.beta,
             sources,
             dist,
-            nbuckets,
-            head,
-            node,
-            key,
-            nxt,
+            buf.nbuckets,
+            buf.head,
+            buf.node,
+            buf.key,
+            buf.nxt,
         )
         if status != STATUS_HEAP_FULL:
             return dist
-        cap *= 2
+        buf.grow(2 * buf.node.shape[0])

@@ -19,7 +19,6 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage
 
 from . import _graph
-from ._kernels.tables import interleave
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import CostmapError, LandmarkError
@@ -35,25 +34,39 @@ def distance_fields(
     sources: list[int],
     threads: int | None = None,
     out: NDArray[np.float64] | None = None,
+    columns: list[int] | None = None,
 ) -> NDArray[np.float64]:
-    """Single-source cost fields, one row per source, shape (len(sources), N), on threads."""
+    """Single-source cost fields on threads, one per source: rows of a new
+    (len(sources), N) array, or, with ``out`` a cell-major (N, L) table, its ``columns``
+    (default 0, 1, ...), written in place, so no second copy of the table is held."""
     if out is None:
         out = np.empty((len(sources), graph.n))
+        views = list(out)
+    else:
+        cols = list(range(len(sources))) if columns is None else columns
+        views = [out[:, k] for k in cols]
     if not sources:
         return out
     if threads is None:
         threads = os.cpu_count() or 1
     threads = max(1, min(int(threads), len(sources)))
+    nxt = iter(range(len(sources)))
 
-    def one(k: int) -> None:
-        _graph.cost_field(graph, np.array([sources[k]], dtype=np.int64), out=out[k])
+    def work() -> None:
+        # One queue and one contiguous field per thread, reused field by field: the search
+        # runs on a compact array (a table column is strided), then the field is copied in.
+        buffers = _graph.FieldBuffers(graph)
+        scratch = np.empty(graph.n)
+        for k in nxt:  # a shared iterator: each field taken by one thread
+            _graph.cost_field(graph, np.array([sources[k]], dtype=np.int64), scratch, buffers)
+            views[k][:] = scratch
 
     if threads == 1:
-        for k in range(len(sources)):
-            one(k)
+        work()
     else:
         with ThreadPoolExecutor(max_workers=threads) as pool:
-            list(pool.map(one, range(len(sources))))
+            for f in [pool.submit(work) for _ in range(threads)]:
+                f.result()
     return out
 
 
@@ -70,17 +83,19 @@ def _snap(graph: _graph.GridGraph, cells: list[tuple[int, int]]) -> list[int]:
 
 
 def _select(
-    graph: _graph.GridGraph, count: int, strategy: str, threads: int | None
-) -> tuple[list[int], dict[int, NDArray[np.float64]]]:
-    """Landmark cells (flat) and any fields already computed for them."""
+    graph: _graph.GridGraph, count: int, strategy: str, threads: int | None,
+    table: NDArray[np.float64],
+) -> tuple[list[int], int]:
+    """Landmark cells (flat), and how many of them (the first ``done``) selection has
+    already written their fields for, into those columns of ``table`` (N, >= count)."""
     h, w = graph.shape
     if strategy == "thesis":
-        return _snap(graph, [(0, 0), (0, w - 1), (h - 1, 0), (h - 1, w - 1), (h // 2, w // 2)]), {}
+        return _snap(graph, [(0, 0), (0, w - 1), (h - 1, 0), (h - 1, w - 1), (h // 2, w // 2)]), 0
     centre = _snap(graph, [(h // 2, w // 2)])[0]
     f0 = _graph.cost_field(graph, np.array([centre], dtype=np.int64))
     reach = np.flatnonzero(np.isfinite(f0))
     chosen: list[int] = []
-    fields: dict[int, NDArray[np.float64]] = {}
+    done = 0
     if strategy == "sectors":
         r0, c0 = divmod(centre, w)
         rr, cc = np.divmod(reach, w)
@@ -97,25 +112,32 @@ def _select(
     # Farthest-point selection for "farthest", and to fill sectors that came up empty.
     # mind: cost from the nearest landmark so far (from the centre before the first one).
     if len(chosen) < count:
-        mind = f0.copy()
+        mind = f0
         if chosen:
-            mind[:] = np.inf
-            for cell, f in zip(chosen, distance_fields(graph, chosen, threads), strict=True):
-                fields[cell] = f
-                np.minimum(mind, f, out=mind)
-    while len(chosen) < min(count, len(reach)):
-        m = np.where(np.isfinite(mind), mind, -1.0)
-        cand = int(np.argmax(m))
-        if m[cand] <= 0.0:
-            break
-        chosen.append(cand)
-        f = _graph.cost_field(graph, np.array([cand], dtype=np.int64))
-        fields[cand] = f
-        np.minimum(mind, f, out=mind)
+            done = len(chosen)
+            distance_fields(graph, chosen, threads, out=table, columns=list(range(done)))
+            mind = np.full(graph.n, np.inf)
+            for k in range(done):
+                np.minimum(mind, table[:, k], out=mind)
+        buffers = _graph.FieldBuffers(graph)
+        scratch = np.empty(graph.n)
+        while len(chosen) < min(count, len(reach)):
+            m = np.where(np.isfinite(mind), mind, -1.0)
+            cand = int(np.argmax(m))
+            if m[cand] <= 0.0:
+                break
+            chosen.append(cand)
+            field = _graph.cost_field(graph, np.array([cand], dtype=np.int64), scratch, buffers)
+            table[:, done] = field
+            done += 1
+            if mind is f0:
+                mind = f0.copy()
+            np.minimum(mind, field, out=mind)
     if not chosen:  # nothing is farther than the centre (a one-cell region)
         chosen.append(centre)
-        fields[centre] = f0
-    return chosen, fields
+        table[:, 0] = f0
+        done = 1
+    return chosen, done
 
 
 class Landmarks:
@@ -220,7 +242,7 @@ class Landmarks:
         graph = _graph.graph_for(costmap, model)
         if graph.n_components == 0:
             raise LandmarkError("the costmap has no passable cell to place a landmark on")
-        fields: dict[int, NDArray[np.float64]] = {}
+        done = 0
         if cells is not None:
             rc = np.asarray(cells)
             if (
@@ -241,6 +263,7 @@ class Landmarks:
                     )
                 flat.append(r * w + c)
             strategy = "explicit"
+            table = np.empty((graph.n, len(flat)))
         else:
             if strategy not in STRATEGIES:
                 raise LandmarkError(
@@ -248,18 +271,13 @@ class Landmarks:
                 )
             if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or count < 1:
                 raise LandmarkError(f"count must be an int >= 1, got {count!r}")
-            flat, fields = _select(graph, int(count), strategy, threads)
-        rows = np.empty((len(flat), graph.n))
-        missing = [k for k, cell in enumerate(flat) if cell not in fields]
-        for k, cell in enumerate(flat):
-            if cell in fields:
-                rows[k] = fields[cell]
-        if len(missing) == len(flat):
-            distance_fields(graph, flat, threads, out=rows)
-        elif missing:
-            rows[missing] = distance_fields(graph, [flat[k] for k in missing], threads)
-        table = np.empty((graph.n, len(flat)))
-        interleave(rows, table)
+            # one cell-major table, written column by column: no second copy is held
+            table = np.empty((graph.n, 5 if strategy == "thesis" else int(count)))
+            flat, done = _select(graph, int(count), strategy, threads, table)
+            if len(flat) < table.shape[1]:  # fewer distinct landmarks than asked for
+                table = np.ascontiguousarray(table[:, : len(flat)])
+        distance_fields(graph, flat[done:], threads, out=table,
+                        columns=list(range(done, len(flat))))
         rc_out = np.array([divmod(f, graph.width) for f in flat], dtype=np.int64)
         return cls(
             rc_out,
