@@ -456,7 +456,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                                   smoothing_threshold=cfg.smoothing_threshold)
             return start, goal, path
         for _ in range(_SAMPLE_TRIES):
-            s, g = warehouses.sample_start_goal(scene.costmap, rng, cfg.min_goal_distance)
+            s, g = warehouses.sample_start_goal(scene.costmap, rng, cfg.min_goal_distance,
+                                                clearance=cfg.robot_radius)
             start, goal = _point("start", s), _point("goal", g)
             try:
                 path = plan_reference(scene, start, goal, planner=planner,

@@ -45,18 +45,56 @@ class _FreeSpace:
         return int(self.order.size)
 
 
-_CACHE: weakref.WeakKeyDictionary[planners.Costmap, _FreeSpace] = weakref.WeakKeyDictionary()
+_CACHE: weakref.WeakKeyDictionary[planners.Costmap, dict[float, _FreeSpace]] = (
+    weakref.WeakKeyDictionary()
+)
 _LOCK = threading.Lock()
 
 
-def _build(cm: planners.Costmap) -> _FreeSpace:
+def disc_fits(blocked: NDArray[np.bool_], radius_cells: float) -> NDArray[np.bool_]:
+    """True on the cells whose centre is farther than ``radius_cells`` from every blocked
+    cell's square and from the grid's edge (outside the grid counts as blocked; touching
+    counts as overlapping, so a float rounding in the world's test cannot flip a tie).
+
+    Exact for squares: the disc at cell ``(i, j)`` overlaps the square of cell ``(k, l)``
+    when ``(|i-k| - 1/2)_+^2 + (|j-l| - 1/2)_+^2 < radius_cells^2``. The footprint is
+    applied row offset by row offset, each a 1-D dilation through a cumulative sum, so the
+    cost is O(cells x footprint rows).
+    """
+    blocked = np.asarray(blocked, dtype=bool)
+    h, w = blocked.shape
+    big = radius_cells * (1.0 + 1e-9) + 1e-9  # a hair conservative, for float ties
+    if radius_cells <= 0:
+        return ~blocked
+    pad = math.ceil(big + 0.5) + 1
+    padded = np.ones((h + 2 * pad, w + 2 * pad), dtype=bool)
+    padded[pad:pad + h, pad:pad + w] = blocked
+    csum = np.zeros((padded.shape[0], padded.shape[1] + 1), dtype=np.int32)
+    np.cumsum(padded, axis=1, out=csum[:, 1:])
+    unsafe = np.zeros((h, w), dtype=bool)
+    for di in range(-pad, pad + 1):
+        ay = max(abs(di) - 0.5, 0.0)
+        if ay >= big:
+            continue
+        half = math.ceil(math.sqrt(big * big - ay * ay) + 0.5) - 1  # |dj| <= half
+        rows = csum[pad + di:pad + di + h]
+        # any blocked cell in columns [j - half, j + half] of the padded row
+        hits = rows[:, pad + half + 1:pad + half + 1 + w] - rows[:, pad - half:pad - half + w]
+        unsafe |= hits > 0
+    return ~unsafe
+
+
+def _build(cm: planners.Costmap, clearance: float) -> _FreeSpace:
     costs = cm.costs
     # Passable cells under the planners' default cost model (< 253, no corner cutting):
     # their 4-connected regions are exactly the regions the planners can move within.
     labels, n = ndimage.label(costs < planners.INSCRIBED)
     labels = labels.astype(np.int32, copy=False)
     labels.flags.writeable = False
-    flat_free = np.flatnonzero(costs.ravel() == planners.FREE)
+    ok = costs == planners.FREE
+    # The robot's disc must fit: off lethal and unknown cells and inside the grid.
+    ok &= disc_fits(costs >= planners.LETHAL, clearance / cm.resolution)
+    flat_free = np.flatnonzero(ok.ravel())
     region = labels.ravel()[flat_free]  # >= 1: cost-0 cells are passable
     idx = np.argsort(region, kind="stable")
     order = flat_free[idx]
@@ -83,14 +121,15 @@ def _build(cm: planners.Costmap) -> _FreeSpace:
     )
 
 
-def _free_space(cm: planners.Costmap) -> _FreeSpace:
-    fs = _CACHE.get(cm)
+def _free_space(cm: planners.Costmap, clearance: float = 0.0) -> _FreeSpace:
+    fs = _CACHE.get(cm, {}).get(clearance)
     if fs is None:
         with _LOCK:
-            fs = _CACHE.get(cm)
+            per = _CACHE.setdefault(cm, {})
+            fs = per.get(clearance)
             if fs is None:
-                fs = _build(cm)
-                _CACHE[cm] = fs
+                fs = _build(cm, clearance)
+                per[clearance] = fs
     return fs
 
 
@@ -160,12 +199,15 @@ def _diameter(fs: _FreeSpace, k: int) -> tuple[float, int, int]:
 
 
 def sample_start_goal(
-    costmap: planners.Costmap, rng: np.random.Generator, min_distance: float
+    costmap: planners.Costmap, rng: np.random.Generator, min_distance: float,
+    *, clearance: float = 0.0,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Draw a random start and goal in the free space of a costmap.
 
     Both are centres of free cells (cost 0, so never in the inflated band), in the same
-    connected region of passable cells (cost < 253), at least ``min_distance`` apart.
+    connected region of passable cells (cost < 253), at least ``min_distance`` apart,
+    where a disc of radius ``clearance`` fits: inside the grid and off every lethal or
+    unknown (cost >= 254) cell's square.
     The start is uniform over the free cells from which such a goal exists, and the goal
     uniform over the free cells of its region far enough from the start.
 
@@ -177,6 +219,9 @@ def sample_start_goal(
         The caller's generator (the env passes ``self.np_random``).
     min_distance : float
         Smallest straight-line distance [m] between start and goal, >= 0.
+    clearance : float
+        Radius [m] of the robot's disc, >= 0: it must fit at the start and the goal
+        (a free cell by a map's edge or beside unknown space is refused).
 
     Returns
     -------
@@ -186,7 +231,8 @@ def sample_start_goal(
     Raises
     ------
     ValueError
-        No free cell, or no two free cells of one region ``min_distance`` apart.
+        No free cell (where the disc fits), or no two of one region ``min_distance``
+        apart.
 
     Examples
     --------
@@ -207,9 +253,16 @@ def sample_start_goal(
     dmin = float(min_distance)
     if not math.isfinite(dmin) or dmin < 0:
         raise ValueError(f"min_distance must be finite and >= 0 m, got {min_distance!r}")
-    fs = _free_space(costmap)
+    if isinstance(clearance, bool) or not isinstance(
+        clearance, (int, float, np.integer, np.floating)
+    ) or not math.isfinite(float(clearance)) or float(clearance) < 0:
+        raise ValueError(f"clearance must be a finite number of metres >= 0, got {clearance!r}")
+    fs = _free_space(costmap, float(clearance))
     if fs.n_free == 0:
-        raise ValueError("the costmap has no free (cost 0) cell to start or end at")
+        raise ValueError(
+            "the costmap has no free (cost 0) cell to start or end at"
+            + (f" where a {float(clearance):g} m disc fits" if clearance else "")
+        )
     ok = fs.diag >= dmin
     if not ok.any():
         raise ValueError(
