@@ -17,6 +17,7 @@ import sys
 from collections.abc import Callable, Sequence
 
 from .jobs import bench, demo, evaluate, record, train
+from .jobs._common import float_arg, int_arg
 from .viewer import command as view
 
 __all__ = ["build_parser", "main"]
@@ -38,11 +39,12 @@ def _add_map(sub: argparse._SubParsersAction) -> None:
     )
     e.add_argument("--layout", default="thesis",
                    help="thesis, open, corridors or random (default: thesis)")
-    e.add_argument("--seed", type=int, default=None, help="seed of a random layout")
-    e.add_argument("--resolution", type=float, default=0.05, help="[m/cell] (default: 0.05)")
-    e.add_argument("--inflation-radius", type=int, default=5,
+    e.add_argument("--seed", type=int_arg(0), default=None, help="seed of a random layout")
+    e.add_argument("--resolution", type=float_arg(0, strict=True), default=0.05,
+                   help="[m/cell] (default: 0.05)")
+    e.add_argument("--inflation-radius", type=int_arg(0, 1000), default=5,
                    help="inflation radius in the preview [cells] (default: 5)")
-    e.add_argument("--inscribed-radius", type=float, default=0.0,
+    e.add_argument("--inscribed-radius", type=float_arg(0), default=0.0,
                    help="inscribed radius in the preview [m] (default: 0)")
     e.add_argument("--name", default=None, help="file stem (default: the layout name)")
     e.add_argument("--out", required=True, help="output directory (created if missing)")
@@ -82,9 +84,25 @@ _SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
 ]
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors on one line, ``mlb-nav: error: ...``, exit code 2 (subparsers too)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        sub = self.prog.partition(" ")[2]
+        where = f"{sub}: " if sub else ""
+        self.exit(2, f"mlb-nav: error: {where}{_one_line(message)} "
+                     f"(see {self.prog} --help)\n")
+
+
+def _one_line(message: object, limit: int = 1000) -> str:
+    """The message on one line, cut to ``limit`` characters."""
+    text = " ".join(str(message).split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``mlb-nav`` parser with every registered subcommand."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="mlb-nav",
         description="Warehouse robot navigation around MLB A* (Multi-Landmark Bidirectional A*).",
     )
@@ -98,14 +116,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``mlb-nav`` with ``argv`` (default: the process's arguments); return the exit code.
 
     Errors in the user's input (an unknown layout, a bad resolution, a bad map file) are
-    reported on stderr as ``mlb-nav: error: ...`` with exit code 2.
+    reported on stderr as ``mlb-nav: error: ...`` on one line with exit code 2; so are a
+    memory budget exceeded (``MemoryError``) and a bad argument type (``TypeError``).
     """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
         return int(args.func(args))
-    except (ValueError, OSError) as e:
-        parser.exit(2, f"{parser.prog}: error: {e}\n")
+    except (ValueError, OSError, TypeError, MemoryError) as e:
+        sys.stdout.flush()
+        msg = str(e) or type(e).__name__
+        if isinstance(e, MemoryError) and not str(e):
+            msg = "out of memory"
+        parser.exit(2, f"{parser.prog}: error: {_one_line(msg)}\n")
     return 2  # pragma: no cover - parser.exit raises
 
 

@@ -64,8 +64,9 @@ def export_layout(
     if not stem or os.sep in stem or (os.altsep and os.altsep in stem):
         raise ValueError(f"name must be a plain file stem, got {stem!r}")
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    layout.grid_shape(resolution)  # a bad or too fine resolution fails before any file
     cm = layout.to_costmap(resolution, inflation_radius, inscribed_radius)
+    out.mkdir(parents=True, exist_ok=True)
     yaml_path = out / f"{stem}.yaml"
     save_map(layout.to_occupancy(resolution), yaml_path, resolution=resolution)
     scale = max(1, math.ceil(MIN_PREVIEW_WIDTH / cm.shape[1]))

@@ -21,6 +21,9 @@ if TYPE_CHECKING:
 __all__ = ["grid_shape", "rasterize", "shelf_cells"]
 
 _ROUND_EPS = 1e-6  # [cells]: 2.5 / 0.05 may be 49.999999; round it as 50
+#: The largest grid (rows x cols) a layout is rasterised to or a map image may declare:
+#: 10^8 cells (10,000 x 10,000) hold about 1 GB of grids and inflation buffers.
+MAX_GRID_CELLS = 100_000_000
 
 
 def _check_resolution(resolution: float) -> float:
@@ -47,6 +50,14 @@ def grid_shape(width: float, height: float, resolution: float) -> tuple[int, int
     (600, 1000)
     """
     res = _check_resolution(resolution)
+    rows_f, cols_f = float(height) / res, float(width) / res
+    if rows_f * cols_f > MAX_GRID_CELLS:
+        finest = math.sqrt(width * height / MAX_GRID_CELLS)
+        raise ValueError(
+            f"resolution {res:g} m/cell gives a {width:g} m x {height:g} m floor "
+            f"{rows_f * cols_f:.3g} cells, above the limit of {MAX_GRID_CELLS:,} "
+            f"(use a resolution of at least {finest:.2g} m/cell)"
+        )
     rows, cols = int(_edge(height, res)), int(_edge(width, res))
     if rows < 3 or cols < 3:
         raise ValueError(

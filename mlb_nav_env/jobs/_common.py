@@ -119,3 +119,96 @@ def load_policy(path: str | os.PathLike[str], env_kwargs: dict[str, Any] | None 
         normalizer = VecNormalize.load(str(sp), venv)
         normalizer.training = False
     return LoadedPolicy(model, normalizer)
+
+
+# -- checking the user's arguments up front ------------------------------------------------
+
+
+def int_arg(low: int, high: int | None = None) -> Callable[[str], int]:
+    """An argparse ``type``: an int in ``[low, high]``; the message says which bound."""
+    import argparse
+
+    def parse(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {_short(text)}"
+                                             ) from None
+        if v < low or (high is not None and v > high):
+            bound = f">= {low}" if high is None else f"in [{low}, {high:,}]"
+            raise argparse.ArgumentTypeError(f"must be {bound}, got {v}")
+        return v
+
+    parse.__name__ = "int"
+    return parse
+
+
+def float_arg(low: float, *, strict: bool = False) -> Callable[[str], float]:
+    """An argparse ``type``: a finite float ``>= low`` (``> low`` when ``strict``)."""
+    import argparse
+    import math
+
+    def parse(text: str) -> float:
+        try:
+            v = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {_short(text)}") from None
+        if not math.isfinite(v) or (v <= low if strict else v < low):
+            raise argparse.ArgumentTypeError(
+                f"must be finite and {'>' if strict else '>='} {low:g}, got {_short(text)}")
+        return v
+
+    parse.__name__ = "float"
+    return parse
+
+
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)``, cut to ``limit`` characters."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def plain_name(name: str, what: str = "--name", suffixes: tuple[str, ...] = ()) -> str:
+    """``name`` when it is a plain file name (no directory part, not ``.``/``..``) with one
+    of ``suffixes`` (any when empty); else ``ValueError``: nothing may escape ``--out``."""
+    seps = [s for s in (os.sep, os.altsep, "/") if s]
+    if (not name or name in (".", "..") or any(s in name for s in seps) or "\0" in name):
+        raise ValueError(f"{what} must be a plain file name inside --out, got {_short(name)}")
+    if suffixes and Path(name).suffix.lower() not in suffixes:
+        raise ValueError(f"{what} must end in {' or '.join(suffixes)}, got {_short(name)}")
+    return name
+
+
+def prepare_out(path: str | os.PathLike[str]) -> Path:
+    """The output folder, checked before any work: created if missing, refused when it is
+    a file or cannot be written."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise ValueError(f"--out {str(p)!r} exists and is not a directory")
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise ValueError(f"--out {str(p)!r}: cannot create the folder ({e.strerror or e})"
+                         ) from None
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise ValueError(f"--out {str(p)!r}: the folder is not writable")
+    return p
+
+
+def check_env_kwargs(kwargs: dict[str, Any], env_id: str = ENV_ID) -> None:
+    """Make (and close) the env once, so a bad ``--env-arg`` fails before any work, with
+    the env's own message."""
+    import gymnasium as gym
+
+    try:
+        env = gym.make(env_id, **kwargs)
+    except TypeError as e:  # an unknown argument name
+        raise ValueError(f"--env-arg: {e}") from None
+    env.close()
+
+
+def check_seed(seed: int, what: str = "--seed") -> int:
+    """Seeds are non-negative (numpy's SeedSequence refuses the others)."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"{what} must be an integer >= 0, got {_short(seed)}")
+    return seed

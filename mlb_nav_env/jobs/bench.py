@@ -132,20 +132,28 @@ def bench_queries(layouts: Sequence[str] = ("thesis", "open", "corridors"), *,
         if start is None or goal is None:
             raise ValueError("--map needs --start X Y and --goal X Y [m]")
         cm = warehouses.load_map(map_path).to_costmap(inflation_radius=inflation_radius)
-        out.append(BenchQuery(Path(map_path).stem, "custom", cm, _cell(cm, start),
-                              _cell(cm, goal)))
+        s_cell, g_cell = _cell(cm, start, "start"), _cell(cm, goal, "goal")
+        labels, _ = warehouses.free_regions(cm)  # checked now, before any timing runs
+        for what, xy, rc in (("start", start, s_cell), ("goal", goal, g_cell)):
+            if labels[rc] == 0:
+                raise ValueError(f"the {what} {tuple(xy)} m is on an obstacle or too close to "
+                                 f"one (cost {int(cm.costs[rc])} at cell {rc})")
+        if labels[s_cell] != labels[g_cell]:
+            raise ValueError(f"the goal {tuple(goal)} m cannot be reached from the start "
+                             f"{tuple(start)} m (different connected regions)")
+        out.append(BenchQuery(Path(map_path).stem, "custom", cm, s_cell, g_cell))
     elif start is not None or goal is not None:
         raise ValueError("--start and --goal need --map")
     return out
 
 
-def _cell(cm: Any, xy: Sequence[float]) -> tuple[int, int]:
+def _cell(cm: Any, xy: Sequence[float], what: str = "point") -> tuple[int, int]:
     if len(xy) != 2 or not all(math.isfinite(float(v)) for v in xy):
-        raise ValueError(f"a point must be a finite (x, y) [m], got {xy!r}")
+        raise ValueError(f"the {what} must be a finite (x, y) [m], got {xy!r}")
     rc = cm.world_to_cell(tuple(float(v) for v in xy))
     r, c = int(rc[0]), int(rc[1])
     if not cm.in_bounds((r, c)):
-        raise ValueError(f"the point {tuple(xy)} m lies outside the map")
+        raise ValueError(f"the {what} {tuple(xy)} m lies outside the map")
     return r, c
 
 
@@ -171,8 +179,6 @@ def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = F
     >>> {r.planner: round(r.gap, 9) for r in rep.rows if r.query.name == "long"}
     ... # doctest: +SKIP
     """
-    import numpy as np
-    from scipy.sparse.csgraph import dijkstra as scipy_dijkstra
     from tqdm import tqdm
 
     import planners
@@ -180,11 +186,25 @@ def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = F
     if repeats < 1:
         raise ValueError(f"repeats must be >= 1, got {repeats}")
     model = planners.CostModel.thesis()
-    rows: list[BenchRow] = []
     landmark_seconds: dict[str, float] = {}
-    tables: dict[int, tuple[Any, Any]] = {}
     bar = tqdm(total=len(queries) * len(BENCH_PLANNERS), desc="bench", unit="run",
                disable=not progress, leave=False)
+    try:
+        rows = _bench_rows(queries, repeats, model, bar, landmark_seconds)
+    finally:
+        bar.close()
+    return BenchReport(tuple(rows), landmark_seconds, repeats)
+
+
+def _bench_rows(queries: Sequence[BenchQuery], repeats: int, model: Any, bar: Any,
+                landmark_seconds: dict[str, float]) -> list[BenchRow]:
+    import numpy as np
+    from scipy.sparse.csgraph import dijkstra as scipy_dijkstra
+
+    import planners
+
+    rows: list[BenchRow] = []
+    tables: dict[int, tuple[Any, Any]] = {}
     for q in queries:
         key = id(q.costmap)
         if key not in tables:
@@ -220,8 +240,7 @@ def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = F
         rows.append(BenchRow(q, "scipy", float(np.median(ts)), int(np.isfinite(d).sum()),
                              optimum, math.nan, -1, 0.0, math.nan))
         bar.update(1)
-    bar.close()
-    return BenchReport(tuple(rows), landmark_seconds, repeats)
+    return rows
 
 
 def recommended(rows: Sequence[BenchRow]) -> str:
@@ -334,14 +353,22 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--map", default=None, help="a ROS map_server YAML")
     p.add_argument("--start", type=float, nargs=2, metavar=("X", "Y"), help="[m], with --map")
     p.add_argument("--goal", type=float, nargs=2, metavar=("X", "Y"), help="[m], with --map")
-    p.add_argument("--repeats", type=int, default=7, help="repeats per query (default 7)")
-    p.add_argument("--resolution", type=float, default=0.05, help="[m/cell] of the layouts")
-    p.add_argument("--inflation-radius", type=int, default=5, help="[cells] (default 5)")
+    from ._common import float_arg, int_arg
+
+    p.add_argument("--repeats", type=int_arg(1, 1000), default=7,
+                   help="repeats per query (default 7)")
+    p.add_argument("--resolution", type=float_arg(0, strict=True), default=0.05,
+                   help="[m/cell] of the layouts")
+    p.add_argument("--inflation-radius", type=int_arg(0, 1000), default=5,
+                   help="[cells] (default 5)")
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_bench)
 
 
 def _cmd_bench(args: argparse.Namespace) -> int:
+    from ._common import prepare_out
+
+    prepare_out(args.out)  # before the timing runs
     queries = bench_queries(args.layouts, resolution=args.resolution,
                             inflation_radius=args.inflation_radius, map_path=args.map,
                             start=args.start, goal=args.goal)

@@ -74,14 +74,19 @@ def _add_demo(sub: argparse._SubParsersAction) -> None:
         description=("Run the planner comparison on the thesis warehouse's Tests 1-3 (quick "
                      "settings) and one scripted episode of MLBWarehouse-v0 on Test 1; print "
                      "the table and write planners.png, episode.gif and demo.md under --out."))
-    p.add_argument("--repeats", type=int, default=3, help="repeats per query (default 3)")
+    from ._common import int_arg
+
+    p.add_argument("--repeats", type=int_arg(1, 1000), default=3,
+                   help="repeats per query (default 3)")
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_demo)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
+    from ._common import prepare_out
     from .record import outcome
 
+    prepare_out(args.out)
     r = run_demo(args.out, repeats=args.repeats, progress=True)
     print(r.table)
     ep = r.episode

@@ -4,6 +4,10 @@ of a trained SB3 policy, in parallel worker processes.
 Episode ``i`` of every planner uses the reset seed ``seed + i``, so every planner (and a
 policy) drives the same trips, and the figures do not depend on how many workers run
 them: each episode depends only on its seed. Only the planning times are wall clock.
+
+An episode that raises (a reset or a step failing on one seed) does not end the
+evaluation: it is kept as a record with ``error`` set, counted in the table's ``errors``
+column, and the other episodes go on.
 """
 
 from __future__ import annotations
@@ -15,7 +19,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ._common import ENV_ID, parse_kv
+from ._common import ENV_ID, int_arg, parse_kv
 
 __all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners"]
 
@@ -26,7 +30,9 @@ DEFAULT_SEED = 1000
 
 @dataclass(frozen=True)
 class EpisodeRecord:
-    """One episode. Times in seconds, lengths in metres."""
+    """One episode. Times in seconds, lengths in metres. ``error`` is empty, or the
+    exception (``"Type: message"``) that ended the episode; such an episode is neither a
+    success, a collision nor a time-out."""
 
     agent: str
     planner: str
@@ -41,6 +47,7 @@ class EpisodeRecord:
     reference_length: float
     planning_time: float
     episode_return: float
+    error: str = ""
 
 
 @dataclass(frozen=True)
@@ -58,6 +65,7 @@ class AgentSummary:
     reference_length: float
     planning_median: float
     planning_p95: float
+    errors: int = 0
 
     @property
     def success_rate(self) -> float:
@@ -77,27 +85,34 @@ class EvalReport:
     def summary(self, agent: str) -> AgentSummary:
         import numpy as np
 
-        rs = self.of(agent)
+        every = self.of(agent)
+        rs = [r for r in every if not r.error]
         ok = [r for r in rs if r.success]
         plan = [r.planning_time for r in rs]
         return AgentSummary(
-            agent, len(rs), len(ok), sum(r.collision for r in rs), sum(r.timeout for r in rs),
+            agent, len(every), len(ok), sum(r.collision for r in rs), sum(r.timeout for r in rs),
             float(np.mean([r.episode_time for r in rs])) if rs else math.nan,
             float(np.mean([r.episode_time for r in ok])) if ok else math.nan,
             float(np.mean([r.driven_length for r in ok])) if ok else math.nan,
             float(np.mean([r.reference_length for r in ok])) if ok else math.nan,
             float(np.median(plan)) if plan else math.nan,
-            float(np.percentile(plan, 95)) if plan else math.nan)
+            float(np.percentile(plan, 95)) if plan else math.nan,
+            len(every) - len(rs))
 
     def summaries(self) -> list[AgentSummary]:
         return [self.summary(a) for a in self.agents]
+
+    @property
+    def errors(self) -> list[EpisodeRecord]:
+        """The episodes that raised."""
+        return [r for r in self.records if r.error]
 
     def time_ratio(self, agent: str, reference: str) -> float:
         """Mean time to goal of ``agent`` over that of ``reference`` on the seeds both
         reached the goal in (nan when there are none)."""
         import numpy as np
 
-        ref = {r.seed: r.episode_time for r in self.of(reference) if r.success}
+        ref = {r.seed: r.episode_time for r in self.of(reference) if r.success and not r.error}
         pairs = [(r.episode_time, ref[r.seed]) for r in self.of(agent)
                  if r.success and r.seed in ref]
         if not pairs:
@@ -135,21 +150,30 @@ def _run_task(task: _Task) -> list[EpisodeRecord]:
     dt = env.unwrapped.config.dt
     out = []
     try:
-        env.reset(seed=task.seeds[0])  # warm-up: compiles the planner, builds the scene
+        try:  # warm-up: compiles the planner, builds the scene
+            env.reset(seed=task.seeds[0])
+        except Exception:  # the episode itself records what went wrong
+            pass
         for seed in task.seeds:
-            obs, info = env.reset(seed=seed)
-            x, y, _ = world.pose
-            driven = total = 0.0
             steps = 0
-            terminated = truncated = False
-            last = info
-            while not (terminated or truncated):
-                obs, reward, terminated, truncated, last = env.step(policy(obs))
-                nx, ny, _ = world.pose
-                driven += math.hypot(nx - x, ny - y)
-                x, y = nx, ny
-                total += float(reward)
-                steps += 1
+            try:
+                obs, info = env.reset(seed=seed)
+                x, y, _ = world.pose
+                driven = total = 0.0
+                terminated = truncated = False
+                last = info
+                while not (terminated or truncated):
+                    obs, reward, terminated, truncated, last = env.step(policy(obs))
+                    nx, ny, _ = world.pose
+                    driven += math.hypot(nx - x, ny - y)
+                    x, y = nx, ny
+                    total += float(reward)
+                    steps += 1
+            except Exception as e:  # one bad episode must not lose the rest
+                out.append(EpisodeRecord(
+                    task.agent, task.planner, int(seed), "", False, False, False, steps,
+                    steps * dt, math.nan, math.nan, math.nan, math.nan, _error_text(e)))
+                continue
             out.append(EpisodeRecord(
                 task.agent, task.planner, int(seed), str(info["layout"]),
                 bool(last["is_success"]), bool(last["collision"]),
@@ -158,6 +182,12 @@ def _run_task(task: _Task) -> list[EpisodeRecord]:
     finally:
         env.close()
     return out
+
+
+def _error_text(e: BaseException, limit: int = 200) -> str:
+    """``"Type: message"`` on one line, at most ``limit`` characters."""
+    text = " ".join(f"{type(e).__name__}: {e}".split())
+    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int = 20,
@@ -186,6 +216,8 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
         raise ValueError(f"episodes must be >= 1, got {episodes}")
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     for p in planners:
         if p not in NAV_PLANNERS:  # the four of planners.PLANNERS and D* Lite
             raise ValueError(f"unknown planner {p!r}; choose from {sorted(NAV_PLANNERS)}")
@@ -209,18 +241,20 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     bar = tqdm(total=len(agents) * episodes, desc="episodes", unit="ep",
                disable=not progress, leave=False)
     results: list[EpisodeRecord] = []
-    if workers == 1:
-        for t in tasks:
-            results += _run_task(t)
-            bar.update(len(t.seeds))
-    else:
-        import multiprocessing as mp
+    try:
+        if workers == 1:
+            for t in tasks:
+                results += _run_task(t)
+                bar.update(len(t.seeds))
+        else:
+            import multiprocessing as mp
 
-        with mp.get_context("spawn").Pool(min(workers, len(tasks))) as pool:
-            for part in pool.imap_unordered(_run_task, tasks):
-                results += part
-                bar.update(len(part))
-    bar.close()
+            with mp.get_context("spawn").Pool(min(workers, len(tasks))) as pool:
+                for part in pool.imap_unordered(_run_task, tasks):
+                    results += part
+                    bar.update(len(part))
+    finally:
+        bar.close()
     order = {a: i for i, (a, _, _) in enumerate(agents)}
     results.sort(key=lambda r: (order[r.agent], r.seed))
     return EvalReport(tuple(results), tuple(a for a, _, _ in agents))
@@ -239,10 +273,20 @@ def markdown_table(report: EvalReport) -> str:
                      f"{s.mean_time_success:.1f}",
                      "" if math.isnan(ratio) or s.agent == scripted else f"{ratio:.1%}",
                      f"{s.driven_length:.1f} / {s.reference_length:.1f}",
-                     f"{s.planning_median * 1e3:.2f}", f"{s.planning_p95 * 1e3:.2f}"])
-    return markdown(["agent", "success", "collisions", "time-outs", "mean episode s",
-                     "mean time to goal s", f"time to goal vs {scripted} (paired)",
-                     "driven / reference m", "planning median ms", "planning p95 ms"], rows)
+                     f"{s.planning_median * 1e3:.2f}", f"{s.planning_p95 * 1e3:.2f}",
+                     str(s.errors)])
+    table = markdown(["agent", "success", "collisions", "time-outs", "mean episode s",
+                      "mean time to goal s", f"time to goal vs {scripted} (paired)",
+                      "driven / reference m", "planning median ms", "planning p95 ms",
+                      "errors"], rows)
+    errors = report.errors
+    if errors:
+        lines = [f"- {r.agent}, seed {r.seed}: {r.error}" for r in errors[:10]]
+        if len(errors) > 10:
+            lines.append(f"- ... and {len(errors) - 10} more (eval.csv has them all)")
+        table += (f"\n\n{len(errors)} episode(s) raised an error (kept as errors, not "
+                  "counted in the means):\n" + "\n".join(lines))
+    return table
 
 
 def save_outputs(report: EvalReport, out: str | Path) -> list[Path]:
@@ -283,8 +327,8 @@ def _add_eval(sub: argparse._SubParsersAction) -> None:
                      "eval.png under --out."))
     p.add_argument("--planners", nargs="+", default=["mlb_astar", "bidirectional_astar",
                                                       "astar", "dijkstra"])
-    p.add_argument("--episodes", type=int, default=50)
-    p.add_argument("--seed", type=int, default=DEFAULT_SEED,
+    p.add_argument("--episodes", type=int_arg(1), default=50)
+    p.add_argument("--seed", type=int_arg(0), default=DEFAULT_SEED,
                    help=f"seed of the first episode (default {DEFAULT_SEED})")
     p.add_argument("--layout", default="random")
     p.add_argument("--policy", default=None,
@@ -295,13 +339,19 @@ def _add_eval(sub: argparse._SubParsersAction) -> None:
                    help=("extra gym.make argument (JSON value), e.g. layout_seed=1; the "
                          "dynamic env: dynamic_obstacles=10 pallets=4 replanning=true "
                          "map_knowledge=partial (planners may then include dstar_lite)"))
-    p.add_argument("--workers", type=int, default=os.cpu_count() or 1)
+    p.add_argument("--workers", type=int_arg(1, 1024), default=os.cpu_count() or 1)
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_eval)
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
+    from ._common import check_env_kwargs, prepare_out
+
     env_kwargs = {"layout": args.layout, **parse_kv(args.env_arg)}
+    prepare_out(args.out)  # before any episode runs
+    check_env_kwargs(env_kwargs)
+    if args.policy is not None and not Path(args.policy).is_file():
+        raise ValueError(f"--policy {args.policy!r}: no such file")
     report = evaluate_planners(args.planners, episodes=args.episodes, seed=args.seed,
                                workers=args.workers, policy=args.policy,
                                scripted=args.policy is None or args.with_scripted,

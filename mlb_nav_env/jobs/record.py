@@ -7,9 +7,20 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ._common import DYNAMIC_ENV_ID, ENV_ID, headless, load_policy, out_dir
+from ._common import (
+    DYNAMIC_ENV_ID,
+    ENV_ID,
+    headless,
+    int_arg,
+    load_policy,
+    out_dir,
+    plain_name,
+    prepare_out,
+)
 
 __all__ = ["record_episode"]
+
+MAX_FRAME_SIDE = 4096  # [px] of --size: a 4096 x 4096 RGB frame is 50 MB
 
 
 def record_episode(path: str | Path, *, policy_path: str | None = None, layout: str = "thesis",
@@ -30,6 +41,10 @@ def record_episode(path: str | Path, *, policy_path: str | None = None, layout: 
 
     import mlb_nav_env
 
+    if isinstance(frame_every, bool) or not isinstance(frame_every, int) or frame_every < 1:
+        raise ValueError(f"frame_every must be an integer >= 1, got {frame_every!r}")
+    if Path(path).suffix.lower() not in (".gif", ".png"):
+        raise ValueError(f"the output must end in .gif or .png, got {str(path)!r}")
     headless()
     kwargs = {"layout": layout, **(env_kwargs or {})}
     env = gym.make(env_id, render_mode="rgb_array", render_size=tuple(render_size), **kwargs)
@@ -68,20 +83,26 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--query", default="long",
                    help="a named query of the layout (long, medium, short; 'none' samples "
                         "a trip with --seed)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int_arg(0), default=0)
     p.add_argument("--dynamic", action="store_true",
                    help="MLBWarehouseDynamic-v0: moving agents, pallets, replanning")
     p.add_argument("--knowledge", default="static_only",
                    choices=("full", "static_only", "partial"),
                    help="map_knowledge with --dynamic (default static_only)")
-    p.add_argument("--frame-every", type=int, default=2, help="keep every n-th frame")
-    p.add_argument("--size", type=int, nargs=2, default=[750, 450], metavar=("W", "H"))
+    p.add_argument("--frame-every", type=int_arg(1, 10_000), default=2,
+                   help="keep every n-th frame")
+    p.add_argument("--size", type=int_arg(16, MAX_FRAME_SIDE), nargs=2, default=[750, 450],
+                   metavar=("W", "H"), help=f"frame size [px], 16..{MAX_FRAME_SIDE} each")
     p.add_argument("--out", default="out")
     p.add_argument("--name", default="episode.gif", help="file name under --out (.gif or .png)")
     p.set_defaults(func=_cmd_record)
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
+    plain_name(args.name, suffixes=(".gif", ".png"))
+    prepare_out(args.out)
+    if args.policy is not None and not Path(args.policy).is_file():
+        raise ValueError(f"--policy {args.policy!r}: no such file")
     query = None if args.query.lower() == "none" else args.query
     dynamic = {"env_id": DYNAMIC_ENV_ID,
                "env_kwargs": {"map_knowledge": args.knowledge}} if args.dynamic else {}

@@ -16,7 +16,15 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from ._common import ENV_ID, out_dir, parse_kv, stats_path
+from ._common import (
+    ENV_ID,
+    check_env_kwargs,
+    int_arg,
+    out_dir,
+    parse_kv,
+    plain_name,
+    stats_path,
+)
 
 __all__ = ["TrainConfig", "TrainResult", "train"]
 
@@ -68,8 +76,16 @@ class TrainConfig:
         if self.algo not in ("ppo", "sac"):
             raise ValueError(f"algo must be 'ppo' or 'sac', got {self.algo!r}")
         for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes"):
-            if int(getattr(self, name)) < 1:
-                raise ValueError(f"{name} must be >= 1, got {getattr(self, name)!r}")
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ValueError(f"{name} must be an integer >= 1, got {v!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        if not self.net_arch or any(isinstance(n, bool) or not isinstance(n, int) or n < 1
+                                    for n in self.net_arch):
+            raise ValueError(f"net_arch must be layer sizes >= 1, got {self.net_arch!r}")
+        if not isinstance(self.hyper, dict) or not isinstance(self.env_kwargs, dict):
+            raise ValueError("hyper and env_kwargs must be dicts")
 
 
 @dataclass(frozen=True)
@@ -134,6 +150,60 @@ def _eval_env(cfg: TrainConfig):
     return DummyVecEnv([make])
 
 
+#: Arguments of the SB3 algorithms this job sets itself (or that JSON cannot give).
+_FIXED = frozenset({"self", "policy", "env", "tensorboard_log", "policy_kwargs", "verbose",
+                    "seed", "device", "_init_setup_model", "rollout_buffer_class",
+                    "replay_buffer_class", "action_noise"})
+_UNIT = frozenset({"gamma", "gae_lambda", "tau"})  # in [0, 1]
+_POSITIVE = frozenset({"learning_rate", "clip_range", "clip_range_vf", "target_kl"})
+_COUNTS_FROM_0 = frozenset({"learning_starts"})
+
+
+def check_hyper(algo_cls: Any, hyper: dict[str, Any]) -> None:
+    """Refuse ``--hyper`` names the algorithm does not take and values of the wrong type or
+    range, before any worker starts (SB3 would fail later, or train on nonsense)."""
+    import inspect
+    import math
+
+    params = inspect.signature(algo_cls.__init__).parameters
+    names = sorted(set(params) - _FIXED)
+    for key, v in hyper.items():
+        if key not in names:
+            raise ValueError(f"--hyper {key}: not an argument of {algo_cls.__name__}; "
+                             f"valid: {', '.join(names)}")
+        default = params[key].default
+        shown = repr(v) if len(repr(v)) <= 40 else repr(v)[:37] + "..."
+        number = isinstance(v, (int, float)) and not isinstance(v, bool)
+        if isinstance(default, bool):
+            if not isinstance(v, bool):
+                raise ValueError(f"--hyper {key} must be true or false, got {shown}")
+        elif key == "train_freq":
+            if not ((isinstance(v, int) and not isinstance(v, bool) and v >= 1)
+                    or (isinstance(v, list) and len(v) == 2)):
+                raise ValueError(f"--hyper train_freq must be an integer >= 1, got {shown}")
+        elif isinstance(default, int) or key in _COUNTS_FROM_0:
+            low = 0 if key in _COUNTS_FROM_0 else (-1 if key == "sde_sample_freq" else 1)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise ValueError(f"--hyper {key} must be an integer >= {low}, got {shown}")
+        elif isinstance(default, float) or key in _POSITIVE:
+            if v is None and default is None:
+                continue
+            if not number or not math.isfinite(v):
+                raise ValueError(f"--hyper {key} must be a finite number, got {shown}")
+            if key in _UNIT and not 0 <= v <= 1:
+                raise ValueError(f"--hyper {key} must lie in [0, 1], got {shown}")
+            if key in _POSITIVE and v <= 0:
+                raise ValueError(f"--hyper {key} must be > 0, got {shown}")
+            if v < 0:
+                raise ValueError(f"--hyper {key} must be >= 0, got {shown}")
+        elif isinstance(default, str):  # ent_coef, target_entropy: "auto", "auto_0.1" or a number
+            if not ((number and math.isfinite(v)) or (isinstance(v, str) and
+                                                       v.startswith("auto"))):
+                raise ValueError(f"--hyper {key} must be a number or 'auto', got {shown}")
+        elif key.endswith("_kwargs") and v is not None and not isinstance(v, dict):
+            raise ValueError(f"--hyper {key} must be a JSON object, got {shown}")
+
+
 def _progress_callback(total: int):
     from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
@@ -180,8 +250,15 @@ def train(cfg: TrainConfig, out: str | Path, *, name: str | None = None,
 
     from ._plot import line_charts
 
+    name = plain_name(name or cfg.algo)
+    algo_cls = PPO if cfg.algo == "ppo" else SAC
+    check_hyper(algo_cls, cfg.hyper)
+    check_env_kwargs(dict(cfg.env_kwargs))  # here, not in every worker
     out = out_dir(out)
-    name = name or cfg.algo
+    best_dir = out / f"{name}_best"
+    # This run's log and checkpoint only: an earlier run's must not be read as ours.
+    (out / "evaluations.npz").unlink(missing_ok=True)
+    (best_dir / "best_model.zip").unlink(missing_ok=True)
     t0 = time.perf_counter()
     torch.set_num_threads(1)
     vec_cls = SubprocVecEnv if cfg.n_envs > 1 else DummyVecEnv
@@ -192,7 +269,7 @@ def train(cfg: TrainConfig, out: str | Path, *, name: str | None = None,
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False)
         eval_env = VecNormalize(eval_env, norm_obs=True, norm_reward=False, training=False)
     policy_kwargs = {"net_arch": list(cfg.net_arch)}
-    if cfg.algo == "ppo":
+    if algo_cls is PPO:
         hyper = {**_ppo_defaults(cfg), **cfg.hyper}
         model = PPO("MlpPolicy", venv, seed=cfg.seed, device="cpu", verbose=0,
                     policy_kwargs=policy_kwargs,
@@ -202,7 +279,6 @@ def train(cfg: TrainConfig, out: str | Path, *, name: str | None = None,
         model = SAC("MlpPolicy", venv, seed=cfg.seed, device="cpu", verbose=0,
                     policy_kwargs=policy_kwargs,
                     tensorboard_log=str(out / "tb") if tensorboard else None, **hyper)
-    best_dir = out / f"{name}_best"
     with warnings.catch_warnings():  # the eval env is a DummyVecEnv on purpose
         warnings.filterwarnings("ignore", "Training and eval env are not of the same type")
         evaluator = EvalCallback(eval_env, n_eval_episodes=cfg.eval_episodes,
@@ -218,9 +294,10 @@ def train(cfg: TrainConfig, out: str | Path, *, name: str | None = None,
     best = best_dir / "best_model.zip"
     if best.is_file():
         best.replace(model_path)
-        best_dir.rmdir()
     else:  # no evaluation happened (fewer steps than eval_freq): keep the last model
         model.save(model_path)
+    if best_dir.is_dir() and not any(best_dir.iterdir()):
+        best_dir.rmdir()
     norm_path = None
     if cfg.normalize:
         norm_path = stats_path(model_path)
@@ -229,11 +306,15 @@ def train(cfg: TrainConfig, out: str | Path, *, name: str | None = None,
     eval_env.close()
     seconds = time.perf_counter() - t0
 
-    log = np.load(out / "evaluations.npz")
-    steps = [int(v) for v in log["timesteps"]]
-    returns = [float(v) for v in log["results"].mean(axis=1)] if len(steps) else []
-    successes = ([float(v) for v in log["successes"].mean(axis=1)]
-                 if "successes" in log and len(steps) else [float("nan")] * len(steps))
+    log_file = out / "evaluations.npz"
+    if log_file.is_file():
+        with np.load(log_file) as log:
+            steps = [int(v) for v in log["timesteps"]]
+            returns = [float(v) for v in log["results"].mean(axis=1)] if len(steps) else []
+            successes = ([float(v) for v in log["successes"].mean(axis=1)]
+                         if "successes" in log and len(steps) else [float("nan")] * len(steps))
+    else:  # a run shorter than eval_freq: no evaluation, an empty curve
+        steps, returns, successes = [], [], []
     curve = save_png(line_charts(
         [("evaluation success rate", "success", [(name, steps, successes, (220, 30, 30))]),
          ("evaluation mean return", "return", [(name, steps, returns, (30, 70, 220))])],
@@ -258,14 +339,15 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
                      "checkpoint. Writes the model, optional VecNormalize statistics and a "
                      "learning-curve PNG under --out."))
     p.add_argument("--algo", choices=["ppo", "sac"], default="ppo")
-    p.add_argument("--timesteps", type=int, default=1_000_000)
-    p.add_argument("--n-envs", type=int, default=4)
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--timesteps", type=int_arg(1), default=1_000_000)
+    p.add_argument("--n-envs", type=int_arg(1, 256), default=4)
+    p.add_argument("--seed", type=int_arg(0), default=0)
     p.add_argument("--layout", default="random", help="the env's layout (default: random)")
     p.add_argument("--normalize", action="store_true", help="VecNormalize the observations")
-    p.add_argument("--eval-freq", type=int, default=50_000, help="[total steps]")
-    p.add_argument("--eval-episodes", type=int, default=50)
-    p.add_argument("--net", type=int, nargs="+", default=[128, 128], help="hidden layers")
+    p.add_argument("--eval-freq", type=int_arg(1), default=50_000, help="[total steps]")
+    p.add_argument("--eval-episodes", type=int_arg(1), default=50)
+    p.add_argument("--net", type=int_arg(1, 65_536), nargs="+", default=[128, 128],
+                   help="hidden layers")
     p.add_argument("--env-arg", action="append", default=[], metavar="NAME=VALUE",
                    help="extra gym.make argument (JSON value), e.g. time_penalty=0.02")
     p.add_argument("--hyper", action="append", default=[], metavar="NAME=VALUE",
@@ -278,6 +360,11 @@ def _add_train(sub: argparse._SubParsersAction) -> None:
 
 
 def _cmd_train(args: argparse.Namespace) -> int:
+    from ._common import prepare_out
+
+    if args.name is not None:
+        plain_name(args.name)
+    prepare_out(args.out)
     cfg = TrainConfig(algo=args.algo, timesteps=args.timesteps, n_envs=args.n_envs,
                       seed=args.seed, normalize=args.normalize, eval_freq=args.eval_freq,
                       eval_episodes=args.eval_episodes,
@@ -290,7 +377,12 @@ def _cmd_train(args: argparse.Namespace) -> int:
     rows = [[f"{s:,}", f"{sr:.1%}", f"{ret:.2f}"]
             for s, sr, ret in zip(r.timesteps, r.success_rate, r.mean_return, strict=True)]
     print(markdown(["steps", "eval success", "eval mean return"], rows))
-    print(f"\nbest evaluation success {r.best_success_rate:.1%}; wall time {r.seconds:.0f} s")
+    if r.timesteps:
+        print(f"\nbest evaluation success {r.best_success_rate:.1%}; "
+              f"wall time {r.seconds:.0f} s")
+    else:
+        print(f"\nno evaluation ran (--timesteps below --eval-freq): the model is the last "
+              f"one; wall time {r.seconds:.0f} s")
     for path in (r.model, r.normalization, r.curve, r.log):
         if path is not None:
             print(f"wrote {path}")
