@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -226,6 +227,11 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         super().reset(seed=seed)
+        if options is not None and not isinstance(options, Mapping):
+            raise TypeError(
+                f"options must be a dict of reset options ({', '.join(sorted(_RESET_OPTIONS))}), "
+                f"got {type(options).__name__} {_short(options)}"
+            )
         opts = dict(options or {})
         unknown = sorted(set(opts) - _RESET_OPTIONS)
         if unknown:
@@ -280,6 +286,12 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                 raise ResetNeeded("call reset() before step()")
             raise ResetNeeded("the episode has terminated; call reset() before step()")
         world = self.world
+        kind = np.asarray(action).dtype.kind if not isinstance(action, Mapping) else "O"
+        if kind not in "iuf":  # complex, text, bool, objects (a dict): not an action
+            raise ValueError(
+                "the action must be real numbers of shape (2,) (speed, turn rate) in [-1, 1], got "
+                f"{type(action).__name__} {_short(action)}"
+            )
         status = world.step(action)
         self._status = status
         self._steps += 1
@@ -315,6 +327,17 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             renderer.show(self.world, text, self.navigator)
             return None
         return renderer.frame(self.world, text, self.navigator)
+
+    def __getstate__(self) -> dict[str, Any]:
+        # The scene source holds builders (closures) and a window cannot travel: both are
+        # rebuilt from the config (scenes come back from the per-process cache or anew).
+        state = self.__dict__.copy()
+        state.update(scenes=None, _renderer=None)
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.scenes = SceneSource(self.config)
 
     def close(self) -> None:
         if self._renderer is not None:
@@ -470,11 +493,19 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         )
 
 
+def _short(value: Any, limit: int = 60) -> str:
+    """``repr(value)`` cut to ``limit`` characters, for error messages."""
+    text = repr(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
 def _point(name: str, value: Any) -> NDArray[np.float64]:
+    if np.asarray(value).dtype.kind not in "iuf":  # no complex, text or bool points
+        raise ValueError(f"{name} must be (x, y) in metres, got {_short(value)}")
     try:
         p = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError):
-        raise ValueError(f"{name} must be (x, y) in metres, got {value!r}") from None
+        raise ValueError(f"{name} must be (x, y) in metres, got {_short(value)}") from None
     if p.shape != (2,) or not np.all(np.isfinite(p)):
         raise ValueError(f"{name} must be a finite (x, y) in metres, got {value!r}")
     return p

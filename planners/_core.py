@@ -82,8 +82,10 @@ def cell_index(
 ) -> int:
     """Validate a start or goal and return its flat index."""
     a = np.asarray(value)
-    if a.shape != (2,) or a.dtype == np.bool_ or not np.issubdtype(a.dtype, np.number):
-        raise InvalidCellError(f"{name} must be a pair of numbers, got {value!r}")
+    if a.shape != (2,) or a.dtype == np.bool_ or not (
+        np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)
+    ):  # complex and text refused too
+        raise InvalidCellError(f"{name} must be a pair of real numbers, got {value!r}")
     if frame == "world":
         if not np.all(np.isfinite(a)):
             raise InvalidCellError(f"{name} {tuple(a.tolist())} m is not finite")
@@ -110,14 +112,21 @@ def cell_index(
     return r * w + c
 
 
+#: Largest heuristic weight: beyond it the search keys (g + w h) lose every digit of g
+#: (and overflow near 1e308), so the search would be a greedy one that can miss the goal.
+MAX_HEURISTIC_WEIGHT = 1e6
+
+
 def weight_factor(heuristic_weight: float) -> float:
     if isinstance(heuristic_weight, bool) or not isinstance(
         heuristic_weight, (int, float, np.integer, np.floating)
     ):
         raise ValueError(f"heuristic_weight must be a number >= 1, got {heuristic_weight!r}")
     w = float(heuristic_weight)
-    if not math.isfinite(w) or w < 1.0:
-        raise ValueError(f"heuristic_weight must be finite and >= 1, got {heuristic_weight!r}")
+    if not math.isfinite(w) or w < 1.0 or w > MAX_HEURISTIC_WEIGHT:
+        raise ValueError(
+            f"heuristic_weight must lie in [1, {MAX_HEURISTIC_WEIGHT:g}], got {heuristic_weight!r}"
+        )
     return max(w, 1.0 + TIE_BREAK)
 
 

@@ -52,6 +52,13 @@ class Workspace:
     qid: int = 0
     lock: threading.Lock = field(default_factory=threading.Lock)
 
+    def __getstate__(self) -> dict:
+        return {**self.__dict__, "lock": None}  # a lock cannot be pickled: a new one
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.lock = threading.Lock()
+
     def __post_init__(self) -> None:
         n = self.n
         self.g = (np.empty(n), np.empty(n))
@@ -104,6 +111,14 @@ class GridGraph:
         self.n_components = int(count)
         self._workspace: Workspace | None = None
         self.landmarks: dict[tuple, object] = {}
+        self.lock = threading.Lock()
+
+    def __getstate__(self) -> dict:
+        # Pickled without its lock (an env sent to a Ray or async vector-env worker).
+        return {**self.__dict__, "lock": None}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
         self.lock = threading.Lock()
 
     def mutable_copy(self) -> GridGraph:

@@ -278,6 +278,12 @@ class Costmap:
                 "inflation must be ThesisInflation or Nav2Inflation, "
                 f"got {type(inflation).__name__}"
             )
+        if isinstance(resolution, bool) or not isinstance(
+            resolution, (int, float, np.integer, np.floating)
+        ) or not np.isfinite(float(resolution)) or float(resolution) <= 0:
+            raise CostmapError(  # checked before inflating, which divides by it
+                f"resolution must be a finite number > 0 m/cell, got {resolution!r}"
+            )
         costs = inflate(occ, inflation, float(resolution))
         if unknown is not None:
             unk = _validate_grid("unknown", unknown)

@@ -8,6 +8,7 @@ contiguous row.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import time
 import zipfile
@@ -27,7 +28,20 @@ from .errors import CostmapError, LandmarkError
 __all__ = ["STRATEGIES", "Landmarks", "distance_fields"]
 
 STRATEGIES = ("sectors", "farthest", "thesis")
-_FORMAT_VERSION = 1
+_FORMAT_VERSION = 2  # 2: with a checksum of the cells and table; 1 still loads
+_READABLE_VERSIONS = (1, 2)
+
+
+class TableBudgetError(LandmarkError):
+    """The landmark tables would need more memory than :attr:`Landmarks.budget_bytes`."""
+
+
+def _checksum(cells: NDArray[np.int64], table: NDArray[np.float64]) -> str:
+    """BLAKE2b of the landmark cells and the table's values (as saved)."""
+    h = hashlib.blake2b(digest_size=16)
+    h.update(np.ascontiguousarray(cells, dtype="<i8").tobytes())
+    h.update(np.ascontiguousarray(table, dtype="<f8").data)
+    return h.hexdigest()
 
 
 def distance_fields(
@@ -157,6 +171,10 @@ class Landmarks:
         self.strategy = strategy
         self.seconds = float(seconds)
 
+    #: Largest memory [bytes] :meth:`build` may use for the tables (2 GiB); set it on the
+    #: class (``planners.Landmarks.budget_bytes = 8 * 2**30``) or pass ``budget_bytes``.
+    budget_bytes: int = 2 * 2**30
+
     def __repr__(self) -> str:
         return (
             f"Landmarks(count={self.count}, strategy={self.strategy!r}, shape={self.shape}, "
@@ -183,6 +201,7 @@ class Landmarks:
         strategy: str = "sectors",
         cells: ArrayLike | None = None,
         threads: int | None = None,
+        budget_bytes: int | None = None,
     ) -> Landmarks:
         """Select landmarks and compute their tables.
 
@@ -202,6 +221,11 @@ class Landmarks:
             Explicit landmark cells (overrides ``strategy``); each must be passable.
         threads : int, optional
             Threads for the Dijkstra runs (default: all cores).
+        budget_bytes : int, optional
+            Memory allowed for the tables [bytes], default :attr:`budget_bytes` (2 GiB).
+            The need is estimated before anything is built: 8 bytes per cell and landmark,
+            twice (the fields and the cell-major table). Past the budget a
+            :class:`TableBudgetError` names the size and the options.
 
         Examples
         --------
@@ -216,6 +240,8 @@ class Landmarks:
         model = cost_model if cost_model is not None else CostModel.thesis()
         if not isinstance(model, CostModel):
             raise CostmapError(f"cost_model must be a CostModel, got {type(model).__name__}")
+        _check_budget(costmap, count, cells, cls.budget_bytes if budget_bytes is None
+                      else budget_bytes)
         t0 = time.perf_counter()
         graph = _graph.graph_for(costmap, model)
         if graph.n_components == 0:
@@ -289,20 +315,25 @@ class Landmarks:
             p = p.with_suffix(p.suffix + ".npz")
         tmp = p.with_name(p.name + ".tmp.npz")
         m = self.model
-        np.savez(
-            tmp,
-            version=_FORMAT_VERSION,
-            cells=self.cells,
-            table=self.table,
-            shape=np.array(self.shape),
-            fingerprint=np.array(self.fingerprint),
-            strategy=np.array(self.strategy),
-            model=np.array(
-                [m.alpha, m.beta, m.corner_cutting, m.allow_unknown, m.unknown_cost],
-                dtype=np.float64,
-            ),
-        )
-        os.replace(tmp, p)
+        try:
+            np.savez(
+                tmp,
+                version=_FORMAT_VERSION,
+                cells=self.cells,
+                table=self.table,
+                shape=np.array(self.shape),
+                fingerprint=np.array(self.fingerprint),
+                strategy=np.array(self.strategy),
+                model=np.array(
+                    [m.alpha, m.beta, m.corner_cutting, m.allow_unknown, m.unknown_cost],
+                    dtype=np.float64,
+                ),
+                checksum=np.array(_checksum(self.cells, self.table)),
+            )
+            os.replace(tmp, p)
+        except BaseException:  # a full disk, an interrupt: no partial file left behind
+            tmp.unlink(missing_ok=True)
+            raise
         return p
 
     @classmethod
@@ -313,10 +344,12 @@ class Landmarks:
         model = cost_model if cost_model is not None else CostModel.thesis()
         try:
             with np.load(path, allow_pickle=False) as z:
-                if int(z["version"]) != _FORMAT_VERSION:
+                version = int(z["version"])
+                if version not in _READABLE_VERSIONS:
                     raise LandmarkError(
-                        f"{path}: landmark file version {int(z['version'])} is not supported"
+                        f"{path}: landmark file version {version} is not supported"
                     )
+                checksum = str(z["checksum"]) if version >= 2 else None
                 mv = z["model"]
                 saved = CostModel(
                     alpha=float(mv[0]),
@@ -348,4 +381,51 @@ class Landmarks:
         if lm.table.shape != (lm.shape[0] * lm.shape[1], lm.count):
             raise LandmarkError(f"{path}: table shape {lm.table.shape} does not match its grid")
         lm.check(costmap, model)
+        _check_values(path, lm, costmap, model, checksum)
         return lm
+
+
+def _check_budget(costmap: Costmap, count: object, cells: ArrayLike | None,
+                  budget: int) -> None:
+    """Refuse, before building, tables that need more than ``budget`` bytes."""
+    if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 1:
+        raise LandmarkError(f"budget_bytes must be an int >= 1, got {budget!r}")
+    n_lm = (np.asarray(cells).reshape(-1, 2).shape[0] if cells is not None
+            else int(count) if isinstance(count, (int, np.integer)) else 0)
+    need = 2 * 8 * int(costmap.costs.size) * max(n_lm, 1)  # the fields and the table
+    if need > budget:
+        h, w = costmap.shape
+        raise TableBudgetError(
+            f"landmark tables for {n_lm} landmarks on a {h} x {w} grid need about "
+            f"{need / 1e9:.2f} GB ({need // 2 / 1e9:.2f} GB of tables, built through a second "
+            f"copy), above the budget of {budget / 1e9:.2f} GB; use fewer landmarks "
+            f"(Landmarks.build(count=...)), the 'astar' planner (no tables), or raise "
+            f"planners.Landmarks.budget_bytes"
+        )
+
+
+def _check_values(path: object, lm: Landmarks, costmap: Costmap, model: CostModel,
+                  checksum: str | None) -> None:
+    """A loaded table must be what :meth:`Landmarks.build` writes: the saved checksum,
+    no NaN, no negative value, 0 at each landmark's own cell, and inf exactly on the cells
+    its landmark cannot reach (a scaled or edited table would break MLB A*'s exactness)."""
+    t = lm.table
+    if checksum is not None and checksum != _checksum(lm.cells, t):
+        raise LandmarkError(f"{path}: the table does not match its checksum (edited or "
+                            "corrupt); rebuild it with Landmarks.build")
+    if np.isnan(t).any() or (t < 0).any():
+        raise LandmarkError(f"{path}: the table holds NaN or negative costs")
+    h, w = lm.shape
+    graph = _graph.graph_for(costmap, model)
+    for k, (r, c) in enumerate(lm.cells.tolist()):
+        if not (0 <= r < h and 0 <= c < w):
+            raise LandmarkError(f"{path}: landmark cell ({r}, {c}) is outside the grid")
+        own = r * w + c
+        if t[own, k] != 0.0:
+            raise LandmarkError(f"{path}: landmark {k}'s cost to its own cell ({r}, {c}) is "
+                                f"{t[own, k]!r}, not 0")
+        if graph.labels is not None and graph.labels[own] != 0:
+            unreachable = graph.labels != graph.labels[own]
+            if not np.array_equal(np.isinf(t[:, k]), unreachable):
+                raise LandmarkError(f"{path}: landmark {k}'s table is infinite on other "
+                                    "cells than the ones it cannot reach")

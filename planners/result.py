@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numpy.typing import NDArray
@@ -74,6 +74,10 @@ class PlanResult:
             a = np.array(getattr(self, name), dtype=np.int64)
             a.flags.writeable = False
             object.__setattr__(self, name, a)
+
+    def __reduce__(self) -> tuple:
+        # Rebuild through __init__, so an unpickled result's arrays are read-only again.
+        return (type(self), tuple(getattr(self, f.name) for f in fields(self)))
 
     @property
     def path_xy(self) -> NDArray[np.float64]:

@@ -19,8 +19,12 @@ A :class:`RosMap` keeps those OccupancyGrid values and the two masks derived fro
 
 from __future__ import annotations
 
+import codecs
+import errno
 import math
 import os
+import re
+import reprlib
 import shutil
 from dataclasses import dataclass
 from pathlib import Path
@@ -127,6 +131,22 @@ class RosMap:
         object.__setattr__(self, "resolution", res)
         object.__setattr__(self, "origin", (ox, oy, yaw))
 
+    @classmethod
+    def _of_values(cls, values: NDArray[np.int8], resolution: float,
+                   origin: tuple[float, float, float]) -> RosMap:
+        """A map owning ``values`` (int8, not copied) and the masks derived from them:
+        the loader's path, one byte per pixel per array and no temporaries."""
+        values = np.ascontiguousarray(values, dtype=np.int8)
+        m = cls(np.zeros((1, 1), bool), np.zeros((1, 1), bool), resolution, origin)
+        occ = values >= OCCUPIED
+        unk = values == UNKNOWN_VALUE
+        for a in (occ, unk, values):
+            a.flags.writeable = False
+        object.__setattr__(m, "occupancy", occ)
+        object.__setattr__(m, "unknown", unk)
+        object.__setattr__(m, "values", values)
+        return m
+
     def __reduce__(self) -> tuple:
         # Rebuild through __init__ so an unpickled map is read-only again.
         return (
@@ -171,28 +191,95 @@ class RosMap:
         )
 
 
-# -- loading ---------------------------------------------------------------------------
+# -- loading ----------------------------------------------------------------------------
+
+#: The largest map YAML read [bytes]; map_server's are a few hundred bytes.
+MAX_YAML_BYTES = 1 << 20
+
+_REPR = reprlib.Repr()
+_REPR.maxlevel, _REPR.maxlist, _REPR.maxtuple, _REPR.maxdict = 2, 4, 4, 4
+_REPR.maxstring, _REPR.maxother, _REPR.maxlong = 40, 40, 40
+
+
+def _short(value: Any) -> str:
+    """A short ``repr`` of a value from a map file (bounded work and length)."""
+    return _REPR.repr(value)
+
+
+class _MapLoader(yaml.SafeLoader):
+    """PyYAML's safe loader without aliases (no alias bombs), with YAML 1.2's floats
+    (``5e-2``, ``1e-05``: yaml-cpp, hence map_server, reads them; YAML 1.1 wants a dot)."""
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            raise yaml.composer.ComposerError(
+                None, None,
+                f"aliases (*{_short(event.anchor)[1:-1]}) are not allowed in a map YAML",
+                event.start_mark)
+        return super().compose_node(parent, index)
+
+
+_MapLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+_NUMBER_TEXT = re.compile(r"^\s*[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?\s*$")
 
 
 def _number(path: Path, doc: dict[str, Any], key: str) -> float:
     v = doc[key]
+    if isinstance(v, str) and len(v) < 64 and _NUMBER_TEXT.match(v):
+        v = float(v)  # yaml-cpp's as<double>() reads a quoted number too
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise MapFormatError(f"{path}: '{key}' must be a number, got {v!r}")
-    f = float(v)
+        raise MapFormatError(f"{path}: '{key}' must be a number, got {_short(v)}")
+    try:
+        f = float(v)
+    except OverflowError:
+        raise MapFormatError(f"{path}: '{key}' must be finite, got {_short(v)}") from None
     if not math.isfinite(f):
-        raise MapFormatError(f"{path}: '{key}' must be finite, got {v!r}")
+        raise MapFormatError(f"{path}: '{key}' must be finite, got {_short(v)}")
     return f
+
+
+def _decode(path: Path, raw: bytes) -> str:
+    """The YAML's text: UTF-8, or UTF-16/32 with a byte-order mark (as YAML allows)."""
+    codec = "utf-8"
+    for bom, name in ((codecs.BOM_UTF32_LE, "utf-32"), (codecs.BOM_UTF32_BE, "utf-32"),
+                      (codecs.BOM_UTF8, "utf-8-sig"), (codecs.BOM_UTF16_LE, "utf-16"),
+                      (codecs.BOM_UTF16_BE, "utf-16")):
+        if raw.startswith(bom):
+            codec = name
+            break
+    try:
+        return raw.decode(codec)
+    except UnicodeDecodeError as e:
+        raise MapFormatError(
+            f"{path}: the map YAML is not valid {codec.upper().replace('-SIG', '')} text "
+            f"(byte {_short(raw[e.start:e.start + 1])} at offset {e.start})"
+        ) from None
 
 
 def _read_yaml(path: Path) -> dict[str, Any]:
     try:
-        text = path.read_text()
+        with open(path, "rb") as fh:
+            raw = fh.read(MAX_YAML_BYTES + 1)
     except OSError as e:
         raise MapFormatError(f"{path}: cannot read the map YAML ({e.strerror or e})") from e
+    if len(raw) > MAX_YAML_BYTES:
+        raise MapFormatError(
+            f"{path}: the map YAML is larger than the limit of {MAX_YAML_BYTES:,} bytes"
+        )
+    text = _decode(path, raw)
     try:
-        doc = yaml.safe_load(text)
+        doc = yaml.load(text, Loader=_MapLoader)  # a safe loader without aliases
     except yaml.YAMLError as e:
-        raise MapFormatError(f"{path}: malformed YAML: {e}") from e
+        raise MapFormatError(f"{path}: malformed YAML: {' '.join(str(e).split())[:300]}"
+                             ) from None
+    except (ValueError, OverflowError, RecursionError) as e:  # a float/int/date constructor
+        raise MapFormatError(f"{path}: malformed YAML value ({str(e)[:200]})") from None
     if not isinstance(doc, dict):
         raise MapFormatError(
             f"{path}: the map YAML must be a mapping of keys, got {type(doc).__name__}"
@@ -202,6 +289,26 @@ def _read_yaml(path: Path) -> dict[str, Any]:
     if missing:
         raise MapFormatError(f"{path}: missing key(s) {', '.join(missing)}")
     return doc
+
+
+def _occupancy_values(shade: NDArray[np.float64], transparent: NDArray[np.bool_] | None,
+                      mode: str, negate: bool, occ_th: float, free_th: float
+                      ) -> NDArray[np.int8]:
+    """map_io's OccupancyGrid value of each shade (a lookup table or a whole image)."""
+    occ = shade if negate else 1.0 - shade
+    if mode == "raw":
+        v = np.floor(shade * 255.0 + 0.5)
+        values = np.where(v <= OCCUPIED, v, UNKNOWN_VALUE)
+    else:
+        values = np.where(
+            occ > occ_th, OCCUPIED, np.where(occ < free_th, FREE_VALUE, UNKNOWN_VALUE)
+        )
+        if mode == "scale":
+            between = np.rint((occ - free_th) / (occ_th - free_th) * 100.0)
+            values = np.where((occ <= occ_th) & (occ >= free_th), between, values)
+            if transparent is not None:
+                values = np.where(transparent, UNKNOWN_VALUE, values)
+    return values.astype(np.int8)
 
 
 def load_map(path_to_yaml: str | os.PathLike[str]) -> RosMap:
@@ -237,18 +344,20 @@ def load_map(path_to_yaml: str | os.PathLike[str]) -> RosMap:
     doc = _read_yaml(path)
     image = doc["image"]
     if not isinstance(image, str) or not image:
-        raise MapFormatError(f"{path}: 'image' must be a non-empty file name, got {image!r}")
+        raise MapFormatError(
+            f"{path}: 'image' must be a non-empty file name, got {_short(image)}")
     image_path = Path(image) if os.path.isabs(image) else path.parent / image
     res = _number(path, doc, "resolution")
     if res <= 0:
         raise MapFormatError(f"{path}: 'resolution' must be > 0 m/pixel, got {res}")
     origin = doc["origin"]
     if not isinstance(origin, (list, tuple)) or len(origin) != 3:
-        raise MapFormatError(f"{path}: 'origin' must be [x, y, yaw], got {origin!r}")
+        raise MapFormatError(f"{path}: 'origin' must be [x, y, yaw], got {_short(origin)}")
     try:
         ox, oy, yaw = (_number(path, {"origin": v}, "origin") for v in origin)
     except MapFormatError:
-        raise MapFormatError(f"{path}: 'origin' must be 3 finite numbers, got {origin!r}") from None
+        raise MapFormatError(
+            f"{path}: 'origin' must be 3 finite numbers, got {_short(origin)}") from None
     occ_th = _number(path, doc, "occupied_thresh")
     free_th = _number(path, doc, "free_thresh")
     for key, v in (("occupied_thresh", occ_th), ("free_thresh", free_th)):
@@ -264,36 +373,31 @@ def load_map(path_to_yaml: str | os.PathLike[str]) -> RosMap:
     elif isinstance(negate_raw, int):
         negate = negate_raw != 0
     else:
-        raise MapFormatError(f"{path}: 'negate' must be 0, 1, true or false, got {negate_raw!r}")
+        raise MapFormatError(
+            f"{path}: 'negate' must be 0, 1, true or false, got {_short(negate_raw)}")
     mode = doc.get("mode", "trinary")
-    if mode not in MODES:
-        raise MapFormatError(f"{path}: unknown mode {mode!r}; map_server knows {', '.join(MODES)}")
+    if not isinstance(mode, str) or mode not in MODES:
+        raise MapFormatError(
+            f"{path}: unknown mode {_short(mode)}; map_server knows {', '.join(MODES)}")
 
     try:
         px = read_image(image_path, mode)
     except MapImageError as e:
         raise MapFormatError(str(e)) from e
-    shade, transparent = px[..., 0], px[..., 1] > 0
-    occ = shade if negate else 1.0 - shade
-    if mode == "raw":
-        v = np.floor(shade * 255.0 + 0.5)
-        values = np.where(v <= OCCUPIED, v, UNKNOWN_VALUE)
+    keys = px.keys[::-1]  # row 0 at the bottom (a view)
+    transparent = None if px.transparent is None else px.transparent[::-1]
+    if keys.dtype.kind == "f":
+        values = _occupancy_values(keys / px.divisor, transparent, mode, negate, occ_th,
+                                   free_th)
     else:
-        between = np.rint((occ - free_th) / (occ_th - free_th) * 100.0)
-        values = np.where(
-            occ > occ_th, OCCUPIED, np.where(occ < free_th, FREE_VALUE, UNKNOWN_VALUE)
-        )
-        if mode == "scale":
-            values = np.where((occ <= occ_th) & (occ >= free_th), between, values)
-            values = np.where(transparent, UNKNOWN_VALUE, values)
-    values = np.flipud(values.astype(np.int8))
-    return RosMap(
-        occupancy=values >= OCCUPIED,
-        unknown=values == UNKNOWN_VALUE,
-        resolution=res,
-        origin=(ox, oy, yaw),
-        values=values,
-    )
+        # One value per possible key, then one byte per pixel: no float image.
+        lut = _occupancy_values(np.arange(int(keys.max(initial=0)) + 1) / px.divisor, None,
+                                mode, negate, occ_th, free_th)
+        values = lut[keys]
+        if mode == "scale" and transparent is not None:
+            values[transparent] = UNKNOWN_VALUE
+    del px, keys, transparent
+    return RosMap._of_values(values, res, (ox, oy, yaw))
 
 
 def load_movingai(
@@ -432,6 +536,9 @@ def save_map(
     image_path = yaml_path.with_suffix(f".{image_format}")
     if image_path == yaml_path:
         raise ValueError(f"{yaml_path}: the YAML file must not end in .{image_format}")
+    for p in (yaml_path, image_path):
+        if p.is_dir():
+            raise IsADirectoryError(errno.EISDIR, "is a directory, not a file", str(p))
     pix = np.full(m.shape, PIXEL_FREE, dtype=np.uint8)
     pix[m.unknown] = PIXEL_UNKNOWN
     pix[m.occupancy] = PIXEL_OCCUPIED
@@ -465,15 +572,22 @@ def save_map(
         tmp_img.unlink(missing_ok=True)
         raise
     backup = _backup(image_path)
+    target = image_path
     try:
         os.replace(tmp_img, image_path)
+        target = yaml_path
         os.replace(tmp_yaml, yaml_path)
-    except BaseException:
+    except BaseException as e:
         if backup is not None:  # put the old image back beside the old YAML
             os.replace(backup, image_path)
             backup = None
+        elif target == yaml_path:  # the image is ours and new: no orphan
+            image_path.unlink(missing_ok=True)
         tmp_img.unlink(missing_ok=True)
         tmp_yaml.unlink(missing_ok=True)
+        if isinstance(e, OSError) and e.filename is not None and e.errno is not None:
+            # name the target, not the temporary file
+            raise type(e)(e.errno, e.strerror, str(target)) from e
         raise
     finally:
         if backup is not None:
