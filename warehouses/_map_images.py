@@ -124,7 +124,11 @@ def read_pgm(path: Path, data: bytes) -> ImageKeys:
 def read_image(path: Path, mode: str) -> ImageKeys:
     """Keys and divisor of the shades map_server computes, and transparency, from any
     image (see :class:`ImageKeys`)."""
-    if not path.is_file():
+    try:
+        exists = path.is_file()
+    except OSError as e:  # a name too long, a loop of links
+        raise MapImageError(f"{path}: cannot read the map image ({e.strerror or e})") from e
+    if not exists:
         raise MapImageError(f"{path}: the map image does not exist")
     try:
         with open(path, "rb") as fh:
@@ -162,8 +166,12 @@ def _read_pillow(path: Path, mode: str) -> ImageKeys:
                     maxv = 255.0
     except MapImageError:
         raise
-    except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError,
-            Image.DecompressionBombError) as e:
+    except Image.DecompressionBombError as e:  # Pillow refuses before we see the size
+        m = re.search(r"\((\d+) pixels\)", str(e))
+        count = f"{int(m.group(1)):,}" if m else "too many"
+        raise MapImageError(f"{path}: the image declares {count} pixels, above the limit of "
+                            f"{MAX_GRID_CELLS:,}") from None
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError, EOFError) as e:
         raise MapImageError(f"{path}: corrupt or unreadable image ({e})") from e
     if a.ndim == 2:
         a = a[..., None]

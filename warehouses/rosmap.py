@@ -346,6 +346,9 @@ def load_map(path_to_yaml: str | os.PathLike[str]) -> RosMap:
     if not isinstance(image, str) or not image:
         raise MapFormatError(
             f"{path}: 'image' must be a non-empty file name, got {_short(image)}")
+    if len(image) > 4096 or "\0" in image:
+        raise MapFormatError(
+            f"{path}: 'image' must be a file name, got {_short(image)} ({len(image)} characters)")
     image_path = Path(image) if os.path.isabs(image) else path.parent / image
     res = _number(path, doc, "resolution")
     if res <= 0:
