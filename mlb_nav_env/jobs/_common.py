@@ -196,15 +196,19 @@ def prepare_out(path: str | os.PathLike[str]) -> Path:
 
 
 def check_env_kwargs(kwargs: dict[str, Any], env_id: str = ENV_ID) -> None:
-    """Make (and close) the env once, so a bad ``--env-arg`` fails before any work, with
-    the env's own message."""
+    """Make the env and its first scene (the map, costmap and grids, cached for the
+    episodes that follow), so that a bad ``--env-arg`` or layout fails before any work,
+    with the env's own message."""
     import gymnasium as gym
 
     try:
         env = gym.make(env_id, **kwargs)
     except TypeError as e:  # an unknown argument name
         raise ValueError(f"--env-arg: {e}") from None
-    env.close()
+    try:
+        env.unwrapped.scenes.scene(0)  # a too fine resolution, a bad map file
+    finally:
+        env.close()
 
 
 def check_seed(seed: int, what: str = "--seed") -> int:
