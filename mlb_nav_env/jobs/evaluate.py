@@ -138,22 +138,26 @@ def _run_task(task: _Task) -> list[EpisodeRecord]:
 
     from ._common import load_policy
 
-    env = gym.make(ENV_ID, planner=task.planner, **task.env_kwargs)
+    def make() -> tuple[Any, Any, Any]:
+        e = gym.make(ENV_ID, planner=task.planner, **task.env_kwargs)
+        pol = trained if trained is not None else mlb_nav_env.PurePursuit.for_env(e)
+        return e, pol, e.unwrapped.world
+
+    trained = None
     if task.policy is not None:
         import torch
 
         torch.set_num_threads(1)
-        policy = load_policy(task.policy, {"planner": task.planner, **task.env_kwargs})
-    else:
-        policy = mlb_nav_env.PurePursuit.for_env(env)
-    world = env.unwrapped.world
+        trained = load_policy(task.policy, {"planner": task.planner, **task.env_kwargs})
+    env, policy, world = make()
     dt = env.unwrapped.config.dt
     out = []
     try:
         try:  # warm-up: compiles the planner, builds the scene
             env.reset(seed=task.seeds[0])
         except Exception:  # the episode itself records what went wrong
-            pass
+            env.close()
+            env, policy, world = make()
         for seed in task.seeds:
             steps = 0
             try:
@@ -173,6 +177,8 @@ def _run_task(task: _Task) -> list[EpisodeRecord]:
                 out.append(EpisodeRecord(
                     task.agent, task.planner, int(seed), "", False, False, False, steps,
                     steps * dt, math.nan, math.nan, math.nan, math.nan, _error_text(e)))
+                env.close()  # its state is unknown after the error: a fresh one
+                env, policy, world = make()
                 continue
             out.append(EpisodeRecord(
                 task.agent, task.planner, int(seed), str(info["layout"]),
