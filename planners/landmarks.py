@@ -395,12 +395,13 @@ def _check_budget(costmap: Costmap, count: object, cells: ArrayLike | None,
     need = 2 * 8 * int(costmap.costs.size) * max(n_lm, 1)  # the fields and the table
     if need > budget:
         h, w = costmap.shape
+        fit = budget // (2 * 8 * int(costmap.costs.size))
         raise TableBudgetError(
             f"landmark tables for {n_lm} landmarks on a {h} x {w} grid need about "
-            f"{need / 1e9:.2f} GB ({need // 2 / 1e9:.2f} GB of tables, built through a second "
-            f"copy), above the budget of {budget / 1e9:.2f} GB; use fewer landmarks "
-            f"(Landmarks.build(count=...)), the 'astar' planner (no tables), or raise "
-            f"planners.Landmarks.budget_bytes"
+            f"{need / 2**30:.2f} GiB ({need // 2 / 2**30:.2f} GiB of tables, built through a "
+            f"second copy), above the budget of {budget / 2**30:.2f} GiB; use fewer landmarks "
+            f"(Landmarks.build(count=...); {fit} fit), the 'astar' planner (no tables), or "
+            f"raise planners.Landmarks.budget_bytes"
         )
 
 
@@ -429,3 +430,28 @@ def _check_values(path: object, lm: Landmarks, costmap: Costmap, model: CostMode
             if not np.array_equal(np.isinf(t[:, k]), unreachable):
                 raise LandmarkError(f"{path}: landmark {k}'s table is infinite on other "
                                     "cells than the ones it cannot reach")
+    _check_entries(path, lm, costmap, model)
+
+
+def _check_entries(path: object, lm: Landmarks, costmap: Costmap, model: CostModel,
+                   per_landmark: int = 1) -> None:
+    """Recompute a few entries (an A* query from the landmark to a random reachable cell,
+    seeded) and compare: a table scaled or edited consistently still fails here."""
+    from .planning import astar
+
+    rng = np.random.default_rng(len(lm.table))
+    w = lm.shape[1]
+    for k, (r, c) in enumerate(lm.cells.tolist()):
+        reach = np.flatnonzero(np.isfinite(lm.table[:, k]))
+        if reach.size < 2:
+            continue
+        for flat in rng.choice(reach, size=min(per_landmark, reach.size), replace=False):
+            goal = divmod(int(flat), w)
+            if goal == (r, c):
+                continue
+            want = astar(costmap, (r, c), goal, cost_model=model).cost
+            got = float(lm.table[flat, k])
+            if not abs(got - want) <= 1e-9 * max(1.0, want):
+                raise LandmarkError(
+                    f"{path}: landmark {k}'s table says {got!r} to cell {goal}, a search "
+                    f"finds {want!r}; rebuild the tables with Landmarks.build")
