@@ -39,7 +39,11 @@ def test_budget_is_checked_before_building() -> None:
     assert "16 landmarks on a 1500 x 1500 grid need about 0.54 GiB" in msg
     assert "budget of 0.25 GiB" in msg and "fewer landmarks" in msg and "'astar'" in msg
     assert "7 fit" in msg
-    assert Landmarks.build(cm, count=7, budget_bytes=256 * 2**20).count == 7
+    small = Costmap.from_occupancy(np.zeros((50, 80), bool))
+    need = 2 * 8 * 50 * 80 * 5  # the estimate: fields and table, 8 bytes a value
+    assert Landmarks.build(small, count=5, budget_bytes=need).count == 5  # at the budget
+    with pytest.raises(TableBudgetError, match="4 fit"):
+        Landmarks.build(small, count=5, budget_bytes=need - 1)
 
 
 def test_the_default_planner_names_the_budget(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -63,7 +63,7 @@ def test_alias_bomb_is_refused_quickly_with_a_short_message(tmp_path: Path) -> N
 
 def test_values_are_quoted_as_a_short_prefix(tmp_path: Path) -> None:
     _pgm(tmp_path)
-    big = "[" + ", ".join(["[" + ", ".join(["12345"] * 200) + "]"] * 200) + "]"  # 240 kB
+    big = "[" + ", ".join(["[" + ", ".join(["12345"] * 40) + "]"] * 40) + "]"  # 11 kB
     for key, value in (("image", big), ("origin", big), ("resolution", big),
                        ("negate", big), ("mode", big), ("image", "x" * 100_000 + ".pgm"),
                        ("image", "x" * 300 + ".pgm")):
