@@ -88,8 +88,8 @@ def main(argv: list[str] | None = None) -> int:
                         f"{per_px:.2f} B/pixel, was about 45"))
 
     s, peak, msg = traced(lambda: warehouses.load_map(alias_bomb(folder)))
-    rows.append(["load_map, nine-level alias bomb (565 bytes)", f"{s * 1e3:.1f} ms", f"{peak / 2**10:.0f} KiB",
-                 f"{len(msg)}-character error"])
+    rows.append(["load_map, nine-level alias bomb (565 bytes)", f"{s * 1e3:.1f} ms",
+                 f"{peak / 2**10:.0f} KiB", f"{len(msg)}-character error"])
     checks.append(check("alias bomb refused, short message", "aliases" in msg and len(msg) < 600,
                         f"{len(msg)} characters in {s * 1e3:.1f} ms"))
 
