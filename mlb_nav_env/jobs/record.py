@@ -43,6 +43,11 @@ def record_episode(path: str | Path, *, policy_path: str | None = None, layout: 
 
     if isinstance(frame_every, bool) or not isinstance(frame_every, int) or frame_every < 1:
         raise ValueError(f"frame_every must be an integer >= 1, got {frame_every!r}")
+    size = tuple(render_size)
+    if len(size) != 2 or not all(isinstance(v, int) and not isinstance(v, bool)
+                                 and 16 <= v <= MAX_FRAME_SIDE for v in size):
+        raise ValueError(f"render_size must be 2 integers in [16, {MAX_FRAME_SIDE}] px, "
+                         f"got {render_size!r}")
     if Path(path).suffix.lower() not in (".gif", ".png"):
         raise ValueError(f"the output must end in .gif or .png, got {str(path)!r}")
     headless()

@@ -139,6 +139,17 @@ def test_bad_arguments_give_one_error_line_and_exit_2(
         assert not any(tmp_path.parent.glob("esc.gif")) and not any(tmp_path.parent.glob("x*"))
 
 
+def test_record_episode_checks_its_sizes(tmp_path: Path) -> None:
+    from mlb_nav_env.jobs.record import record_episode
+
+    for size in ((100_000, 100_000), (0, 10), (750,)):
+        with pytest.raises(ValueError, match="render_size must be 2 integers"):
+            record_episode(tmp_path / "e.gif", layout="open", render_size=size)
+    with pytest.raises(ValueError, match="frame_every"):
+        record_episode(tmp_path / "e.gif", layout="open", frame_every=0)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_real_process_prints_one_line_and_exits_2(tmp_path: Path) -> None:
     root = Path(__file__).resolve().parents[2]
     env = {**os.environ, "PYTHONPATH": str(root)}
