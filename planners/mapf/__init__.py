@@ -22,6 +22,7 @@ from .result import MAPFResult, arrival_times
 from .solve import solve
 from .solvers import SOLVERS, Outcome, SolverSpec, get_solver, register_solver
 from .validate import validate
+from .warmup import warm_up
 
 del _cbs, _lacam, _pibt, _prioritized
 
@@ -40,4 +41,5 @@ __all__ = [
     "register_solver",
     "solve",
     "validate",
+    "warm_up",
 ]

@@ -10,6 +10,9 @@ from .solvers import Outcome, SolverSpec, register_solver
 
 __all__ = ["PIBT", "max_steps"]
 
+#: The AIJ 2022 PIBT, without LaCAM3's swap operation (``lacam`` uses it).
+SWAP = False
+
 
 def max_steps(problem: Problem) -> int:
     """PIBT's step limit: it can cycle for ever where it is stuck (it is incomplete)."""
@@ -21,7 +24,7 @@ def _run(problem: Problem, time_limit: float, rng) -> Outcome:
     t0 = time.perf_counter()
     g = problem.graph
     status, configs = pibt_solve(g.nbr, g.deg, problem.dist, problem.start_v, problem.goal_v,
-                                 max_steps(problem), float(time_limit), rng)
+                                 max_steps(problem), float(time_limit), SWAP, rng)
     solved = status == 0
     reason = {0: "solved", 1: "time limit", 2: "step limit"}[int(status)]
     return Outcome(configs if solved else configs[:0], solved,

@@ -87,9 +87,12 @@ def _chain_soc(goal_h, parent, conf_pool, goal_v):  # pragma: no cover - compile
 
 @njit(cache=True, nogil=True)
 def lacam_solve(  # pragma: no cover - compiled
-    nbr, deg, dist, start_v, goal_v, time_limit, anytime, max_nodes, rng
+    nbr, deg, dist, start_v, goal_v, time_limit, anytime, anytime_share, swap, max_nodes, rng
 ):
     """LaCAM (``anytime=False``) or LaCAM* (``anytime=True``).
+
+    LaCAM* searches on for ``anytime_share`` of the time left after its first solution
+    (1.0: until the time limit). ``swap`` turns on PIBT's swap operation.
 
     Returns ``(status, configs, hist_t, hist_soc, n_high, n_iter)``: status 0 solved,
     1 time limit before any solution, 2 proven unsolvable (search space exhausted),
@@ -166,10 +169,11 @@ def lacam_solve(  # pragma: no cover - compiled
     n_open = 1
     goal_h = -1
     status = 2
+    search_limit = time_limit
     n_iter = 0
     while n_open > 0:
         n_iter += 1
-        if (n_iter & 31) == 0 and now() - t0 > time_limit:
+        if (n_iter & 31) == 0 and now() - t0 > search_limit:
             status = 1
             break
         hcur = open_s[n_open - 1]
@@ -184,6 +188,7 @@ def lacam_solve(  # pragma: no cover - compiled
             hist_t[0] = now() - t0
             hist_c[0] = _chain_soc(goal_h, h_parent, h_conf, goal_v)
             n_hist = 1
+            search_limit = hist_t[0] + anytime_share * (time_limit - hist_t[0])
             if not anytime:
                 status = 0
                 break
@@ -254,8 +259,8 @@ def lacam_solve(  # pragma: no cover - compiled
             for k in range(n):
                 a = order[k]
                 if q_to[a] < 0:
-                    if not pibt(a, nbr, deg, dist, occ_now, occ_next, conf, q_to, cand,
-                                ckey, rng):
+                    if not pibt(a, nbr, deg, dist, goal_v, occ_now, occ_next, conf, q_to,
+                                cand, ckey, rng, swap):
                         ok = False
                         break
         # clean the scratch

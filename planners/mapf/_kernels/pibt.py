@@ -14,12 +14,89 @@ from .clock import now, rand_float
 
 
 @njit(cache=True, nogil=True)
-def pibt(i, nbr, deg, dist, occ_now, occ_next, q_from, q_to, cand, ckey, rng):  # pragma: no cover
+def _pinned(w, deg, occ_now, goal_v):  # pragma: no cover - compiled
+    """A dead end with an agent resting on its goal: a swap cannot use it."""
+    a = occ_now[w]
+    return deg[w] == 1 and a >= 0 and goal_v[a] == w
+
+
+@njit(cache=True, nogil=True)
+def _swap_required(pusher, puller, vp, vl, nbr, deg, dist, occ_now, goal_v):  # pragma: no cover
+    """Would ``pusher`` (on ``vp``) and ``puller`` (on ``vl``) have to swap? Walk the
+    corridor ahead of the pusher while it approaches its goal; a branch ends the need."""
+    while dist[pusher, vl] < dist[pusher, vp]:
+        n = deg[vl]
+        nxt = -1
+        for k in range(deg[vl]):
+            w = nbr[vl, k]
+            if w == vp or _pinned(w, deg, occ_now, goal_v):
+                n -= 1
+            else:
+                nxt = w
+        if n >= 2:
+            return False
+        if n <= 0:
+            break
+        vp = vl
+        vl = nxt
+    return dist[puller, vp] < dist[puller, vl] and (
+        dist[pusher, vp] == 0 or dist[pusher, vl] < dist[pusher, vp])
+
+
+@njit(cache=True, nogil=True)
+def _swap_possible(vp0, vl0, nbr, deg, occ_now, goal_v):  # pragma: no cover - compiled
+    """Can the puller (on ``vl0``) back away from ``vp0`` to a branch where the two pass?"""
+    vp = vp0
+    vl = vl0
+    while vl != vp0:
+        n = deg[vl]
+        nxt = -1
+        for k in range(deg[vl]):
+            w = nbr[vl, k]
+            if w == vp or _pinned(w, deg, occ_now, goal_v):
+                n -= 1
+            else:
+                nxt = w
+        if n >= 2:
+            return True
+        if n <= 0:
+            return False
+        vp = vl
+        vl = nxt
+    return False
+
+
+@njit(cache=True, nogil=True)
+def _swap_partner(i, v, u0, nbr, deg, dist, occ_now, q_to, goal_v):  # pragma: no cover
+    """The agent ``i`` should swap with to get past it towards ``u0`` (-1: none)."""
+    aj = occ_now[u0]
+    if aj >= 0 and q_to[aj] < 0 and _swap_required(i, aj, v, u0, nbr, deg, dist, occ_now,
+                                                    goal_v) \
+            and _swap_possible(u0, v, nbr, deg, occ_now, goal_v):
+        return aj
+    for k in range(deg[v]):
+        w = nbr[v, k]
+        ak = occ_now[w]
+        if ak < 0 or w == u0:
+            continue
+        if _swap_required(ak, i, v, u0, nbr, deg, dist, occ_now, goal_v) and _swap_possible(
+                u0, v, nbr, deg, occ_now, goal_v):
+            return ak
+    return -1
+
+
+@njit(cache=True, nogil=True)
+def pibt(i, nbr, deg, dist, goal_v, occ_now, occ_next, q_from, q_to, cand, ckey, rng,
+         swap):  # pragma: no cover - compiled
     """Choose agent ``i``'s next vertex, pushing lower-priority agents out of the way.
 
     ``occ_now[v]`` / ``occ_next[v]``: the agent on ``v`` now / next (-1: none). ``cand`` and
     ``ckey`` are ``(N, 5)`` scratch rows. Returns False when ``i`` had to stay put without
     having secured a move (its caller then tries its next candidate).
+
+    With ``swap`` it adds the swap operation of LaCAM3 (Okumura, "Engineering LaCAM*",
+    AAMAS 2024): when ``i`` and an agent ahead of it in a corridor must pass each other,
+    ``i`` backs away (its candidates reversed) and pulls the other along behind it.
     """
     v = q_from[i]
     k_n = deg[v] + 1
@@ -40,6 +117,14 @@ def pibt(i, nbr, deg, dist, occ_now, occ_next, q_from, q_to, cand, ckey, rng):  
             b -= 1
         ckey[i, b + 1] = kk
         cand[i, b + 1] = cu
+    partner = -1
+    if swap and cand[i, 0] != v:
+        partner = _swap_partner(i, v, cand[i, 0], nbr, deg, dist, occ_now, q_to, goal_v)
+        if partner >= 0:
+            for a in range(k_n // 2):
+                tmp = cand[i, a]
+                cand[i, a] = cand[i, k_n - 1 - a]
+                cand[i, k_n - 1 - a] = tmp
     for k in range(k_n):
         u = cand[i, k]
         if occ_next[u] >= 0:  # vertex conflict
@@ -49,11 +134,13 @@ def pibt(i, nbr, deg, dist, occ_now, occ_next, q_from, q_to, cand, ckey, rng):  
             continue
         occ_next[u] = i
         q_to[i] = u
-        if ak < 0 or u == v:
-            return True
-        if q_to[ak] < 0:
-            if not pibt(ak, nbr, deg, dist, occ_now, occ_next, q_from, q_to, cand, ckey, rng):
+        if ak >= 0 and u != v and q_to[ak] < 0:
+            if not pibt(ak, nbr, deg, dist, goal_v, occ_now, occ_next, q_from, q_to, cand,
+                        ckey, rng, swap):
                 continue
+        if k == 0 and partner >= 0 and q_to[partner] < 0 and occ_next[v] < 0:
+            q_to[partner] = v
+            occ_next[v] = partner
         return True
     occ_next[v] = i
     q_to[i] = v
@@ -85,7 +172,9 @@ def order_of(prio):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def pibt_solve(nbr, deg, dist, start_v, goal_v, max_steps, time_limit, rng):  # pragma: no cover
+def pibt_solve(  # pragma: no cover - compiled
+    nbr, deg, dist, start_v, goal_v, max_steps, time_limit, swap, rng
+):
     """Plain PIBT from ``start_v`` until every agent is on its goal.
 
     Returns ``(status, configs)``: status 0 solved, 1 time limit, 2 step limit;
@@ -130,7 +219,8 @@ def pibt_solve(nbr, deg, dist, start_v, goal_v, max_steps, time_limit, rng):  # 
         for k in range(n):
             i = order[k]
             if q_to[i] < 0:
-                pibt(i, nbr, deg, dist, occ_now, occ_next, q_from, q_to, cand, ckey, rng)
+                pibt(i, nbr, deg, dist, goal_v, occ_now, occ_next, q_from, q_to, cand, ckey,
+                     rng, swap)
         for i in range(n):
             occ_now[q_from[i]] = -1
             occ_next[q_to[i]] = -1

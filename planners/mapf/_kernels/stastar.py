@@ -24,10 +24,11 @@ BIG = np.int64(1) << np.int64(40)
 
 @njit(cache=True, nogil=True)
 def st_astar(nbr, deg, h_row, start, goal, vres, eres, park_from, goal_last, t_static,
-             deadline):  # pragma: no cover - compiled
+             deadline, max_expansions):  # pragma: no cover - compiled
     """The shortest path of vertices from ``start`` at time 0, or an empty array.
 
-    Returns ``(path, status)``: status 0 found, 1 deadline (``now() > deadline``), 2 none.
+    Returns ``(path, status)``: status 0 found, 1 deadline (``now() > deadline``), 2 none,
+    3 more than ``max_expansions`` expansions (-1: no cap).
     """
     n_v = np.int64(nbr.shape[0])
     cap = 1024
@@ -65,6 +66,8 @@ def st_astar(nbr, deg, h_row, start, goal, vres, eres, park_from, goal_last, t_s
         n_exp += 1
         if (n_exp & 1023) == 0 and now() > deadline:
             return np.empty(0, np.int32), 1
+        if n_exp == max_expansions:
+            return np.empty(0, np.int32), 3
         t1 = t + 1
         for k in range(deg[v] + 1):
             u = np.int64(nbr[v, k]) if k < deg[v] else v
@@ -114,7 +117,7 @@ def constrained_path(  # pragma: no cover - compiled
         t_static = max(t_static, np.int64(et[k]) + 1)
     park = np.full(nbr.shape[0], BIG, np.int64)
     return st_astar(nbr, deg, h_row, start, goal, vres, eres, park, goal_last, t_static,
-                    deadline)
+                    deadline, -1)
 
 
 @njit(cache=True, nogil=True)
@@ -144,7 +147,7 @@ def prioritized_solve(  # pragma: no cover - compiled
         for k in range(n):
             i = order[k]
             path, st = st_astar(nbr, deg, dist[i], np.int64(start_v[i]), np.int64(goal_v[i]),
-                                vres, eres, park, last[goal_v[i]], t_static, deadline)
+                                vres, eres, park, last[goal_v[i]], t_static, deadline, -1)
             if st != 0:
                 ok = False
                 timed_out = st == 1
