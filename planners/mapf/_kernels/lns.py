@@ -17,7 +17,7 @@ from numba.typed import List
 from ..._kernels.heap import heap2_pop, heap2_push
 from .clock import now, rand_int
 from .pools import grow1
-from .stastar import BIG
+from .stastar import BIG, push_node, trace
 
 
 @njit(cache=True, nogil=True)
@@ -58,12 +58,7 @@ def _dense_astar(nbr, deg, h_row, start, goal, occ, park, goal_last, t_cap, seen
             continue
         seen[key] = stamp
         if v == goal and t > goal_last:
-            out = np.empty(t + 1, np.int32)
-            c = cur
-            for k in range(t, -1, -1):
-                out[k] = nv[c]
-                c = npar[c]
-            return out, 0
+            return trace(nv, npar, cur, t), 0
         n_exp += 1
         if (n_exp & 1023) == 0 and now() > deadline:
             return np.empty(0, np.int32), 1
@@ -80,20 +75,9 @@ def _dense_astar(nbr, deg, h_row, start, goal, occ, park, goal_last, t_cap, seen
                 j = occ[t * n_v + u]
                 if j >= 0 and occ[t1 * n_v + v] == j:
                     continue
-            if n_nodes + 1 > nv.shape[0]:
-                nv = grow1(nv, n_nodes + 1)
-                nt = grow1(nt, n_nodes + 1)
-                npar = grow1(npar, n_nodes + 1)
-            nv[n_nodes] = u
-            nt[n_nodes] = t1
-            npar[n_nodes] = cur
-            if n_heap + 1 > hk1.shape[0]:
-                hk1 = grow1(hk1, n_heap + 1)
-                hk2 = grow1(hk2, n_heap + 1)
-                hval = grow1(hval, n_heap + 1)
-            n_heap = heap2_push(hk1, hk2, hval, n_heap, float(t1 + h_row[u]), float(-t1),
-                                n_nodes)
-            n_nodes += 1
+            (nv, nt, npar), (hk1, hk2, hval), n_nodes, n_heap = push_node(
+                (nv, nt, npar), (hk1, hk2, hval), n_nodes, n_heap, u, t1, cur,
+                float(t1 + h_row[u]))
     return np.empty(0, np.int32), 2
 
 

@@ -21,18 +21,26 @@ def _pinned(w, deg, occ_now, goal_v):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def _corridor_step(vp, vl, nbr, deg, occ_now, goal_v):  # pragma: no cover - compiled
+    """Seen from ``vl`` with ``vp`` behind: the number of ways on (pinned dead ends and
+    ``vp`` excluded) and one of them."""
+    n = deg[vl]
+    nxt = -1
+    for k in range(deg[vl]):
+        w = nbr[vl, k]
+        if w == vp or _pinned(w, deg, occ_now, goal_v):
+            n -= 1
+        else:
+            nxt = w
+    return n, nxt
+
+
+@njit(cache=True, nogil=True)
 def _swap_required(pusher, puller, vp, vl, nbr, deg, dist, occ_now, goal_v):  # pragma: no cover
     """Would ``pusher`` (on ``vp``) and ``puller`` (on ``vl``) have to swap? Walk the
     corridor ahead of the pusher while it approaches its goal; a branch ends the need."""
     while dist[pusher, vl] < dist[pusher, vp]:
-        n = deg[vl]
-        nxt = -1
-        for k in range(deg[vl]):
-            w = nbr[vl, k]
-            if w == vp or _pinned(w, deg, occ_now, goal_v):
-                n -= 1
-            else:
-                nxt = w
+        n, nxt = _corridor_step(vp, vl, nbr, deg, occ_now, goal_v)
         if n >= 2:
             return False
         if n <= 0:
@@ -49,14 +57,7 @@ def _swap_possible(vp0, vl0, nbr, deg, occ_now, goal_v):  # pragma: no cover - c
     vp = vp0
     vl = vl0
     while vl != vp0:
-        n = deg[vl]
-        nxt = -1
-        for k in range(deg[vl]):
-            w = nbr[vl, k]
-            if w == vp or _pinned(w, deg, occ_now, goal_v):
-                n -= 1
-            else:
-                nxt = w
+        n, nxt = _corridor_step(vp, vl, nbr, deg, occ_now, goal_v)
         if n >= 2:
             return True
         if n <= 0:

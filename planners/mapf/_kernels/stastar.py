@@ -23,6 +23,41 @@ BIG = np.int64(1) << np.int64(40)
 
 
 @njit(cache=True, nogil=True)
+def push_node(nodes, heap, n_nodes, n_heap, u, t1, parent, f):  # pragma: no cover - compiled
+    """Add search node ``(u, t1)`` with ``parent`` and key ``(f, -t1)`` to the pools.
+
+    ``nodes = (vertex, time, parent)`` and ``heap = (key1, key2, node)`` arrays, grown as
+    needed; returns them with the new sizes.
+    """
+    nv, nt, npar = nodes
+    hk1, hk2, hval = heap
+    if n_nodes + 1 > nv.shape[0]:
+        nv = grow1(nv, n_nodes + 1)
+        nt = grow1(nt, n_nodes + 1)
+        npar = grow1(npar, n_nodes + 1)
+    nv[n_nodes] = u
+    nt[n_nodes] = t1
+    npar[n_nodes] = parent
+    if n_heap + 1 > hk1.shape[0]:
+        hk1 = grow1(hk1, n_heap + 1)
+        hk2 = grow1(hk2, n_heap + 1)
+        hval = grow1(hval, n_heap + 1)
+    n_heap = heap2_push(hk1, hk2, hval, n_heap, f, float(-t1), n_nodes)
+    return (nv, nt, npar), (hk1, hk2, hval), n_nodes + 1, n_heap
+
+
+@njit(cache=True, nogil=True)
+def trace(nv, npar, cur, t):  # pragma: no cover - compiled
+    """The vertices from the root to node ``cur`` (at time ``t``)."""
+    out = np.empty(t + 1, np.int32)
+    c = cur
+    for k in range(t, -1, -1):
+        out[k] = nv[c]
+        c = npar[c]
+    return out
+
+
+@njit(cache=True, nogil=True)
 def st_astar(nbr, deg, h_row, start, goal, vres, eres, park_from, goal_last, t_static,
              deadline, max_expansions):  # pragma: no cover - compiled
     """The shortest path of vertices from ``start`` at time 0, or an empty array.
@@ -57,12 +92,7 @@ def st_astar(nbr, deg, h_row, start, goal, vres, eres, park_from, goal_last, t_s
             continue
         closed[key] = np.int8(1)
         if v == goal and t > goal_last:
-            out = np.empty(t + 1, np.int32)
-            c = cur
-            for k in range(t, -1, -1):
-                out[k] = nv[c]
-                c = npar[c]
-            return out, 0
+            return trace(nv, npar, cur, t), 0
         n_exp += 1
         if (n_exp & 1023) == 0 and now() > deadline:
             return np.empty(0, np.int32), 1
@@ -79,20 +109,9 @@ def st_astar(nbr, deg, h_row, start, goal, vres, eres, park_from, goal_last, t_s
                 continue
             if (min(t1, t_static + 1) * n_v + u) in closed:
                 continue
-            if n_nodes + 1 > nv.shape[0]:
-                nv = grow1(nv, n_nodes + 1)
-                nt = grow1(nt, n_nodes + 1)
-                npar = grow1(npar, n_nodes + 1)
-            nv[n_nodes] = u
-            nt[n_nodes] = t1
-            npar[n_nodes] = cur
-            if n_heap + 1 > hk1.shape[0]:
-                hk1 = grow1(hk1, n_heap + 1)
-                hk2 = grow1(hk2, n_heap + 1)
-                hval = grow1(hval, n_heap + 1)
-            n_heap = heap2_push(hk1, hk2, hval, n_heap, float(t1 + h_row[u]), float(-t1),
-                                n_nodes)
-            n_nodes += 1
+            (nv, nt, npar), (hk1, hk2, hval), n_nodes, n_heap = push_node(
+                (nv, nt, npar), (hk1, hk2, hval), n_nodes, n_heap, u, t1, cur,
+                float(t1 + h_row[u]))
     return np.empty(0, np.int32), 2
 
 
