@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -52,6 +52,9 @@ class MAPFResult:
     history : tuple of (float, int)
         Anytime solvers: ``(seconds, sum_of_costs)`` of each improving solution found,
         in order (the cost-against-time curve); the single solution for the others.
+    info : dict
+        The solver's counters and its stop reason (``"stop"``: ``"solved"``,
+        ``"time limit"``, ``"no solution exists"``, ...).
     """
 
     paths: NDArray[np.int64]
@@ -63,6 +66,7 @@ class MAPFResult:
     solver: str
     seed: int | None
     history: tuple[tuple[float, int], ...] = ()
+    info: dict[str, object] = field(default_factory=dict)
 
     @property
     def n_agents(self) -> int:

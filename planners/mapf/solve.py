@@ -43,7 +43,7 @@ def to_result(problem: Problem, out: Outcome, spec: SolverSpec, seed: int | None
     n = problem.n_agents
     if not out.solved or out.configs.shape[0] == 0:
         return MAPFResult(np.zeros((n, 0, 2), np.int64), False, -1, -1, problem.lower_bound,
-                          seconds, spec.name, seed, out.history)
+                          seconds, spec.name, seed, out.history, dict(out.info))
     paths = problem.graph.cells[out.configs].transpose(1, 0, 2).astype(np.int64)
     arrive = arrival_times(paths, problem.goals)
     makespan = int(arrive.max())
@@ -51,7 +51,7 @@ def to_result(problem: Problem, out: Outcome, spec: SolverSpec, seed: int | None
     soc = int(arrive.sum())
     history = out.history or ((seconds, soc),)
     return MAPFResult(paths, True, soc, makespan, problem.lower_bound, seconds, spec.name,
-                      seed, history)
+                      seed, history, dict(out.info))
 
 
 def solve(
