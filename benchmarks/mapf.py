@@ -38,7 +38,7 @@ SMALL_MAPS = ("random-32-32-20", "maze-32-32-2", "room-32-32-4")
 AGENTS = (50, 100, 200, 400, 600, 800, 1000)
 #: On the 32 x 32 maps; 0 = every line of the file.
 SMALL_AGENTS = (5, 10, 20, 50, 100, 200, 0)
-SOLVERS = ("pibt", "lacam", "lacam_star", "prioritized", "cbs")
+SOLVERS = ("pibt", "pibt_swap", "lacam", "lacam_star", "prioritized", "cbs")
 #: Solvers skipped at larger N once they fail on a (map, scen).
 STOP_AFTER_FAILURE = ("prioritized", "cbs")
 #: Times [s] at which the LaCAM* curve is read.
@@ -185,7 +185,7 @@ def report(rows: list[Row], time_limit: float) -> str:
         out.append(check("lacam_star <= 1.3 x lower bound at N = 200 on each warehouse map",
                          all(r.solved for r in s200) and worst <= 1.3,
                          ", ".join(f"{r.map} {r.scen} {r.ratio:.3f}" for r in s200)))
-    pibt = [r for r in rows if r.solver == "pibt" and r.steps > 0]
+    pibt = [r for r in rows if r.solver in ("pibt", "pibt_swap") and r.steps > 0]
     if pibt:
         per = [r.seconds / (r.n * r.steps) * 1e6 for r in pibt]
         out.append(check("pibt well under 1 ms per agent per step", max(per) < 100.0,

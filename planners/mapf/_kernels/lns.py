@@ -46,7 +46,8 @@ def _dense_astar(nbr, deg, h_row, start, goal, occ, park, goal_last, t_cap, seen
     nt[0] = 0
     npar[0] = -1
     n_nodes = 1
-    n_heap = heap2_push(hk1, hk2, hval, 0, float(h_row[start]), 0.0, 0)
+    n_heap = heap2_push(hk1, hk2, hval, 0, float(max(h_row[start], goal_last + 1)),
+                        float(h_row[start]), 0)
     n_exp = 0
     while n_heap > 0:
         cur = hval[0]
@@ -77,7 +78,7 @@ def _dense_astar(nbr, deg, h_row, start, goal, occ, park, goal_last, t_cap, seen
                     continue
             (nv, nt, npar), (hk1, hk2, hval), n_nodes, n_heap = push_node(
                 (nv, nt, npar), (hk1, hk2, hval), n_nodes, n_heap, u, t1, cur,
-                float(t1 + h_row[u]))
+                float(max(t1 + h_row[u], goal_last + 1)), float(h_row[u]))
     return np.empty(0, np.int32), 2
 
 

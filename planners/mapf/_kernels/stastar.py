@@ -7,6 +7,11 @@ an agent resting on its goal). The search ends on the goal at a time after
 ``goal_last``, the last time the goal is reserved, so the agent can rest there. Past
 ``t_static`` (the last time any reservation starts) states that differ only in time
 are the same state, which keeps the search finite: it fails when no path exists.
+
+The key is ``f = max(t + h, goal_last + 1)`` (still a consistent lower bound: the agent
+cannot rest on its goal before ``goal_last + 1``), ties to the state nearer the goal, so
+an agent that must wait for its goal to clear walks there and waits instead of
+searching the whole space-time cone below that time.
 """
 
 from __future__ import annotations
@@ -23,8 +28,8 @@ BIG = np.int64(1) << np.int64(40)
 
 
 @njit(cache=True, nogil=True)
-def push_node(nodes, heap, n_nodes, n_heap, u, t1, parent, f):  # pragma: no cover - compiled
-    """Add search node ``(u, t1)`` with ``parent`` and key ``(f, -t1)`` to the pools.
+def push_node(nodes, heap, n_nodes, n_heap, u, t1, parent, f, tie):  # pragma: no cover
+    """Add search node ``(u, t1)`` with ``parent`` and key ``(f, tie)`` to the pools.
 
     ``nodes = (vertex, time, parent)`` and ``heap = (key1, key2, node)`` arrays, grown as
     needed; returns them with the new sizes.
@@ -42,7 +47,7 @@ def push_node(nodes, heap, n_nodes, n_heap, u, t1, parent, f):  # pragma: no cov
         hk1 = grow1(hk1, n_heap + 1)
         hk2 = grow1(hk2, n_heap + 1)
         hval = grow1(hval, n_heap + 1)
-    n_heap = heap2_push(hk1, hk2, hval, n_heap, f, float(-t1), n_nodes)
+    n_heap = heap2_push(hk1, hk2, hval, n_heap, f, tie, n_nodes)
     return (nv, nt, npar), (hk1, hk2, hval), n_nodes + 1, n_heap
 
 
@@ -79,7 +84,8 @@ def st_astar(nbr, deg, h_row, start, goal, vres, eres, park_from, goal_last, t_s
     nt[0] = 0
     npar[0] = -1
     n_nodes = 1
-    n_heap = heap2_push(hk1, hk2, hval, n_heap, float(h_row[start]), 0.0, 0)
+    n_heap = heap2_push(hk1, hk2, hval, n_heap, float(max(h_row[start], goal_last + 1)),
+                        float(h_row[start]), 0)
     n_exp = 0
     while n_heap > 0:
         cur = hval[0]
@@ -111,7 +117,7 @@ def st_astar(nbr, deg, h_row, start, goal, vres, eres, park_from, goal_last, t_s
                 continue
             (nv, nt, npar), (hk1, hk2, hval), n_nodes, n_heap = push_node(
                 (nv, nt, npar), (hk1, hk2, hval), n_nodes, n_heap, u, t1, cur,
-                float(t1 + h_row[u]))
+                float(max(t1 + h_row[u], goal_last + 1)), float(h_row[u]))
     return np.empty(0, np.int32), 2
 
 
