@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from mapf_reference import optimal_sum_of_costs
 
 from planners import mapf
@@ -157,3 +159,41 @@ def test_lacam_star_history_improves(movingai):
     assert costs[-1] == r.sum_of_costs
     first = mapf.solve(grid, starts, goals, "lacam", time_limit=3)
     assert r.sum_of_costs <= first.sum_of_costs
+
+
+@st.composite
+def _instances(draw):
+    h = draw(st.integers(2, 4))
+    w = draw(st.integers(2, 4))
+    cells = [(r, c) for r in range(h) for c in range(w)]
+    blocked = draw(st.sets(st.sampled_from(cells), max_size=len(cells) // 4))
+    free = [c for c in cells if c not in blocked]
+    n = draw(st.integers(1, min(3, len(free))))
+    starts = draw(st.permutations(free))[:n]
+    goals = draw(st.permutations(free))[:n]
+    grid = np.zeros((h, w), bool)
+    for r, c in blocked:
+        grid[r, c] = True
+    return grid, starts, goals
+
+
+@settings(max_examples=40, deadline=None)
+@given(_instances(), st.integers(0, 3))
+def test_property_solutions_are_valid_and_cbs_optimal(inst, seed):
+    grid, starts, goals = inst
+    try:
+        mapf.make_problem(grid, starts, goals)
+    except mapf.MAPFInputError:
+        return  # an unreachable goal: covered by the input tests
+    want = optimal_sum_of_costs(grid, starts, goals)
+    lacam = mapf.solve(grid, starts, goals, "lacam", seed=seed, time_limit=5)
+    assert lacam.solved == (want is not None)
+    if want is None:
+        return
+    for solver in ("lacam", "pibt", "pibt_swap", "prioritized", "cbs"):
+        r = lacam if solver == "lacam" else mapf.solve(grid, starts, goals, solver,
+                                                       seed=seed, time_limit=5)
+        if r.solved:
+            mapf.validate(grid, starts, goals, r.paths)
+            assert r.sum_of_costs >= want
+    assert mapf.solve(grid, starts, goals, "cbs", time_limit=20).sum_of_costs == want
