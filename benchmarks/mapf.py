@@ -188,9 +188,11 @@ def report(rows: list[Row], time_limit: float) -> str:
     pibt = [r for r in rows if r.solver in ("pibt", "pibt_swap") and r.steps > 0]
     if pibt:
         per = [r.seconds / (r.n * r.steps) * 1e6 for r in pibt]
+        plain = [r for r in pibt if r.solver == "pibt"]
         out.append(check("pibt well under 1 ms per agent per step", max(per) < 100.0,
                          f"median {statistics.median(per):.2f} us, worst {max(per):.2f} us "
-                         f"per agent-step; solved {sum(r.solved for r in pibt)}/{len(pibt)}"))
+                         f"per agent-step (pibt and pibt_swap, {len(pibt)} runs); pibt "
+                         f"solved {sum(r.solved for r in plain)}/{len(plain)}"))
     invalid = sum(not r.valid for r in rows)
     out.append(check("zero invalid solutions", invalid == 0,
                      f"{invalid} invalid of {sum(r.solved or not r.valid for r in rows)} "
