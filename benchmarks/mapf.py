@@ -11,6 +11,11 @@ Where a solver stops scaling: ``prioritized`` and ``cbs`` are not run at larger 
 (map, scen) after they fail at a smaller one; ``lacam_star`` (which always uses its whole
 time limit) runs at ``--star-agents`` only. ``--out FILE`` appends one JSON line per solve
 as it goes; ``--report FILE`` prints the tables of a saved run.
+
+``--compare-heuristics`` instead measures the two distance tables on the warehouse maps
+(``-random-1``, N = 100, 400, 1000): the time to build them (exact: one BFS per goal;
+landmarks: five BFS and the ALT bound per goal; the cache cleared first), and LaCAM with
+each (seconds, solved, sum of costs over the exact lower bound).
 """
 
 from __future__ import annotations
@@ -200,6 +205,37 @@ def report(rows: list[Row], time_limit: float) -> str:
     return "\n".join(out)
 
 
+def compare_heuristics(maps, agents, time_limit: float, seed: int) -> str:
+    """The heuristic comparison table (see the module docstring)."""
+    import time
+
+    from planners.mapf import problem as mp
+
+    rows = []
+    tasks = [(m, n) for m in maps for n in agents]
+    for name, n in tqdm(tasks, desc="heuristics", unit="instance"):
+        grid, starts, goals = instance(name, "random-1", n)
+        mp._CACHE["key"] = None  # time the exact tables from scratch
+        t0 = time.perf_counter()
+        exact = mp.make_problem(grid, starts, goals)
+        t_exact = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        mp.make_problem(grid, starts, goals, heuristic="landmarks")
+        t_alt = time.perf_counter() - t0
+        cells = []
+        for h in ("exact", "landmarks"):
+            r = mapf.solve(grid, starts, goals, "lacam", time_limit=time_limit, seed=seed,
+                           heuristic=h)
+            if r.solved:
+                mapf.validate(grid, starts, goals, r.paths)
+                cells.append(f"{r.seconds:.2f} s · {r.sum_of_costs / exact.lower_bound:.2f}")
+            else:
+                cells.append(f"✗ ({r.info.get('stop', '')})")
+        rows.append([name, str(len(starts)), f"{t_exact:.3f}", f"{t_alt:.3f}", *cells])
+    return markdown(["map (random-1)", "N", "exact tables s", "landmark tables s",
+                     "lacam, exact", "lacam, landmarks"], rows)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m benchmarks.mapf", description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -219,7 +255,15 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default=None, help="append one JSON line per solve here")
     ap.add_argument("--report", default=None, help="print the tables of a saved --out file")
+    ap.add_argument("--compare-heuristics", action="store_true",
+                    help="exact BFS tables against landmark (ALT) bounds, with lacam")
     args = ap.parse_args(argv)
+    if args.compare_heuristics:
+        mapf.warm_up()
+        maps = [m for m in args.maps if m in WAREHOUSES] or list(WAREHOUSES)
+        agents = [100, 400, 1000] if args.agents == list(AGENTS) else args.agents
+        print(compare_heuristics(maps, agents, args.time_limit, args.seed))
+        return 0
     if args.report:
         rows = []
         for line in Path(args.report).read_text().splitlines():

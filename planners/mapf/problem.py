@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ._kernels.bfs import bfs_tables
 from .errors import MAPFInputError
+from .heuristics import HEURISTICS
 
 __all__ = ["Graph", "Problem", "make_problem"]
 
@@ -78,7 +79,10 @@ class Problem:
     start_v, goal_v : ndarray of int32, shape (N,)
         Vertex ids of the starts and goals.
     dist : ndarray of int32, shape (N, V)
-        ``dist[i, v]``: moves from ``v`` to agent ``i``'s goal (-1: unreachable).
+        ``dist[i, v]``: moves from ``v`` to agent ``i``'s goal (-1: unreachable), or a
+        lower bound of it with ``heuristic="landmarks"`` (0 exactly on the goal).
+    heuristic : str
+        ``"exact"`` or ``"landmarks"`` (see :mod:`planners.mapf.heuristics`).
     """
 
     grid: NDArray[np.bool_]
@@ -88,6 +92,7 @@ class Problem:
     start_v: NDArray[np.int32]
     goal_v: NDArray[np.int32]
     dist: NDArray[np.int32]
+    heuristic: str = "exact"
 
     @property
     def n_agents(self) -> int:
@@ -96,7 +101,7 @@ class Problem:
     @property
     def lower_bound(self) -> int:
         """Sum over agents of their own shortest distance (a lower bound of the sum of
-        costs)."""
+        costs); with ``heuristic="landmarks"`` the sum of the bounds, a weaker one."""
         return int(self.dist[np.arange(self.n_agents), self.start_v].sum())
 
 
@@ -176,16 +181,21 @@ def distance_rows(graph: Graph, grid: NDArray[np.bool_], goal_v: NDArray[np.int3
     return np.stack([rows[int(g)] for g in goal_v])
 
 
-def make_problem(grid: ArrayLike, starts: ArrayLike, goals: ArrayLike) -> Problem:
-    """Check an instance and build its graph and distance tables.
+def make_problem(grid: ArrayLike, starts: ArrayLike, goals: ArrayLike, *,
+                 heuristic: str = "exact") -> Problem:
+    """Check an instance and build its graph and distance tables (``heuristic``:
+    ``"exact"`` BFS per goal, or ``"landmarks"`` ALT bounds from five BFS).
 
     Raises
     ------
     MAPFInputError
         A malformed grid, mismatched or malformed starts and goals, a start or goal on a
         blocked cell or outside the grid, two agents sharing a start or a goal, or a goal
-        that cannot be reached from its start.
+        that cannot be reached from its start, an unknown heuristic.
     """
+    if heuristic != "exact" and heuristic not in HEURISTICS:
+        raise MAPFInputError(f"unknown heuristic {heuristic!r}; known: exact, "
+                             f"{', '.join(sorted(HEURISTICS))}")
     g = _check_grid(grid)
     s = check_cells("starts", starts, g.shape)
     t = check_cells("goals", goals, g.shape)
@@ -198,7 +208,8 @@ def make_problem(grid: ArrayLike, starts: ArrayLike, goals: ArrayLike) -> Proble
     graph = Graph.from_grid(g)
     start_v = graph.index[s[:, 0], s[:, 1]]
     goal_v = graph.index[t[:, 0], t[:, 1]]
-    dist = distance_rows(graph, g, goal_v)
+    dist = (distance_rows(graph, g, goal_v) if heuristic == "exact"
+            else HEURISTICS[heuristic](graph, g, goal_v))
     d0 = dist[np.arange(s.shape[0]), start_v]
     if (d0 < 0).any():
         i = int(np.argmax(d0 < 0))
@@ -206,4 +217,4 @@ def make_problem(grid: ArrayLike, starts: ArrayLike, goals: ArrayLike) -> Proble
             f"agent {i}: goal {tuple(t[i].tolist())} cannot be reached from its start "
             f"{tuple(s[i].tolist())}"
         )
-    return Problem(g, s, t, graph, start_v, goal_v, dist)
+    return Problem(g, s, t, graph, start_v, goal_v, dist, heuristic)

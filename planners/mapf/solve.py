@@ -62,6 +62,7 @@ def solve(
     *,
     time_limit: float = 10.0,
     seed: int | np.random.Generator | None = 0,
+    heuristic: str = "exact",
 ) -> MAPFResult:
     """Solve a multi-agent path finding instance on a 4-connected grid.
 
@@ -82,6 +83,9 @@ def solve(
         [s] of search; a solver that runs out returns ``solved=False``.
     seed : int, Generator or None
         Seed of the random tie-breaking; the same seed gives the same paths.
+    heuristic : str
+        ``"exact"`` (one BFS table per goal) or ``"landmarks"`` (ALT lower bounds from
+        five landmark BFS; ``lower_bound`` is then their sum, a weaker bound).
 
     Returns
     -------
@@ -109,7 +113,7 @@ def solve(
     ):
         raise MAPFInputError(f"time_limit must be a positive number of seconds, got {time_limit!r}")
     seed_used = resolve_seed(seed)
-    problem = make_problem(grid, starts, goals)
+    problem = make_problem(grid, starts, goals, heuristic=heuristic)
     t0 = time.perf_counter()
     out = spec.run(problem, float(time_limit), kernel_rng(seed_used))
     seconds = time.perf_counter() - t0

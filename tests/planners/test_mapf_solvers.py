@@ -197,3 +197,24 @@ def test_property_solutions_are_valid_and_cbs_optimal(inst, seed):
             mapf.validate(grid, starts, goals, r.paths)
             assert r.sum_of_costs >= want
     assert mapf.solve(grid, starts, goals, "cbs", time_limit=20).sum_of_costs == want
+
+
+def test_landmark_heuristic_is_a_lower_bound_and_keeps_cbs_optimal(movingai):
+    from planners.mapf.problem import make_problem
+
+    grid, starts, goals = _scen(movingai, "room-32-32-4", 6)
+    exact = make_problem(grid, starts, goals)
+    alt = make_problem(grid, starts, goals, heuristic="landmarks")
+    reach = exact.dist >= 0
+    assert ((alt.dist >= 0) == reach).all()
+    assert (alt.dist[reach] <= exact.dist[reach]).all()
+    assert ((alt.dist == 0) == (exact.dist == 0)).all()  # 0 only on the goal
+    a = mapf.solve(grid, starts, goals, "cbs", time_limit=30)
+    b = mapf.solve(grid, starts, goals, "cbs", time_limit=30, heuristic="landmarks")
+    assert b.solved and b.sum_of_costs == a.sum_of_costs
+    assert b.lower_bound <= a.lower_bound
+    r = mapf.solve(grid, starts, goals, "lacam", heuristic="landmarks", time_limit=5)
+    assert r.solved
+    mapf.validate(grid, starts, goals, r.paths)
+    with pytest.raises(mapf.MAPFInputError, match="unknown heuristic"):
+        mapf.solve(grid, starts, goals, heuristic="euclid")
