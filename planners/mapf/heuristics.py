@@ -12,16 +12,20 @@ follow it and get worse where it is loose.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 from ._kernels.bfs import bfs_tables
 
+if TYPE_CHECKING:
+    from .problem import Graph
+
 __all__ = ["HEURISTICS", "landmark_rows", "landmark_vertices"]
 
 
-def landmark_vertices(graph, shape: tuple[int, int]) -> NDArray[np.int32]:
+def landmark_vertices(graph: Graph, shape: tuple[int, int]) -> NDArray[np.int32]:
     """The distinct free vertices nearest the four corners and the centre."""
     h, w = shape
     targets = np.array([(0, 0), (0, w - 1), (h - 1, 0), (h - 1, w - 1), (h // 2, w // 2)])
@@ -30,7 +34,7 @@ def landmark_vertices(graph, shape: tuple[int, int]) -> NDArray[np.int32]:
     return np.unique(np.argmin(d2, axis=1)).astype(np.int32)
 
 
-def landmark_rows(graph, grid: NDArray[np.bool_], goal_v: NDArray[np.int32]
+def landmark_rows(graph: Graph, grid: NDArray[np.bool_], goal_v: NDArray[np.int32]
                   ) -> NDArray[np.int32]:
     """``(len(goal_v), V)`` ALT lower bounds of the distance to each goal (-1 where the
     vertex cannot reach the goal)."""
@@ -55,4 +59,4 @@ def landmark_rows(graph, grid: NDArray[np.bool_], goal_v: NDArray[np.int32]
 
 
 #: Name -> ``f(graph, grid, goal_v) -> (N, V) int32`` table (filled by problem.py).
-HEURISTICS: dict[str, Callable] = {"landmarks": landmark_rows}
+HEURISTICS: dict[str, Callable[..., NDArray[np.int32]]] = {"landmarks": landmark_rows}

@@ -163,7 +163,8 @@ def _grid_key(grid: NDArray[np.bool_]) -> str:
     return f"{grid.shape}:" + hashlib.sha1(np.packbits(grid).tobytes()).hexdigest()
 
 
-def distance_rows(graph: Graph, grid: NDArray[np.bool_], goal_v: NDArray[np.int32]):
+def distance_rows(graph: Graph, grid: NDArray[np.bool_], goal_v: NDArray[np.int32]
+                  ) -> NDArray[np.int32]:
     """``(len(goal_v), V)`` BFS tables, one compiled BFS per distinct goal not cached."""
     key = _grid_key(grid)
     if _CACHE["key"] != key:
