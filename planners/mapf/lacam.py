@@ -19,7 +19,7 @@ SWAP = True
 #: ``lacam_star``: share of the time left after the first solution that the LaCAM*
 #: search keeps; the rest goes to the large-neighbourhood refiner (unless the search
 #: proved its solution optimal before).
-ANYTIME_SHARE = 0.1
+ANYTIME_SHARE = 0.02
 #: Agents replanned together by one refinement step.
 REFINE_SUBSET = 4
 #: Expansion cap of one agent's space-time A* in a refinement step (a step that hits it
