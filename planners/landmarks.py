@@ -244,10 +244,12 @@ class Landmarks:
         threads : int, optional
             Threads for the Dijkstra runs (default: all cores).
         budget_bytes : int, optional
-            Memory allowed for the tables [bytes], default :attr:`budget_bytes` (2 GiB).
-            The need is estimated before anything is built: 8 bytes per cell and landmark,
-            twice (the fields and the cell-major table). Past the budget a
-            :class:`TableBudgetError` names the size and the options.
+            Memory allowed for the build [bytes], default :attr:`budget_bytes` (2 GiB).
+            The need is estimated before anything is built: the table, 8 bytes per cell
+            and landmark (written in place, column by column), and the working arrays,
+            8 bytes per cell times 2 + 6 per thread (the centre's and the nearest
+            landmark's fields; each thread's field and its share of the bucket queue).
+            Past the budget a :class:`TableBudgetError` names the size and the options.
 
         Examples
         --------
@@ -263,7 +265,7 @@ class Landmarks:
         if not isinstance(model, CostModel):
             raise CostmapError(f"cost_model must be a CostModel, got {type(model).__name__}")
         _check_budget(costmap, count, cells, cls.budget_bytes if budget_bytes is None
-                      else budget_bytes)
+                      else budget_bytes, threads)
         t0 = time.perf_counter()
         graph = _graph.graph_for(costmap, model)
         if graph.n_components == 0:
@@ -403,21 +405,30 @@ class Landmarks:
         return lm
 
 
+#: Working arrays of a build, in units of 8 bytes per cell: 2, plus this many per thread.
+_WORK_PER_THREAD = 6
+
+
 def _check_budget(costmap: Costmap, count: object, cells: ArrayLike | None,
-                  budget: int) -> None:
+                  budget: int, threads: int | None) -> None:
     """Refuse, before building, tables that need more than ``budget`` bytes."""
     if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 1:
         raise LandmarkError(f"budget_bytes must be an int >= 1, got {budget!r}")
     n_lm = (np.asarray(cells).reshape(-1, 2).shape[0] if cells is not None
             else int(count) if isinstance(count, (int, np.integer)) else 0)
-    need = 2 * 8 * int(costmap.costs.size) * max(n_lm, 1)  # the fields and the table
+    n_lm = max(n_lm, 1)
+    workers = max(1, min(int(threads) if threads else os.cpu_count() or 1, n_lm))
+    unit = 8 * int(costmap.costs.size)  # one float64 per cell
+    work = 2 + _WORK_PER_THREAD * workers
+    need = unit * (n_lm + work)
     if need > budget:
         h, w = costmap.shape
-        fit = budget // (2 * 8 * int(costmap.costs.size))
+        fit = max(0, budget // unit - work)
         raise TableBudgetError(
             f"landmark tables for {n_lm} landmarks on a {h} x {w} grid need about "
-            f"{need / 2**30:.2f} GiB ({need // 2 / 2**30:.2f} GiB of tables, built through a "
-            f"second copy), above the budget of {budget / 2**30:.2f} GiB; use fewer landmarks "
+            f"{need / 2**30:.2f} GiB ({unit * n_lm / 2**30:.2f} GiB of tables and "
+            f"{unit * work / 2**30:.2f} GiB of working arrays on {workers} thread(s)), above "
+            f"the budget of {budget / 2**30:.2f} GiB; use fewer landmarks "
             f"(Landmarks.build(count=...); {fit} fit), the 'astar' planner (no tables), or "
             f"raise planners.Landmarks.budget_bytes"
         )

@@ -94,6 +94,16 @@ BAD: list[tuple[str, str]] = [
     # the top level
     ("", "COMMAND"),
     ("nope", "invalid choice"),
+    # mapf
+    ("mapf {missing} {scen}", "cannot read"),
+    ("mapf {map} {scen} --agents 0", "--agents must be a positive integer"),
+    ("mapf {map} {scen} --agents 100000 --out {tmp}/m", "fewer than --agents 100000"),
+    ("mapf {map} {scen} --time-limit -1 --out {tmp}/m", "time_limit must be a positive"),
+    ("mapf {map} {scen} --solver nope --out {tmp}/m", "unknown MAPF solver 'nope'"),
+    ("mapf {map} {scen} --seed -1 --out {tmp}/m", "seed must be a non-negative int"),
+    ("mapf {map} {scen} --out {file}", "File exists"),
+    ("mapf {map} {other_scen} --agents 5 --out {tmp}/m", "is for a 161 x 63 map"),
+    ("mapf {file} {scen} --out {tmp}/m", "bad header line"),
 ]
 
 
@@ -106,7 +116,7 @@ def _png_header(width: int, height: int) -> bytes:
 
 
 @pytest.fixture(scope="module")
-def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
+def files(tmp_path_factory: pytest.TempPathFactory, movingai_dir: Path) -> dict[str, str]:
     d = tmp_path_factory.mktemp("cli_bad")
     (d / "file").write_text("not a folder\n")
     (d / "bomb.png").write_bytes(_png_header(100_000, 100_000))
@@ -116,8 +126,12 @@ def files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, str]:
     occ[:, 30] = True
     save_map(occ, d / "wall.yaml", resolution=0.1, origin=(0.0, 0.0))
     (d / "empty.jsonl").write_text("")
+    data = movingai_dir
     return {"file": str(d / "file"), "bomb": str(d / "bomb.yaml"), "wall": str(d / "wall.yaml"),
-            "missing": str(d / "missing.yaml"), "empty": str(d / "empty.jsonl")}
+            "missing": str(d / "missing.yaml"), "empty": str(d / "empty.jsonl"),
+            "map": str(data / "room-32-32-4.map"),
+            "scen": str(data / "room-32-32-4-random-1.scen"),
+            "other_scen": str(data / "warehouse-10-20-10-2-1-random-1.scen")}
 
 
 @pytest.mark.parametrize("line, expected", BAD, ids=[b[0] or "(none)" for b in BAD])

@@ -28,22 +28,25 @@ def _two_rooms() -> Costmap:
 
 
 def test_budget_is_checked_before_building() -> None:
-    """The issue's 5000 x 5000 map needs 2 x 3.2 GB; here a 1500 x 1500 one against a
-    smaller budget, the same check."""
+    """The issue's 5000 x 5000 map needs 3.2 GB of tables; here a 1500 x 1500 one against
+    a smaller budget, the same check. The estimate: 8 B per cell for each landmark's table
+    column, and for 2 + 6 per thread working arrays (2 threads here: 14)."""
     cm = Costmap.from_occupancy(np.zeros((1500, 1500), bool))
     t0 = time.perf_counter()
     with pytest.raises(TableBudgetError) as e:
-        Landmarks.build(cm, count=16, budget_bytes=256 * 2**20)
+        Landmarks.build(cm, count=16, budget_bytes=384 * 2**20, threads=2)
     assert time.perf_counter() - t0 < 1.0  # refused, not built
     msg = str(e.value)
-    assert "16 landmarks on a 1500 x 1500 grid need about 0.54 GiB" in msg
-    assert "budget of 0.25 GiB" in msg and "fewer landmarks" in msg and "'astar'" in msg
-    assert "7 fit" in msg
+    # 8 x 2.25e6 x (16 + 14) bytes = 0.503 GiB: 0.27 GiB of tables, 0.23 GiB working
+    assert "16 landmarks on a 1500 x 1500 grid need about 0.50 GiB" in msg
+    assert "0.27 GiB of tables and 0.23 GiB of working arrays on 2 thread(s)" in msg
+    assert "budget of 0.38 GiB" in msg and "fewer landmarks" in msg and "'astar'" in msg
+    assert "8 fit" in msg  # 384 MiB / 18 MB = 22 units, less 14 working
     small = Costmap.from_occupancy(np.zeros((50, 80), bool))
-    need = 2 * 8 * 50 * 80 * 5  # the estimate: fields and table, 8 bytes a value
-    assert Landmarks.build(small, count=5, budget_bytes=need).count == 5  # at the budget
+    need = 8 * 50 * 80 * (5 + 14)
+    assert Landmarks.build(small, count=5, budget_bytes=need, threads=2).count == 5
     with pytest.raises(TableBudgetError, match="4 fit"):
-        Landmarks.build(small, count=5, budget_bytes=need - 1)
+        Landmarks.build(small, count=5, budget_bytes=need - 1, threads=2)
 
 
 def test_the_default_planner_names_the_budget(monkeypatch: pytest.MonkeyPatch) -> None:
