@@ -17,6 +17,7 @@ same graph, timed in the same run, for the speed-up.
 
 from __future__ import annotations
 
+import sys
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -81,8 +82,16 @@ def maze_occupancy(rows: int = 12, cols: int = 20, cell: int = 50, wall: int = 6
     return occ
 
 
+def pair_distance(costmap: Costmap, model: CostModel, metres: float = MIN_DISTANCE) -> float:
+    """``metres`` in cells, or half the diagonal of the main free region's bounding box where
+    that is shorter (a small map, or a small floor inside a large image)."""
+    rows, cols = np.nonzero(main_region(costmap, model) & (costmap.costs == 0))
+    extent = float(np.hypot(rows.max() - rows.min() + 1, cols.max() - cols.min() + 1))
+    return min(metres / costmap.resolution, 0.5 * extent)
+
+
 def _ours(name: str, costmap: Costmap, uniform: bool = True) -> Iterator[SuiteMap]:
-    min_cells = min(MIN_DISTANCE / costmap.resolution, 0.5 * float(np.hypot(*costmap.shape)))
+    min_cells = pair_distance(costmap, CostModel.thesis())
     yield SuiteMap(f"{name} [thesis]", costmap, CostModel.thesis(), min_cells)
     if uniform:
         yield SuiteMap(f"{name} [uniform]", costmap, CostModel.uniform(), min_cells)
@@ -109,7 +118,7 @@ def suite_maps(quick: bool = False) -> Iterator[Callable[[], list[SuiteMap]]]:
             occ = planners.movingai.read_map(DATA / f"{name}.map")
             cm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
             return [SuiteMap(f"{name} [uniform]", cm, CostModel.uniform(),
-                             0.5 * float(np.hypot(*occ.shape)))]
+                             pair_distance(cm, CostModel.uniform(), np.inf))]
         return build
 
     def ros(name: str) -> Callable[[], list[SuiteMap]]:
@@ -231,12 +240,14 @@ def targets(f: MapFigures) -> dict[str, bool]:
 
 
 def run_suite(quick: bool = False, repeats: int = 3) -> list[MapFigures]:
+    """Every map's figures; each map's row goes to stderr as soon as it is measured."""
     builders = list(suite_maps(quick))
     figures: list[MapFigures] = []
     with tqdm(total=len(builders), desc="planner suite", leave=False) as bar:
         for build in builders:
             for sm in build():
                 figures.append(measure(sm, repeats))
+                bar.write("| " + " | ".join(row(figures[-1])) + " |", file=sys.stderr)
             bar.update(1)
     return figures
 

@@ -104,10 +104,15 @@ def random_pairs(
         main = main_region(cm, model)
     cells = np.argwhere(main & (cm.costs == 0))
     out = []
-    while len(out) < count:
+    tries = 0
+    while len(out) < count and tries < 1000 * count:
+        tries += 1
         a, b = cells[rng.integers(len(cells), size=2)]
         if np.hypot(*(a - b).astype(float)) >= min_cells:
             out.append(((int(a[0]), int(a[1])), (int(b[0]), int(b[1]))))
+    if len(out) < count:
+        raise ValueError(f"found {len(out)} of {count} pairs {min_cells:g} cells apart "
+                         f"in {tries} tries")
     return out
 
 
