@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 import planners
+import warehouses
 
 __all__ = ["MAP_KNOWLEDGE", "EnvConfig", "ObservationMode"]
 
@@ -164,6 +165,24 @@ class EnvConfig:
                 f"robot_radius {self.robot_radius} m is below the grid resolution "
                 f"{self.resolution} m; use a finer resolution"
             )
+        self._check_grid_size()
+
+    def _check_grid_size(self) -> None:
+        """A generated floor's grid at ``resolution`` within warehouses' cell limit, checked
+        here rather than at the first reset (a loaded map or costmap brings its own grid)."""
+        layout = self.layout
+        if isinstance(layout, warehouses.Layout):
+            width, height = layout.width, layout.height
+        elif isinstance(layout, str) and layout in warehouses.LAYOUT_NAMES:
+            params = dict(self.layout_params or {})
+            if "width" in params and "height" in params:
+                width, height = params["width"], params["height"]
+            else:
+                floor = warehouses.generate(layout, seed=0, **params)
+                width, height = floor.width, floor.height
+        else:
+            return
+        warehouses.grid_shape(width, height, self.resolution)  # raises past the limit
 
     @property
     def navigated(self) -> bool:

@@ -13,6 +13,7 @@ from .export import ExportedMap, export_layout
 from .generators import LAYOUT_NAMES, generate
 from .layout import Layout, Place, PlaceKind, Shelf, ShelfKind
 from .preview import render, save_preview
+from .raster import grid_shape
 from .rosmap import MapFormatError, RosMap, load_map, load_movingai, save_map
 from .sampling import free_regions, sample_start_goal
 
@@ -29,6 +30,7 @@ __all__ = [
     "export_layout",
     "free_regions",
     "generate",
+    "grid_shape",
     "load_map",
     "load_movingai",
     "render",

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import mlb_nav_env
+import warehouses
 
 
 @pytest.mark.parametrize("bad", [np.array([0.5 + 1j, 0]), np.array(["0.5", "0"]), ["0.5", "0"],
@@ -41,12 +42,17 @@ def test_complex_and_text_points_are_refused(make_env, point: object) -> None:
         env.reset(seed=0, options={"start": point, "goal": (10.0, 10.0)})
 
 
-def test_a_too_fine_resolution_fails_at_once_with_the_limit(make_env) -> None:
-    env = make_env(layout="thesis", resolution=0.001, robot_radius=0.3)
+@pytest.mark.parametrize(("kwargs", "cells"), [
+    ({"layout": "thesis"}, r"1\.5e\+09"),
+    ({"layout": "random"}, r"1\.5e\+09"),
+    ({"layout": "random", "layout_params": {"width": 100.0, "height": 60.0}}, r"6e\+09"),
+    ({"layout": warehouses.generate("open")}, r"[0-9.e+]+"),
+])
+def test_a_too_fine_resolution_fails_in_the_constructor(kwargs, cells: str) -> None:
     t0 = time.perf_counter()
-    with pytest.raises(ValueError, match=r"1\.5e\+09 cells, above the limit of 100,000,000"):
-        env.reset(seed=0)
-    assert time.perf_counter() - t0 < 5.0  # it was 23 s into the reset
+    with pytest.raises(ValueError, match=cells + r" cells, above the limit of 100,000,000"):
+        gym.make(mlb_nav_env.ENV_ID, resolution=0.001, robot_radius=0.3, **kwargs)
+    assert time.perf_counter() - t0 < 1.0  # it was 23 s into the first reset
 
 
 def test_the_env_pickles_and_goes_on_identically() -> None:
