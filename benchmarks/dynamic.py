@@ -6,11 +6,11 @@ hour on two cores). ``--episodes``, ``--agents``, ``--knowledge``, ``--layout`` 
 ``--resolution`` shrink or move it; ``--quick`` is a smoke run.
 
 Every episode is ``MLBWarehouseDynamic-v0`` (4 pallets, 32 lidar rays) driven by the
-scripted :class:`mlb_nav_env.PurePursuit`, with the reset seeds 0..N-1: every setting
-meets the same layouts, trips, pallets and agent routes. The settings are the scripted
-controller without replanning (it follows its first MLB A* plan) and with replanning
-(the navigation stack, ``replan_period`` 1 s and whenever the path ahead is blocked) on
-each planner: Dijkstra, A*, bidirectional A*, MLB A* and D* Lite.
+scripted :class:`mlb_nav_env.PurePursuit`, with the reset seeds S..S+N-1 (``--seed S``,
+default 0): every setting meets the same layouts, trips, pallets and agent routes. The
+settings are the scripted controller without replanning (it follows its first MLB A*
+plan) and with replanning (the navigation stack, ``replan_period`` 1 s and whenever the
+path ahead is blocked) on each planner: Dijkstra, A*, bidirectional A*, MLB A* and D* Lite.
 
 Reported per setting: success rate, collision rate (and how many with an agent), mean
 time to goal of the successful episodes, replans per episode, and the median and 95th
@@ -130,9 +130,10 @@ def run_task(task: tuple[int, str, str, int, int, dict[str, Any]]) -> Cell:
 
 
 def run(agents: tuple[int, ...], knowledge: tuple[str, ...], settings: tuple[str, ...],
-        episodes: int, env_kw: dict[str, Any], workers: int) -> list[Cell]:
-    """Every (agents, knowledge, setting) over ``episodes`` seeds, in ``workers`` processes."""
-    tasks = [(a, k, s, first, min(_CHUNK, episodes - first), env_kw)
+        episodes: int, env_kw: dict[str, Any], workers: int, seed: int = 0) -> list[Cell]:
+    """Every (agents, knowledge, setting) over the ``episodes`` seeds ``seed``,
+    ``seed + 1``, ..., in ``workers`` processes."""
+    tasks = [(a, k, s, seed + first, min(_CHUNK, episodes - first), env_kw)
              for a in agents for k in knowledge for s in settings
              for first in range(0, episodes, _CHUNK)]
     cells = {(a, k, s): Cell(a, k, s) for a in agents for k in knowledge for s in settings}
@@ -217,6 +218,8 @@ def print_tables(cells: list[Cell]) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=200)
+    ap.add_argument("--seed", type=int, default=0,
+                    help="reset seed of the first episode (the episodes are seed..seed+N-1)")
     ap.add_argument("--agents", type=int, nargs="+", default=list(AGENTS))
     ap.add_argument("--knowledge", nargs="+", default=list(KNOWLEDGE), choices=KNOWLEDGE)
     ap.add_argument("--settings", nargs="+", default=[s[0] for s in SETTINGS],
@@ -234,15 +237,18 @@ def main(argv: list[str] | None = None) -> int:
         cells = [Cell(**c) for c in data["cells"]]
         print_tables(cells)
         return 0
+    if args.seed < 0 or args.episodes < 1 or args.workers < 1:
+        ap.error("--seed must be >= 0, --episodes and --workers >= 1")
     if args.quick:
         args.episodes, args.agents, args.knowledge = 4, [10], ["static_only"]
     env_kw = {"layout": args.layout, "resolution": args.resolution}
     t0 = time.perf_counter()
     cells = run(tuple(args.agents), tuple(args.knowledge), tuple(args.settings),
-                args.episodes, env_kw, args.workers)
+                args.episodes, env_kw, args.workers, args.seed)
     wall = time.perf_counter() - t0
     print(f"MLBWarehouseDynamic-v0, layout {args.layout!r} at {args.resolution} m/cell, "
-          f"{args.episodes} episodes per row (seeds 0..{args.episodes - 1}), {wall:.0f} s\n")
+          f"{args.episodes} episodes per row (seeds {args.seed}.."
+          f"{args.seed + args.episodes - 1}), {wall:.0f} s\n")
     print_tables(cells)
     if args.out:
         path = Path(args.out)

@@ -41,6 +41,11 @@ class EpisodeRecord:
     reference_length: float
     planning_time: float
     episode_return: float
+    #: The navigation stack's figures (the dynamic env; 0 and () in the static env):
+    #: replans after the first plan, failed replans, and each replan's time [s].
+    replans: int = 0
+    failed_replans: int = 0
+    replan_times: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -58,6 +63,9 @@ class AgentSummary:
     reference_length: float
     planning_median: float
     planning_p95: float
+    replans_mean: float = math.nan
+    replan_median: float = math.nan
+    replan_p95: float = math.nan
 
     @property
     def success_rate(self) -> float:
@@ -80,6 +88,7 @@ class EvalReport:
         rs = self.of(agent)
         ok = [r for r in rs if r.success]
         plan = [r.planning_time for r in rs]
+        replan = [t for r in rs for t in r.replan_times]
         return AgentSummary(
             agent, len(rs), len(ok), sum(r.collision for r in rs), sum(r.timeout for r in rs),
             float(np.mean([r.episode_time for r in rs])) if rs else math.nan,
@@ -87,7 +96,15 @@ class EvalReport:
             float(np.mean([r.driven_length for r in ok])) if ok else math.nan,
             float(np.mean([r.reference_length for r in ok])) if ok else math.nan,
             float(np.median(plan)) if plan else math.nan,
-            float(np.percentile(plan, 95)) if plan else math.nan)
+            float(np.percentile(plan, 95)) if plan else math.nan,
+            float(np.mean([r.replans for r in rs])) if rs else math.nan,
+            float(np.median(replan)) if replan else math.nan,
+            float(np.percentile(replan, 95)) if replan else math.nan)
+
+    @property
+    def navigated(self) -> bool:
+        """Did any episode replan (the dynamic env with replanning)?"""
+        return any(r.replans or r.failed_replans for r in self.records)
 
     def summaries(self) -> list[AgentSummary]:
         return [self.summary(a) for a in self.agents]
@@ -132,6 +149,7 @@ def _run_task(task: _Task) -> list[EpisodeRecord]:
     else:
         policy = mlb_nav_env.PurePursuit.for_env(env)
     world = env.unwrapped.world
+    nav = env.unwrapped.navigator
     dt = env.unwrapped.config.dt
     out = []
     try:
@@ -154,7 +172,9 @@ def _run_task(task: _Task) -> list[EpisodeRecord]:
                 task.agent, task.planner, int(seed), str(info["layout"]),
                 bool(last["is_success"]), bool(last["collision"]),
                 bool(truncated and not terminated), steps, steps * dt, driven,
-                float(info["path_length"]), float(info["planning_time"]), total))
+                float(info["path_length"]), float(info["planning_time"]), total,
+                *((nav.stats.replans, nav.stats.failed, tuple(nav.stats.times))
+                  if nav is not None else ())))
     finally:
         env.close()
     return out
@@ -240,9 +260,18 @@ def markdown_table(report: EvalReport) -> str:
                      "" if math.isnan(ratio) or s.agent == scripted else f"{ratio:.1%}",
                      f"{s.driven_length:.1f} / {s.reference_length:.1f}",
                      f"{s.planning_median * 1e3:.2f}", f"{s.planning_p95 * 1e3:.2f}"])
-    return markdown(["agent", "success", "collisions", "time-outs", "mean episode s",
-                     "mean time to goal s", f"time to goal vs {scripted} (paired)",
-                     "driven / reference m", "planning median ms", "planning p95 ms"], rows)
+        if report.navigated:
+            rows[-1] += [f"{s.replans_mean:.1f}", _ms(s.replan_median), _ms(s.replan_p95)]
+    header = ["agent", "success", "collisions", "time-outs", "mean episode s",
+              "mean time to goal s", f"time to goal vs {scripted} (paired)",
+              "driven / reference m", "planning median ms", "planning p95 ms"]
+    if report.navigated:
+        header += ["replans / ep", "replan median ms", "replan p95 ms"]
+    return markdown(header, rows)
+
+
+def _ms(seconds: float) -> str:
+    return "-" if math.isnan(seconds) else f"{seconds * 1e3:.2f}"
 
 
 def save_outputs(report: EvalReport, out: str | Path) -> list[Path]:
@@ -255,8 +284,9 @@ def save_outputs(report: EvalReport, out: str | Path) -> list[Path]:
 
     folder = out_dir(out)
     header = list(asdict(report.records[0]))
-    csv = write_csv(folder / "eval.csv", header,
-                    [list(asdict(r).values()) for r in report.records])
+    rows = [[";".join(f"{t:.6f}" for t in v) if isinstance(v, tuple) else v
+             for v in asdict(r).values()] for r in report.records]
+    csv = write_csv(folder / "eval.csv", header, rows)
     md = folder / "eval.md"
     md.write_text(markdown_table(report) + "\n")
     sums = report.summaries()

@@ -74,6 +74,8 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--knowledge", default="static_only",
                    choices=("full", "static_only", "partial"),
                    help="map_knowledge with --dynamic (default static_only)")
+    p.add_argument("--agents", type=int, default=None, metavar="N",
+                   help="moving agents with --dynamic (default: the env's 10)")
     p.add_argument("--frame-every", type=int, default=2, help="keep every n-th frame")
     p.add_argument("--size", type=int, nargs=2, default=[750, 450], metavar=("W", "H"))
     p.add_argument("--out", default="out")
@@ -83,8 +85,12 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
 
 def _cmd_record(args: argparse.Namespace) -> int:
     query = None if args.query.lower() == "none" else args.query
-    dynamic = {"env_id": DYNAMIC_ENV_ID,
-               "env_kwargs": {"map_knowledge": args.knowledge}} if args.dynamic else {}
+    if args.agents is not None and (not args.dynamic or args.agents < 0):
+        raise ValueError(f"--agents needs --dynamic and a number >= 0, got {args.agents}")
+    dyn_kwargs: dict[str, Any] = {"map_knowledge": args.knowledge}
+    if args.agents is not None:
+        dyn_kwargs["dynamic_obstacles"] = args.agents
+    dynamic = {"env_id": DYNAMIC_ENV_ID, "env_kwargs": dyn_kwargs} if args.dynamic else {}
     path, ep = record_episode(Path(args.out) / args.name, policy_path=args.policy,
                               layout=args.layout, query=query, seed=args.seed,
                               frame_every=args.frame_every, render_size=tuple(args.size),

@@ -22,3 +22,30 @@ def test_record_scripted(tmp_path, capsys):
     assert "goal after" in capsys.readouterr().out
     gif = Image.open(tmp_path / "episode.gif")
     assert gif.size == (200, 150) and gif.n_frames > 3
+
+
+
+def test_record_dynamic_with_a_number_of_agents(tmp_path, capsys, monkeypatch):
+    import mlb_nav_env
+
+    seen = []
+    rollout = mlb_nav_env.rollout
+
+    def spy(env, *a, **kw):
+        ep = rollout(env, *a, **kw)
+        seen.append((len(env.unwrapped.world.agents), env.unwrapped.config.dynamic_obstacles))
+        return ep
+
+    monkeypatch.setattr(mlb_nav_env, "rollout", spy)
+    assert main(["record", "--scripted", "--dynamic", "--agents", "3", "--layout", "open",
+                 "--query", "none", "--seed", "2", "--frame-every", "20", "--size", "200",
+                 "150", "--out", str(tmp_path), "--name", "dyn.gif"]) == 0
+    assert seen == [(3, 3)] and Image.open(tmp_path / "dyn.gif").n_frames >= 2
+
+
+def test_record_refuses_agents_without_dynamic(tmp_path, capsys):
+    import pytest
+
+    with pytest.raises(SystemExit):
+        main(["record", "--scripted", "--agents", "3", "--out", str(tmp_path)])
+    assert "--agents needs --dynamic" in capsys.readouterr().err

@@ -57,3 +57,22 @@ def test_bad_input():
         evaluate_planners(["nope"], episodes=1)
     with pytest.raises(ValueError, match="episodes"):
         evaluate_planners(["astar"], episodes=0)
+
+
+def test_dynamic_env_reports_replans_and_their_times(tmp_path, capsys):
+    code = main(["eval", "--planners", "mlb_astar", "--episodes", "1", "--seed", "3",
+                 "--layout", "open", "--workers", "1", "--out", str(tmp_path),
+                 "--env-arg", "dynamic_obstacles=3", "--env-arg", "pallets=2",
+                 "--env-arg", "replanning=true", "--env-arg", "map_knowledge=partial"])
+    assert code == 0
+    out = capsys.readouterr().out
+    assert "replans / ep" in out and "replan median ms" in out and "replan p95 ms" in out
+    with (tmp_path / "eval.csv").open() as f:
+        row = next(csv.DictReader(f))
+    times = [float(t) for t in row["replan_times"].split(";") if t]
+    assert int(row["replans"]) == len(times) > 0 and all(t > 0 for t in times)
+
+
+def test_static_env_reports_no_replanning_columns():
+    rep = evaluate_planners(["mlb_astar"], episodes=1, env_kwargs={"layout": "open"})
+    assert not rep.navigated and rep.records[0].replans == 0

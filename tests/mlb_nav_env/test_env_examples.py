@@ -52,7 +52,9 @@ def test_dynamic_warehouse_example(tmp_path):
 def test_dynamic_benchmark_smoke_run(tmp_path):
     out_json = tmp_path / "dyn.json"
     out = run("-m", "benchmarks.dynamic", "--episodes", "1", "--agents", "3", "--knowledge",
-              "partial", "--workers", "1", "--layout", "open", "--out", str(out_json))
+              "partial", "--workers", "1", "--layout", "open", "--seed", "7",
+              "--out", str(out_json))
+    assert "seeds 7..7" in out
     for setting in ("no replanning", "dijkstra", "astar", "bidirectional_astar",
                     "mlb_astar", "dstar_lite"):
         assert f"| 3 | partial | {setting} | 1 |" in out
