@@ -34,6 +34,7 @@ import numpy as np
 from tqdm import tqdm
 
 from benchmarks._report import check, markdown
+from mlb_nav_env.navigation import RECOVERIES
 
 AGENTS = (0, 5, 10, 20)
 KNOWLEDGE = ("full", "static_only", "partial")
@@ -65,8 +66,12 @@ class Cell:
     replans: list[int] = field(default_factory=list)
     failed_replans: int = 0
     replan_seconds: list[float] = field(default_factory=list)
+    #: Recovery behaviours run, by name (clear, rotate, backup, wait), over the episodes.
+    recoveries: dict[str, int] = field(default_factory=dict)
 
     def add(self, other: Cell) -> None:
+        for name, n in other.recoveries.items():
+            self.recoveries[name] = self.recoveries.get(name, 0) + n
         for name in ("episodes", "success", "collisions", "agent_collisions", "truncated",
                      "failed_replans"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
@@ -85,25 +90,31 @@ class Cell:
             f"{np.mean(self.replans):.1f}" if self.replans else "-",
             f"{np.median(t):.2f}" if len(t) else "-",
             f"{np.percentile(t, 95):.2f}" if len(t) else "-",
+            f"{100 * self.truncated / n:.1f} %",
+            " / ".join(f"{self.recoveries.get(k, 0) / n:.2f}" for k in RECOVERIES),
         ]
 
 
 HEADER = ["agents", "knowledge", "controller", "episodes", "success", "collisions (agent)",
-          "time to goal [s]", "replans / ep", "replan median [ms]", "replan p95 [ms]"]
+          "time to goal [s]", "replans / ep", "replan median [ms]", "replan p95 [ms]",
+          "time-outs", "recoveries / ep: clear / rotate / backup / wait"]
 
 
-def run_task(task: tuple[int, str, str, int, int, dict[str, Any]]) -> Cell:
-    """Run the episodes ``seeds`` of one setting (in a worker process)."""
+def run_task(task: tuple) -> Cell:
+    """Run the episodes ``first .. first + count - 1`` of one setting (in a worker
+    process); ``task`` is (agents, knowledge, setting, first, count, env_kw), and
+    optionally keyword arguments of the controller."""
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
     import gymnasium as gym
 
     import mlb_nav_env
 
-    agents, knowledge, setting, first, count, env_kw = task
+    agents, knowledge, setting, first, count, env_kw = task[:6]
+    policy_kw = task[6] if len(task) > 6 else {}
     _, planner, replanning = next(s for s in SETTINGS if s[0] == setting)
     env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
                    map_knowledge=knowledge, replanning=replanning, planner=planner, **env_kw)
-    policy = mlb_nav_env.PurePursuit.for_env(env)
+    policy = mlb_nav_env.PurePursuit.for_env(env, **policy_kw)
     nav = env.unwrapped.navigator
     dt = env.unwrapped.config.dt
     out = Cell(agents, knowledge, setting)
@@ -125,6 +136,8 @@ def run_task(task: tuple[int, str, str, int, int, dict[str, Any]]) -> Cell:
         out.replans.append(nav.stats.replans)
         out.failed_replans += nav.stats.failed
         out.replan_seconds += nav.stats.times
+        for name, n in nav.stats.recoveries.items():
+            out.recoveries[name] = out.recoveries.get(name, 0) + n
     env.close()
     return out
 

@@ -333,7 +333,8 @@ def start(st, pr, occ, clearance, pts, arc, rays, obs, ranges, agents):  # pragm
 def step(st, act, pr, occ, clearance, pts, arc, rays, obs, ranges, terms, agents, rpts,
          rpause):  # pragma: no cover - compiled
     """One control period: returns RUNNING, ARRIVED, COLLIDED or BAD_ACTION (a non-finite
-    action; nothing is changed then). Actions are clipped to [-1, 1]. The agents move
+    action; nothing is changed then). Actions are clipped to [-1, 1]; a third element of
+    ``act``, when present, is a reverse speed [m/s] taken off the commanded one. The agents move
     first (seeing the robot where it was), then the robot."""
     a0 = act[0]
     a1 = act[1]
@@ -346,6 +347,8 @@ def step(st, act, pr, occ, clearance, pts, arc, rays, obs, ranges, terms, agents
         move_agents(agents, rpts, rpause, st[S_X], st[S_Y], pr[P_RADIUS], dt)
     # Speed and turn rate follow the command within the acceleration limits.
     v_cmd = 0.5 * (a0 + 1.0) * pr[P_VMAX]
+    if act.shape[0] > 2:  # a reverse speed [m/s] (the navigation stack backing up)
+        v_cmd -= act[2]
     w_cmd = a1 * pr[P_WMAX]
     dv_max = pr[P_ACC] * dt
     dw_max = pr[P_ANG_ACC] * dt

@@ -50,7 +50,7 @@ _POSITIVE = (
 _NON_NEGATIVE = (
     "inflation_radius", "smoothing_threshold", "min_goal_distance",
     "progress_reward", "cross_track_penalty", "time_penalty", "goal_reward", "collision_penalty",
-    "replan_period", "obstacle_margin",
+    "replan_period", "obstacle_margin", "mark_persistence", "recovery_timeout",
 )
 #: Values of ``map_knowledge``.
 MAP_KNOWLEDGE = ("full", "static_only", "partial")
@@ -114,6 +114,9 @@ class EnvConfig:
     replan_period: float = 1.0  # [s] between periodic replans; 0: only when blocked
     replan_horizon: float = 5.0  # [m] of path ahead checked for new obstacles
     obstacle_margin: float = 0.2  # [m] kept beyond the inscribed radius from added obstacles
+    mark_persistence: float = 5.0  # [s] a lidar mark unseen this long is cleared; 0: never
+    recovery: bool = True  # with replanning: clear, rotate, back up, wait when stuck
+    recovery_timeout: float = 5.0  # [s] without progress (or failing replans) before one
     # Rendering.
     render_size: tuple[int, int] = (1000, 600)  # [px] (width, height) of a frame
 
@@ -135,6 +138,9 @@ class EnvConfig:
         if not isinstance(self.replanning, (bool, np.bool_)):
             raise ValueError(f"replanning must be True or False, got {self.replanning!r}")
         object.__setattr__(self, "replanning", bool(self.replanning))
+        if not isinstance(self.recovery, (bool, np.bool_)):
+            raise ValueError(f"recovery must be True or False, got {self.recovery!r}")
+        object.__setattr__(self, "recovery", bool(self.recovery))
         if self.lidar_fov > 2.0 * math.pi + 1e-9:
             raise ValueError(f"lidar_fov must be <= 2 pi rad, got {self.lidar_fov!r}")
         names = (*planners.PLANNERS, *INCREMENTAL_PLANNERS)

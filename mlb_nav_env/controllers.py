@@ -51,6 +51,16 @@ class PurePursuit:
         stops and turns on the spot only; before, it drives at most the speed from which
         it can brake to a stop by then. 0 (the default) turns this off; :meth:`for_env`
         sets 0.4 m in the dynamic env (``config.navigated``).
+    safe : bool
+        Check each command before giving it (on in the dynamic env): the motion it
+        starts, one period at the command and then braking to a stop at full deceleration
+        while still turning, must keep the robot's disc ``safety_margin`` clear of every
+        lidar hit (taken as standing still), or at least not bring it closer to one than
+        it is. Else it tries slower speeds, then straighter and opposite turns, then
+        stopping (braking straight, or turning on the spot); of none is safe, the one that
+        keeps the most clearance.
+    safety_margin : float
+        [m] clearance kept between the robot's disc and the lidar hits by ``safe``.
 
     Examples
     --------
@@ -74,6 +84,8 @@ class PurePursuit:
     goal_gain: float = 1.2
     min_speed: float = 0.15
     stop_distance: float = 0.0
+    safe: bool = False
+    safety_margin: float = 0.05
 
     @classmethod
     def for_env(cls, env: Any, **params: Any) -> PurePursuit:
@@ -82,6 +94,7 @@ class PurePursuit:
         cfg = env.unwrapped.config
         if cfg.navigated:
             params.setdefault("stop_distance", 0.4)
+            params.setdefault("safe", True)
         return cls(cfg, **params)
 
     def __post_init__(self) -> None:
@@ -109,14 +122,14 @@ class PurePursuit:
         if isinstance(obs, dict):
             wp = np.asarray(obs["waypoints"], dtype=np.float64).reshape(k, 2)
             lidar = np.asarray(obs["lidar"], dtype=np.float64)
-            speed = float(obs["velocity"][0])
+            speed, turn = (float(u) for u in obs["velocity"][:2])
             goal = np.asarray(obs["goal"], dtype=np.float64)
         else:
             o = np.asarray(obs, dtype=np.float64)
             wp = o[: 2 * k].reshape(k, 2)
             lidar = o[2 * k : 2 * k + cfg.n_rays]
             base = 2 * k + cfg.n_rays
-            speed = o[base]
+            speed, turn = o[base], o[base + 1]
             goal = o[base + 2 : base + 4]
         wp = wp * (k * cfg.waypoint_spacing + cfg.cross_track_range)
         v_now = speed * cfg.max_speed
@@ -154,8 +167,71 @@ class PurePursuit:
             if abs(w) > cfg.max_turn_rate:
                 w = math.copysign(cfg.max_turn_rate, w)
                 v = cfg.max_turn_rate / abs(curvature)
+        if self.safe:
+            v, w = self._safe_command(v, w, v_now, turn * cfg.max_turn_rate, lidar)
         action = np.array([2.0 * v / cfg.max_speed - 1.0, w / cfg.max_turn_rate], np.float32)
         return np.clip(action, -1.0, 1.0)
+
+    def _clearance(self, v: float, w: float, v_now: float, w_now: float,
+                   pts: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Distance [m] between the robot's disc and the nearest of the points ``pts``
+        (robot frame) at every half period of the motion the command (v, w) starts: one
+        period at the command, then braking to a stop while turning at the same rate
+        (within the limits)."""
+        cfg = self.config
+        dt = cfg.dt
+        x = y = th = 0.0
+        speed, rate = v_now, w_now
+        poses = []
+        target = v
+        dv = cfg.max_acceleration * dt
+        dw = cfg.max_angular_acceleration * dt
+        for _ in range(math.ceil(cfg.max_speed / dv) + 2):
+            speed += min(max(target - speed, -dv), dv)
+            rate += min(max(w - rate, -dw), dw)
+            for f in (0.5, 1.0):  # the middle and the end of each period
+                t1 = th + rate * dt * f
+                if abs(rate) > 1e-9:
+                    px = x + speed / rate * (math.sin(t1) - math.sin(th))
+                    py = y - speed / rate * (math.cos(t1) - math.cos(th))
+                else:
+                    px = x + speed * dt * f * math.cos(th)
+                    py = y + speed * dt * f * math.sin(th)
+                poses.append((px, py))
+            x, y, th = px, py, t1
+            target = 0.0
+            if speed <= 1e-9:
+                break
+        p = np.asarray(poses)
+        d = np.sqrt(((p[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
+        return d - cfg.robot_radius
+
+    def _safe_command(self, v: float, w: float, v_now: float, w_now: float,
+                      lidar: NDArray[np.float64]) -> tuple[float, float]:
+        """(v, w), or the first safer command (see ``safe``); when none is safe, the one
+        that reaches the margin last (then: that cuts into it least)."""
+        cfg = self.config
+        hit = lidar < 1.0
+        if not hit.any():
+            return v, w
+        r = lidar[hit] * cfg.lidar_range
+        near = r < cfg.robot_radius + cfg.max_speed ** 2 / (2 * cfg.max_acceleration) + 0.5
+        if not near.any():
+            return v, w
+        pts = self._rays[hit][near] * r[near, None]
+        now = float(r[near].min()) - cfg.robot_radius
+        need = min(self.safety_margin, now - 1e-3)
+        best, best_key = (0.0, 0.0), (-1, -math.inf)
+        for cand in ((v, w), (0.5 * v, w), (0.25 * v, w), (v, 0.5 * w), (v, 0.0),
+                     (0.5 * v, 0.0), (v, -w), (0.0, w), (0.0, 0.0), (0.0, -w)):
+            c = self._clearance(cand[0], cand[1], v_now, w_now, pts)
+            bad = np.flatnonzero(c < need)
+            if len(bad) == 0:
+                return cand
+            key = (int(bad[0]), -float(np.maximum(need - c, 0.0).sum()))
+            if key > best_key:
+                best, best_key = cand, key
+        return best
 
     def predict(self, obs: Any, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> tuple[NDArray[np.float32], None]:

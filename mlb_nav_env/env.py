@@ -182,8 +182,16 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
       come from ``env.unwrapped.navigator`` (:class:`~mlb_nav_env.navigation.Navigator`):
       a local costmap the lidar keeps up to date and, with ``replanning``, new plans that
       replace the reference path (the look-ahead points follow; progress counts along the
-      new path). Step infos add ``replans`` and ``collided_with_agent``, the reset info
-      ``agents`` and ``pallets``; replanning times are in ``navigator.stats``.
+      new path). ``mark_persistence=5`` [s]: a lidar mark not seen again for this long
+      is cleared (0: never; the known map never is). ``recovery=True``,
+      ``recovery_timeout=5`` [s]: with replanning, a robot that made no progress for that
+      long, or whose replans fail, runs recovery behaviours in turn (clear the marks
+      beyond 2 m, rotate, back up, wait; see the Navigator), which drive it instead of
+      the action while they run. Step infos add ``replans``, ``collided_with_agent``,
+      ``recovery`` (the running behaviour, or "") and ``recovery_clear``,
+      ``recovery_rotate``, ``recovery_backup``, ``recovery_wait`` (how many times each ran),
+      the reset info ``agents`` and ``pallets``; replanning times are in
+      ``navigator.stats``.
 
     Scenes (costmaps, grids, landmark tables) are cached per process, so resets on a
     layout already seen do no preprocessing; ``env.unwrapped.preload()`` builds them all.
@@ -261,7 +269,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         self._static_info = {"path_length": path.length, "planner": path.planner,
                              "expansions": path.expansions}
         if self.navigator is not None:
-            self._static_info.update(replans=0, collided_with_agent=False)
+            self._static_info.update(replans=0, collided_with_agent=False, recovery="",
+                                     **_recovery_counts(self.navigator))
             self._sense()
         info = self._info(RUNNING, self.world.terms.tolist())
         info.update(planning_time=path.planning_time, preprocessing_time=path.preprocessing_time,
@@ -280,6 +289,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                 raise ResetNeeded("call reset() before step()")
             raise ResetNeeded("the episode has terminated; call reset() before step()")
         world = self.world
+        if self.navigator is not None:
+            world.override = self.navigator.command  # a recovery behaviour drives
         status = world.step(action)
         self._status = status
         self._steps += 1
@@ -377,8 +388,13 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
     def _sense(self) -> None:
         """Hand the navigator this step's sensing; follow its new plan, if it made one."""
         world = self.world
-        path = self.navigator.update(self._steps * self.config.dt, world.pose, world.ranges,
-                                     world.ray_angles, world.arc_length, world.agents)
+        nav = self.navigator
+        path = nav.update(self._steps * self.config.dt, world.pose, world.ranges,
+                          world.ray_angles, world.arc_length, world.agents)
+        info = self._static_info
+        if (info["recovery"] != nav.recovery
+                or info["recovery_clear"] != nav.stats.recoveries["clear"]):
+            info.update(recovery=nav.recovery, **_recovery_counts(nav))
         if path is None:
             return
         world.follow(path)
@@ -467,6 +483,11 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         raise RuntimeError(
             f"no connected start and goal found on {scene.name!r} in {_SAMPLE_TRIES} tries"
         )
+
+
+def _recovery_counts(nav: Navigator) -> dict[str, int]:
+    """``recovery_<name>``: how many times each recovery behaviour ran so far."""
+    return {f"recovery_{k}": v for k, v in nav.stats.recoveries.items()}
 
 
 def _point(name: str, value: Any) -> NDArray[np.float64]:

@@ -22,10 +22,17 @@ from numpy.typing import ArrayLike, NDArray
 import planners
 from planners.costmap import inflate
 
+from . import _nav_kernels as NK
 from .knowledge import inflation_of
 from .reference import reference_from_result
 
-__all__ = ["NAV_PLANNERS", "LocalCostmap", "NavStats", "Navigator"]
+__all__ = ["NAV_PLANNERS", "RECOVERIES", "LocalCostmap", "NavStats", "Navigator"]
+
+
+#: Steady lidar marks (on cells not seen free shortly before) last this many times the
+#: persistence of the marks of things that moved in.
+STEADY_FACTOR = 12.0
+_MOTION_WINDOW = 10.0  # [s] a cell seen free this recently and then hit: something moved in
 
 
 class LocalCostmap:
@@ -118,20 +125,60 @@ class LocalCostmap:
         reach_cells = max(float(self._added.radius),
                           self._added.inscribed_radius / self.resolution)
         self._reach = math.ceil(reach_cells) + 1
-        self._dynamic = np.zeros((0, 2), np.int64)
+        #: [s] how long a lidar mark lasts without being seen again (None: for good);
+        #: a mark on a cell the lidar saw free shortly before (something that moved in).
+        self.persistence: float | None = None
+        #: [s] the same for the other marks (obstacles that were there before the robot
+        #: looked: pallets, and agents first seen standing), by default
+        #: ``STEADY_FACTOR`` times :attr:`persistence`.
+        self.steady_persistence: float | None = None
+        h, w = self.known.shape
+        n = h * w
+        # Flat views and buffers of the compiled kernels (see _nav_kernels).
+        self._occ = self.occupancy.reshape(-1)
+        self._known = self.known.reshape(-1)
+        self._lidar = np.zeros(n, np.uint8)  # 1: a mark of the lidar (it can expire)
+        self._seen = np.zeros(n)  # [s] when each mark was last hit
+        self._free_seen = np.full(n, -np.inf)  # [s] when each cell was last seen free
+        self._tracked = np.zeros(n, np.uint8)
+        self._stamps = np.zeros(n, np.int64)
+        self._stamp = 0
+        self._marks_list = np.zeros(n, np.int64)
+        self._n_marks = 0
+        self._tracked_list = np.zeros(n, np.int64)
+        self._n_tracked = 0
+        self._marked = np.zeros(n, np.int64)
+        self._cleared = np.zeros(n, np.int64)
+        self._fast = self._added is not self.inflation  # the inscribed band, compiled
+        if self._fast:
+            self._cover = np.zeros(n, np.int32)
+            self._base_flat = np.ascontiguousarray(self._base).reshape(-1)
+            self._costs_flat = self._costs.reshape(-1)
+            self._off = NK.disc_offsets(self._added.inscribed_radius, self.resolution)
+            self._out_cells = np.zeros((n, 2), np.int64)
+            self._out_costs = np.zeros(n, np.uint8)
         extra = np.argwhere(self.known & ~self.occupancy)
         if len(extra):
-            self.occupancy[extra[:, 0], extra[:, 1]] = True
-            self._reinflate(extra, *self.known.shape)
+            self._occ[extra[:, 0] * w + extra[:, 1]] = True
+            self._apply(extra[:, 0] * w + extra[:, 1], np.zeros(0, np.int64))
 
     @property
     def costmap(self) -> planners.Costmap:
         """The costmap as it is now."""
         return self.replanner.costmap
 
+    @property
+    def marks(self) -> int:
+        """Lidar marks on the map now (obstacles it found beyond what is known)."""
+        return int(np.count_nonzero(self._lidar))
+
     def observe(self, pose: ArrayLike, ranges: ArrayLike, angles: ArrayLike,
-                max_range: float) -> int:
+                max_range: float, t: float = 0.0) -> int:
         """Fold one lidar scan in; return the number of cells whose occupancy changed.
+
+        Each hit marks its cell (and notes it seen at ``t``); the rays clear the marks
+        they pass through. With :attr:`persistence` set, marks not hit again for longer
+        than that are cleared too (the known map never is).
 
         Parameters
         ----------
@@ -143,29 +190,50 @@ class LocalCostmap:
             Ray angles relative to the heading [rad].
         max_range : float
             Lidar range [m].
+        t : float
+            Time of the scan [s] (for the marks' expiry).
         """
         x, y, th = (float(v) for v in np.asarray(pose, dtype=np.float64).reshape(3))
-        r = np.asarray(ranges, dtype=np.float64).ravel()
-        a = np.asarray(angles, dtype=np.float64).ravel() + th
+        r = np.ascontiguousarray(ranges, dtype=np.float64).ravel()
+        a = np.ascontiguousarray(angles, dtype=np.float64).ravel()
         if r.shape != a.shape:
             raise ValueError(f"ranges {r.shape} and angles {a.shape} differ in length")
-        if not (np.all(np.isfinite(r)) and np.isfinite(max_range) and max_range > 0):
+        if not (np.all(np.isfinite(r)) and math.isfinite(max_range) and max_range > 0):
             raise ValueError("ranges and max_range must be finite, max_range > 0")
-        dx, dy = np.cos(a), np.sin(a)
-        # Free: points every half cell along each ray, short of the hit by half a cell.
-        step = 0.5 * self.resolution
-        reach = np.minimum(r, max_range) - step
-        n = int(max(0.0, reach.max()) / step) + 1
-        t = np.arange(n) * step
-        ok = t[None, :] <= reach[:, None]
-        fx = x + dx[:, None] * t[None, :]
-        fy = y + dy[:, None] * t[None, :]
-        free = self._cells(fx[ok], fy[ok])
-        hits = r < max_range
-        # A hit lies on the obstacle's outline: a hundredth of a cell further is inside.
-        t_hit = r[hits] + 0.01 * self.resolution
-        hit = self._cells(x + dx[hits] * t_hit, y + dy[hits] * t_hit)
-        return self._change(hit, free)
+        h, w = self.known.shape
+        self._stamp += 1
+        nm, nc = NK.scan(x, y, th, r, a, float(max_range), self.resolution, self.origin[0],
+                         self.origin[1], h, w, self._occ, self._known, self._lidar,
+                         self._seen, self._free_seen, _MOTION_WINDOW, float(t),
+                         self._stamps, self._stamp, self._marked, self._cleared)
+        lst = self._marks_list
+        lst[self._n_marks : self._n_marks + nm] = self._marked[:nm]
+        self._n_marks += nm
+        if self.persistence is not None:
+            steady = (STEADY_FACTOR * self.persistence if self.steady_persistence is None
+                      else self.steady_persistence)
+            self._n_marks, nc = NK.expire(self._occ, self._lidar, self._seen, lst,
+                                          self._n_marks, float(t), float(self.persistence),
+                                          float(steady), 0.0, 0.0, -1.0, self.resolution,
+                                          self.origin[0],
+                                          self.origin[1], w, self._cleared, nc)
+        if nm == 0 and nc == 0:
+            return 0
+        self._apply(self._marked[:nm], self._cleared[:nc])
+        return nm + nc
+
+    def clear_beyond(self, xy: ArrayLike, radius: float) -> int:
+        """Clear every lidar mark farther than ``radius`` [m] from ``xy`` [m] (Nav2's
+        ClearCostmapExceptRegion); return how many were cleared."""
+        x, y = (float(v) for v in np.asarray(xy, dtype=np.float64).reshape(2))
+        w = self.known.shape[1]
+        self._n_marks, nc = NK.expire(self._occ, self._lidar, self._seen, self._marks_list,
+                                      self._n_marks, 0.0, -1.0, -1.0, x, y, float(radius),
+                                      self.resolution, self.origin[0], self.origin[1], w,
+                                      self._cleared, 0)
+        if nc:
+            self._apply(np.zeros(0, np.int64), self._cleared[:nc])
+        return int(nc)
 
     def track(self, cells: ArrayLike) -> int:
         """Make ``cells`` ((N, 2) row, col) the obstacles known from outside the lidar (the
@@ -173,34 +241,37 @@ class LocalCostmap:
         a later call leaves them out. Returns the number of cells that changed."""
         new = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
         w = self.occupancy.shape[1]
-        flat_new = np.unique(new[:, 0] * w + new[:, 1])
-        flat_old = self._dynamic[:, 0] * w + self._dynamic[:, 1]
-        gone = np.setdiff1d(flat_old, flat_new, assume_unique=True)
-        self._dynamic = np.stack(np.divmod(flat_new, w), axis=1)
-        return self._change(self._dynamic, np.stack(np.divmod(gone, w), axis=1))
-
-    def _change(self, marked: NDArray[np.int64], freed: NDArray[np.int64]) -> int:
-        """Mark ``marked``, clear the unknown-map cells of ``freed`` (marks win), re-inflate."""
-        h, w = self.occupancy.shape
-        occ = self.occupancy
-        cleared = freed[occ[freed[:, 0], freed[:, 1]] & ~self.known[freed[:, 0], freed[:, 1]]]
-        marked = marked[~occ[marked[:, 0], marked[:, 1]]]
-        if len(cleared) == 0 and len(marked) == 0:
+        self._stamp += 1
+        self._n_tracked, nm, nc = NK.track(
+            np.ascontiguousarray(new[:, 0] * w + new[:, 1]), self._occ, self._known,
+            self._tracked, self._tracked_list, self._n_tracked, self._stamps, self._stamp,
+            self._marked, self._cleared)
+        if nm == 0 and nc == 0:
             return 0
-        occ[cleared[:, 0], cleared[:, 1]] = False
-        occ[marked[:, 0], marked[:, 1]] = True
-        changed = np.concatenate([cleared, marked])
-        self._reinflate(changed, h, w)
-        return len(np.unique(changed[:, 0] * w + changed[:, 1]))
+        self._apply(self._marked[:nm], self._cleared[:nc])
+        return nm + nc
 
-    def _cells(self, xs: NDArray[np.float64], ys: NDArray[np.float64]) -> NDArray[np.int64]:
-        """Unique in-grid cells (row, col) of world points."""
+    def _apply(self, marked: NDArray[np.int64], cleared: NDArray[np.int64]) -> None:
+        """The occupancy of the flat cells ``marked`` and ``cleared`` changed: update the
+        costs around them and tell the replanner and the listeners."""
         h, w = self.occupancy.shape
-        rc = planners.world_to_cell(np.stack([xs, ys], axis=-1), self.resolution, self.origin)
-        rc = rc.reshape(-1, 2)
-        inside = (rc[:, 0] >= 0) & (rc[:, 0] < h) & (rc[:, 1] >= 0) & (rc[:, 1] < w)
-        flat = np.unique(rc[inside, 0] * w + rc[inside, 1])  # faster than unique(axis=0)
-        return np.stack(np.divmod(flat, w), axis=1)
+        if self._fast:
+            self._stamp += 1
+            n = NK.band_update(marked, len(marked), cleared, len(cleared), self._occ,
+                               self._base_flat, self._cover, self._costs_flat, *self._off,
+                               h, w, self._stamps, self._stamp, self._out_cells,
+                               self._out_costs)
+            if n == 0:
+                return
+            self._tell(self._out_cells[:n].copy(), self._out_costs[:n].copy())
+            return
+        flat = np.concatenate([marked, cleared])
+        self._reinflate(np.stack(np.divmod(flat, w), axis=1), h, w)
+
+    def _tell(self, cells: NDArray[np.int64], values: NDArray[np.uint8]) -> None:
+        self.replanner.update_cells(cells, values)
+        for listener in self.listeners:
+            listener.update_cells(cells, values)
 
     def _reinflate(self, changed: NDArray[np.int64], h: int, w: int) -> None:
         """Recompute the costs around ``changed``: one box around them all when they lie
@@ -219,11 +290,7 @@ class LocalCostmap:
         parts = [p for p in parts if p is not None]
         if not parts:
             return
-        cells = np.concatenate([p[0] for p in parts])
-        values = np.concatenate([p[1] for p in parts])
-        self.replanner.update_cells(cells, values)
-        for listener in self.listeners:
-            listener.update_cells(cells, values)
+        self._tell(np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
 
     def _reinflate_box(self, changed: NDArray[np.int64], h: int,
                        w: int) -> tuple[NDArray[np.int64], NDArray[np.uint8]] | None:
@@ -269,6 +336,16 @@ _START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looke
 _BLOCKED_INTERVAL = 0.3  # [s] at least between two replans for a blocked path
 _ONE_BOX = 96  # [cells] changes spread wider are re-inflated tile by tile
 _TILE = 64  # [cells]
+_PROGRESS_RADIUS = 0.5  # [m] the robot makes progress when it gets this far from where it was
+_FAILING = 2.0  # [s] of replans failing in a row that call for a recovery
+_CLEAR_RADIUS = 2.0  # [m] the first recovery keeps the marks within this of the robot
+_ROTATE = 2.1  # [s] the second turns on the spot this long (about half a turn at 1.5 rad/s)
+_BACKUP = 1.5  # [s] the third backs up this long at _BACKUP_SPEED
+_BACKUP_SPEED = 0.2  # [m/s]
+_BACKUP_ROOM = 0.5  # [m] of lidar range behind needed beyond the robot's radius to back up
+_WAIT = 3.0  # [s] the fourth stands still this long
+#: The recovery behaviours, in the order they are tried (then again from the first).
+RECOVERIES = ("clear", "rotate", "backup", "wait")
 
 
 @dataclass
@@ -293,6 +370,10 @@ class NavStats:
     blocked: int = 0
     failed: int = 0
     times: list[float] = field(default_factory=list)
+    #: Recovery behaviours started, by name (see :data:`RECOVERIES`).
+    recoveries: dict[str, int] = field(default_factory=lambda: dict.fromkeys(RECOVERIES, 0))
+    #: Lidar marks cleared by the "clear" recoveries.
+    cleared_marks: int = 0
 
 
 class Navigator:
@@ -307,7 +388,16 @@ class Navigator:
     every 0.3 s), and every ``replan_period`` seconds (0: only when blocked), if
     ``replanning`` is on. The robot's map is the floor map (the tables' map) with what it
     knows beyond it inflated to the inscribed radius only (``band="inscribed"``), so the
-    floor's exact landmark tables serve every replan.
+    floor's exact landmark tables serve every replan. Lidar marks not seen again for
+    ``mark_persistence`` seconds are cleared.
+
+    With ``replanning`` and ``recovery``, a robot that has not moved 0.5 m from where it
+    was for ``recovery_timeout`` seconds, or whose replans have failed for 2 s, starts a
+    recovery behaviour, the next of :data:`RECOVERIES` each time (as Nav2's behaviour
+    tree does): ``"clear"`` the lidar marks farther than 2 m (and replan), ``"rotate"`` on
+    the spot for 2.1 s, ``"backup"`` at 0.2 m/s for 1.5 s (when the lidar sees room
+    behind), ``"wait"`` 3 s. While one runs, :attr:`command` holds the command the env
+    applies instead of the controller's action; progress starts the order again.
 
     Parameters
     ----------
@@ -329,6 +419,17 @@ class Navigator:
         self._goal: NDArray[np.float64] = np.zeros(2)
         self._last = 0.0
         self._repairs: _Timed | None = None
+        #: The running recovery behaviour's name, or "".
+        self.recovery = ""
+        #: (speed action, turn action, reverse speed [m/s]) while a recovery drives the
+        #: robot, else None.
+        self.command: tuple[float, float, float] | None = None
+        self._until = 0.0
+        self._level = 0
+        self._anchor = np.zeros(2)
+        self._anchor_t = 0.0
+        self._failing_since: float | None = None
+        self._turn = 1.0
 
     def reset(self, scene: Any, base: planners.Costmap, landmarks: planners.Landmarks | None,
               start: NDArray[np.float64], goal: NDArray[np.float64]) -> Any:
@@ -341,8 +442,15 @@ class Navigator:
         self.local = LocalCostmap(known, scene.resolution, scene.origin,
                                   inflation_of(scene, cfg), base=base, landmarks=landmarks,
                                   band="inscribed", margin=cfg.obstacle_margin)
+        self.local.persistence = cfg.mark_persistence if cfg.mark_persistence > 0 else None
         self.stats = NavStats()
         self.plans = []
+        self.recovery = ""
+        self.command = None
+        self._level = 0
+        self._anchor = np.asarray(start, dtype=np.float64)[:2].copy()
+        self._anchor_t = 0.0
+        self._failing_since = None
         self._goal = np.asarray(goal, dtype=np.float64)
         self._dstar = None
         self._repairs = None
@@ -375,13 +483,14 @@ class Navigator:
                      if agents is not None else np.zeros((0, 2), np.int64))
             changed = lc.track(cells)
         else:
-            changed = lc.observe(pose, ranges, angles, cfg.lidar_range)
+            changed = lc.observe(pose, ranges, angles, cfg.lidar_range, t)
         if not cfg.replanning:
             return None
+        force = cfg.recovery and self._recover(t, pose, ranges, angles)
         since = t - self._last
         blocked = changed > 0 and since >= _BLOCKED_INTERVAL - 1e-9 and self._blocked_ahead(arc)
         due = cfg.replan_period > 0 and since >= cfg.replan_period - 1e-9
-        if not (blocked or due):
+        if not (blocked or due or force):
             return None
         self._last = t
         start = np.array(pose[:2], dtype=np.float64)
@@ -391,7 +500,10 @@ class Navigator:
         except (planners.NoPathError, planners.InvalidCellError):
             self.stats.failed += 1  # not timed: most fail at once (the goal is covered)
             self._repair_seconds()
+            if self._failing_since is None:
+                self._failing_since = t
             return None
+        self._failing_since = None
         seconds = time.perf_counter() - t0 + self._repair_seconds()
         self.stats.replans += 1
         self.stats.blocked += int(blocked)
@@ -399,6 +511,51 @@ class Navigator:
         path = reference_from_result(result, start, self._goal, seconds)
         self._adopt(result, path)
         return path
+
+    def _recover(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
+                 angles: NDArray[np.float64]) -> bool:
+        """Run the recovery behaviours; True when a replan is due now (one just ended, or
+        the marks were cleared)."""
+        xy = np.array(pose[:2])
+        if float(np.hypot(*(xy - self._anchor))) > _PROGRESS_RADIUS:
+            self._anchor, self._anchor_t = xy, t
+            if not self.recovery:
+                self._level = 0
+        if self.recovery:
+            if t < self._until - 1e-9:
+                return False
+            self.recovery, self.command = "", None  # done: replan from here
+            self._anchor, self._anchor_t = xy, t
+            return True
+        stuck = t - self._anchor_t >= self.config.recovery_timeout - 1e-9
+        failing = (self._failing_since is not None
+                   and t - self._failing_since >= _FAILING - 1e-9)
+        if not (stuck or failing):
+            return False
+        self._anchor, self._anchor_t = xy, t
+        if failing:
+            self._failing_since = t
+        name = RECOVERIES[self._level]
+        self._level = (self._level + 1) % len(RECOVERIES)
+        if name == "backup":
+            behind = np.abs(np.remainder(angles + math.pi, 2 * math.pi) - math.pi) > 2.6
+            room = float(ranges[behind].min()) if behind.any() else 0.0
+            if room < self.config.robot_radius + _BACKUP_ROOM:
+                name = RECOVERIES[self._level]  # no room: wait instead
+                self._level = (self._level + 1) % len(RECOVERIES)
+        self.stats.recoveries[name] += 1
+        if name == "clear":
+            self.stats.cleared_marks += self.local.clear_beyond(xy, _CLEAR_RADIUS)
+            return True
+        self.recovery = name
+        if name == "rotate":
+            self._turn = -self._turn
+            self._until, self.command = t + _ROTATE, (-1.0, self._turn, 0.0)
+        elif name == "backup":
+            self._until, self.command = t + _BACKUP, (-1.0, 0.0, _BACKUP_SPEED)
+        else:
+            self._until, self.command = t + _WAIT, (-1.0, 0.0, 0.0)
+        return False
 
     def _search(self, start: NDArray[np.float64]) -> planners.PlanResult:
         """A plan from ``start`` [m] (or the nearest passable cell to it) to the goal."""

@@ -100,7 +100,12 @@ class World:
         #: Ray angles [rad] relative to the heading.
         self.ray_angles = np.arctan2(self.rays[:, 1], self.rays[:, 0])
         self.state = np.zeros(K.N_STATE)
-        self.action = np.zeros(2)
+        #: The command of the step: the action, and a reverse speed [m/s] (0 but while
+        #: the navigation stack backs the robot up).
+        self.action = np.zeros(3)
+        #: (speed action, turn action, reverse speed [m/s]) to apply instead of the
+        #: actions given to :meth:`step` (the navigation stack's recovery), or None.
+        self.override: tuple[float, float, float] | None = None
         self.obs = np.zeros(self.observation_layout.size, dtype=np.float32)
         #: Lidar ranges [m] of the last observation.
         self.ranges = np.zeros(config.n_rays)
@@ -196,15 +201,22 @@ class World:
         if args is None:
             raise RuntimeError("World.step before World.begin")
         if type(action) is np.ndarray and action.shape == (2,):
-            self.action[:] = action
+            self.action[:2] = action
         else:
             a = np.asarray(action, dtype=np.float64)
             if a.shape != (2,):
                 raise ValueError(f"action must have shape (2,), got shape {a.shape}")
-            self.action[:] = a
+            self.action[:2] = a
+        override = self.override
+        if override is not None:
+            if not np.isfinite(self.action[:2]).all():
+                raise ValueError(f"action must be finite, got {self.action[:2].tolist()}")
+            self.action[:] = override
         status = K.step(*args)
+        if override is not None:
+            self.action[2] = 0.0
         if status == K.BAD_ACTION:
-            raise ValueError(f"action must be finite, got {self.action.tolist()}")
+            raise ValueError(f"action must be finite, got {self.action[:2].tolist()}")
         return status
 
     @property

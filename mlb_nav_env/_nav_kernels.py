@@ -1,0 +1,212 @@
+"""Compiled kernels of the robot's local costmap (private; numba only).
+
+:class:`mlb_nav_env.navigation.LocalCostmap` keeps its grids as flat arrays and hands
+them here: a lidar scan's marking and clearing (with the time each mark was last seen),
+the expiry of marks not seen again, the agents' tracked footprints, and the costs of
+the cells around every change under the inscribed band (an added obstacle makes the
+cells within the inscribed radius impassable, nothing else). Cells are flat indices
+``row * W + col``; every output buffer is filled from 0 and its count returned.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+LETHAL = 254
+INSCRIBED = 253
+STEADY = 1  # a lidar mark on a cell not seen free shortly before: an obstacle that was there
+TRANSIENT = 2  # a lidar mark on a cell seen free shortly before: something moved in
+
+
+@njit(cache=True, nogil=True)
+def _cell(x, y, res, ox, oy, h, w):  # pragma: no cover - compiled
+    """Flat index of the cell holding (x, y) [m], or -1 outside the grid."""
+    c = math.floor((x - ox) / res)
+    r = math.floor((y - oy) / res)
+    if r < 0 or r >= h or c < 0 or c >= w:
+        return -1
+    return int(r) * w + int(c)
+
+
+@njit(cache=True, nogil=True)
+def scan(x, y, th, ranges, angles, max_range, res, ox, oy, h, w, occ, known, lidar, seen,
+         free_seen, motion_window, t, hit_stamp, stamp, marks,
+         cleared):  # pragma: no cover - compiled
+    """Fold one scan in. Hits (a hundredth of a cell past each measured range below
+    ``max_range``) are marked and stamped ``seen = t``; the points every half cell along
+    each ray, short of its end by half a cell, clear the lidar marks they pass (never a
+    ``known`` cell, never a cell hit by this scan) and stamp ``free_seen = t``. A new
+    mark on a cell seen free within ``motion_window`` [s] is something that moved in
+    (``lidar`` 2, TRANSIENT), else an obstacle that was there (``lidar`` 1, STEADY).
+    Returns (n_marked, n_cleared) of ``marks`` and ``cleared``."""
+    nm = 0
+    nc = 0
+    n = ranges.shape[0]
+    for i in range(n):
+        r = ranges[i]
+        if r < max_range:
+            a = angles[i] + th
+            t_hit = r + 0.01 * res
+            k = _cell(x + math.cos(a) * t_hit, y + math.sin(a) * t_hit, res, ox, oy, h, w)
+            if k >= 0:
+                hit_stamp[k] = stamp
+                if known[k] == 0:
+                    seen[k] = t
+                    if occ[k] == 0:
+                        occ[k] = 1
+                        lidar[k] = TRANSIENT if t - free_seen[k] <= motion_window else STEADY
+                        marks[nm] = k
+                        nm += 1
+    step = 0.5 * res
+    for i in range(n):
+        a = angles[i] + th
+        dx = math.cos(a)
+        dy = math.sin(a)
+        reach = min(ranges[i], max_range) - step
+        j = 0
+        while j * step <= reach:
+            s = j * step
+            k = _cell(x + dx * s, y + dy * s, res, ox, oy, h, w)
+            j += 1
+            if k < 0 or hit_stamp[k] == stamp:
+                continue
+            free_seen[k] = t
+            if occ[k] == 0 or known[k] != 0:
+                continue
+            occ[k] = 0
+            lidar[k] = 0
+            cleared[nc] = k
+            nc += 1
+    return nm, nc
+
+
+@njit(cache=True, nogil=True)
+def expire(occ, lidar, seen, marks_list, n_list, t, persistence, steady_persistence, x, y,
+           keep_radius, res, ox, oy, w, cleared, n_cleared):  # pragma: no cover - compiled
+    """Clear every lidar mark of ``marks_list[:n_list]`` last seen more than
+    ``persistence`` [s] (a TRANSIENT one) or ``steady_persistence`` (a STEADY one) before
+    ``t`` (any, with ``persistence`` < 0: a recovery), unless
+    its centre lies within ``keep_radius`` [m] of (x, y); drop the entries of cells no
+    longer marked. Appends to ``cleared`` from ``n_cleared``; returns (the list's new
+    length, the new count of ``cleared``)."""
+    keep = 0
+    nc = n_cleared
+    r2 = keep_radius * keep_radius
+    for i in range(n_list):
+        k = marks_list[i]
+        if lidar[k] == 0:
+            continue
+        keep_for = persistence if lidar[k] == TRANSIENT else steady_persistence
+        if persistence < 0.0 or t - seen[k] > keep_for:
+            cx = ox + (k % w + 0.5) * res - x
+            cy = oy + (k // w + 0.5) * res - y
+            if cx * cx + cy * cy > r2:
+                occ[k] = 0
+                lidar[k] = 0
+                cleared[nc] = k
+                nc += 1
+                continue
+        marks_list[keep] = k
+        keep += 1
+    return keep, nc
+
+
+@njit(cache=True, nogil=True)
+def track(new, occ, known, tracked, old, n_old, stamp_grid, stamp, marks,
+          cleared):  # pragma: no cover - compiled
+    """Make the flat cells ``new`` (duplicates allowed) the tracked obstacles: mark those
+    not occupied, clear the earlier ones ``old[:n_old]`` left out (unless known). Rewrites
+    ``old`` with the new set; returns (its length, n_marked, n_cleared)."""
+    nm = 0
+    nn = 0
+    for i in range(new.shape[0]):
+        k = new[i]
+        if stamp_grid[k] == stamp:
+            continue
+        stamp_grid[k] = stamp
+        if occ[k] == 0:
+            occ[k] = 1
+            marks[nm] = k
+            nm += 1
+        tracked[k] = 1
+    nc = 0
+    for i in range(n_old):
+        k = old[i]
+        if stamp_grid[k] != stamp:
+            tracked[k] = 0
+            if occ[k] != 0 and known[k] == 0:
+                occ[k] = 0
+                cleared[nc] = k
+                nc += 1
+    for i in range(new.shape[0]):  # the new set, once each
+        k = new[i]
+        if tracked[k] == 1:
+            tracked[k] = 2
+            old[nn] = k
+            nn += 1
+    for i in range(nn):
+        tracked[old[i]] = 1
+    return nn, nm, nc
+
+
+@njit(cache=True, nogil=True)
+def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, off_r,
+                off_c, h, w, touched_stamp, stamp, out_cells, out_costs):  # pragma: no cover
+    """Update the inscribed band over ``base`` after ``marked`` cells became obstacles and
+    ``cleared`` ones free: ``cover`` counts the added obstacles within the inscribed
+    radius (the offsets ``off_r``, ``off_c``) of each cell; a cell's cost is
+    max(base, 254 on an added obstacle, 253 where covered, else 0). Writes the cells
+    whose cost changed to ``out_cells`` ((n, 2) row, col) and ``out_costs``; returns n."""
+    n_out = 0
+    for pass_ in range(2):
+        src = marked if pass_ == 0 else cleared
+        count = n_marked if pass_ == 0 else n_cleared
+        sign = 1 if pass_ == 0 else -1
+        for i in range(count):
+            k = src[i]
+            if base[k] >= LETHAL:
+                continue  # a base obstacle is not an added one
+            r0 = k // w
+            c0 = k % w
+            for j in range(off_r.shape[0]):
+                r = r0 + off_r[j]
+                c = c0 + off_c[j]
+                if r < 0 or r >= h or c < 0 or c >= w:
+                    continue
+                q = r * w + c
+                cover[q] += sign
+                if touched_stamp[q] != stamp:
+                    touched_stamp[q] = stamp
+                    out_cells[n_out, 0] = q
+                    n_out += 1
+    n = 0
+    for i in range(n_out):
+        q = out_cells[i, 0]
+        b = base[q]
+        v = b
+        if occ[q] != 0 and b < LETHAL:
+            v = LETHAL
+        elif cover[q] > 0 and b < INSCRIBED:
+            v = INSCRIBED
+        if v != costs[q]:
+            costs[q] = v
+            out_cells[n, 0] = q // w
+            out_cells[n, 1] = q % w
+            out_costs[n] = v
+            n += 1
+    return n
+
+
+def disc_offsets(radius: float, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column offsets of the cells whose centres lie within ``radius`` [m] of a
+    cell's centre (as :func:`planners.costmap.inflate` measures: sqrt of the squared
+    distance in cells, times the resolution)."""
+    k = math.ceil(radius / resolution) + 1
+    rr, cc = np.mgrid[-k : k + 1, -k : k + 1]
+    d = np.sqrt((rr * rr + cc * cc).astype(np.float64)) * resolution
+    inside = d <= radius
+    return (np.ascontiguousarray(rr[inside].astype(np.int64)),
+            np.ascontiguousarray(cc[inside].astype(np.int64)))

@@ -1,0 +1,206 @@
+"""The recovering navigation stack of issue 16: the failures seen on held-out seeds, as
+seeded episodes of the study's own loop and as saved states, are gone; lidar marks
+expire; recovery behaviours run in order, are counted and drive the robot; the safe
+controller keeps clear of what it senses."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import mlb_nav_env
+import planners
+from benchmarks.dynamic import run_task
+from mlb_nav_env import _kernels as K
+from mlb_nav_env.navigation import LocalCostmap
+from mlb_nav_env.reference import ReferencePath, polyline
+
+DATA = Path(__file__).parent / "data" / "contact_states.npz"
+OLD_STACK = {"mark_persistence": 0.0, "recovery": False}  # as the study's figures had it
+
+
+def study_episode(agents, knowledge, seed, env_kw=None, policy_kw=None):
+    return run_task((agents, knowledge, "mlb_astar", seed, 1,
+                     {"layout": "random", "resolution": 0.1, **(env_kw or {})},
+                     policy_kw or {}))
+
+
+# -- the seeded failures ----------------------------------------------------------------
+@pytest.mark.parametrize("seed", [777017, 777035])
+def test_stale_marks_no_longer_keep_the_robot_from_the_goal(seed):
+    old = study_episode(10, "partial", seed, OLD_STACK, {"safe": False})
+    assert old.truncated == 1 and old.failed_replans > 100  # the case as seen
+    new = study_episode(10, "partial", seed)
+    assert new.success == 1 and new.collisions == 0
+
+
+@pytest.mark.parametrize("knowledge,seed", [("full", 777023), ("partial", 777043)])
+def test_no_more_contact_with_a_stopped_forklift(knowledge, seed):
+    old = study_episode(10, knowledge, seed, OLD_STACK, {"safe": False})
+    assert old.agent_collisions == 1  # the case as seen
+    new = study_episode(10, knowledge, seed)
+    assert new.collisions == 0 and new.success == 1
+
+
+# -- the saved states: the safe controller never touches the forklift --------------------
+def _from_saved(name, safe):
+    data = np.load(DATA)
+    agents, seed, hit = (int(v) for v in data[f"{name}_meta"])
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
+                   map_knowledge=str(data[f"{name}_knowledge"]))
+    env.reset(seed=seed)
+    u = env.unwrapped
+    w = u.world
+    w.state[[K.S_X, K.S_Y, K.S_THETA, K.S_V, K.S_W]] = data[f"{name}_robot"]
+    w.agents.state[:] = data[f"{name}_agents"]
+    pts, arc = polyline(data[f"{name}_path"])
+    w.follow(ReferencePath(pts, arc, "mlb_astar", 0.0, 0.0, 0, 0.0, float(arc[-1])))
+    return env, mlb_nav_env.PurePursuit.for_env(env, safe=safe), hit
+
+
+@pytest.mark.parametrize("name", ["head_on", "turn_in"])
+def test_from_the_saved_states_the_safe_controller_makes_no_contact(name):
+    env, policy, hit = _from_saved(name, safe=False)
+    obs = env.unwrapped._observation()
+    for _ in range(40):  # the old controller, from the same state: contact
+        obs, _, terminated, _, info = env.step(policy(obs))
+        if terminated:
+            break
+    assert info["collided_with_agent"] and env.unwrapped.world.agent_hit == hit
+    env, policy, hit = _from_saved(name, safe=True)
+    w = env.unwrapped.world
+    obs = env.unwrapped._observation()
+    closest = math.inf
+    for _ in range(150):
+        obs, _, terminated, truncated, info = env.step(policy(obs))
+        a = w.agents.state[hit]
+        closest = min(closest, math.hypot(a[0] - w.pose[0], a[1] - w.pose[1]))
+        assert not info["collision"]
+        if terminated or truncated:
+            break
+    assert closest < 2.5  # it did come close to that forklift
+
+
+def test_safe_commands_keep_the_margin_to_a_wall_ahead():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0)
+    policy = mlb_nav_env.PurePursuit.for_env(env)
+    cfg = env.unwrapped.config
+    rays = policy._rays
+    for gap in (0.35, 0.6, 1.0):  # a wall across the way, gap [m] from the robot's edge
+        d = cfg.robot_radius + gap
+        r = np.where(rays[:, 0] > 1e-9, d / np.maximum(rays[:, 0], 1e-9), np.inf)
+        lidar = np.minimum(r / cfg.lidar_range, 1.0)
+        for v_now in (0.0, 0.6, 1.2):
+            v, _ = policy._safe_command(1.2, 0.0, v_now, 0.0, lidar)
+            acc, dt = cfg.max_acceleration, cfg.dt
+            # Braking at once from now: how far it still goes (a period at the speed
+            # reached, then the ramp down).
+            braking = max(v_now - acc * dt, 0.0)
+            least = braking * dt + braking ** 2 / (2 * acc)
+            v1 = min(v, v_now + acc * dt) if v > v_now else max(v, v_now - acc * dt)
+            if least > gap - policy.safety_margin:
+                assert v1 == braking, (gap, v_now, v)  # too late to keep the margin: brake
+                continue
+            travel = v1 * dt + v1 ** 2 / (2 * acc)
+            # The stop lies short of the wall by the margin (to a ray's spacing).
+            assert travel <= gap - policy.safety_margin + 0.03, (gap, v_now, v)
+            assert v > 0.0 or least + 0.3 > gap - policy.safety_margin  # not over-cautious
+
+
+# -- marks expire, the known map does not ------------------------------------------------
+def test_marks_expire_after_their_persistence_and_known_cells_never():
+    known = np.zeros((40, 80), bool)
+    known[5, 60] = True
+    lc = LocalCostmap(known, 0.1, (0.0, 0.0), planners.ThesisInflation(3, 0.2),
+                      band="inscribed")
+    lc.persistence, lc.steady_persistence = 2.0, 6.0
+    pose = (1.05, 2.05, 0.0)
+    # t = 0: a hit at 4.05 m on a cell never seen free: a steady mark.
+    assert lc.observe(pose, [3.0], [0.0], 4.0, t=0.0) == 1 and lc.marks == 1
+    # Out of sight (the ray turned away) it lasts steady_persistence.
+    assert lc.observe(pose, [4.0], [math.pi / 2], 4.0, t=5.9) == 0 and lc.marks == 1
+    assert lc.observe(pose, [4.0], [math.pi / 2], 4.0, t=6.1) == 1 and lc.marks == 0
+    # A cell seen free, then hit: something moved in; it lasts persistence only.
+    lc.observe(pose, [4.0], [0.0], 4.0, t=7.0)
+    assert lc.observe(pose, [2.0], [0.0], 4.0, t=7.5) == 1 and lc.occupancy[20, 30]
+    assert lc.observe(pose, [4.0], [math.pi / 2], 4.0, t=9.4) == 0
+    assert lc.observe(pose, [4.0], [math.pi / 2], 4.0, t=9.6) == 1 and lc.marks == 0
+    # Costs follow: back to the base's.
+    np.testing.assert_array_equal(lc.costmap.costs, planners.Costmap.from_occupancy(
+        known, resolution=0.1, inflation=planners.ThesisInflation(3, 0.2)).costs)
+    assert lc.occupancy[5, 60]  # known: never cleared
+    # Re-seen marks are kept.
+    lc.observe(pose, [3.0], [0.0], 4.0, t=10.0)
+    for t in np.arange(10.5, 30.0, 0.5):
+        lc.observe(pose, [3.0], [0.0], 4.0, t=float(t))
+    assert lc.marks == 1
+
+
+def test_clear_beyond_keeps_the_marks_near_the_robot():
+    lc = LocalCostmap(np.zeros((40, 80), bool), 0.1, (0.0, 0.0),
+                      planners.ThesisInflation(3, 0.2), band="inscribed")
+    angles = np.array([0.0, math.pi / 2, math.pi])
+    lc.observe((4.05, 2.05, 0.0), [3.0, 1.0, 2.5], angles, 4.0)
+    assert lc.marks == 3
+    assert lc.clear_beyond((4.05, 2.05), 2.0) == 2 and lc.marks == 1
+    assert lc.occupancy[30, 40]  # the one 1 m away (y = 3.05 m)
+
+
+# -- recovery behaviours -----------------------------------------------------------------
+def test_recoveries_run_in_order_when_the_robot_makes_no_progress():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    u = env.unwrapped
+    nav = u.navigator
+    pose = u.world.pose
+    n = u.config.n_rays
+    ranges, angles = np.full(n, u.config.lidar_range), u.world.ray_angles
+    starts = []
+    for i in range(330):  # 33 s standing still (the pose fed is always the same)
+        t = 0.1 * i
+        was = nav.recovery
+        nav.update(t, pose, ranges, angles, 0.0)
+        if nav.recovery and nav.recovery != was:
+            starts.append((round(t, 1), nav.recovery, nav.command))
+    # clear at 5 s (instant), rotate at 10 s for 2.1 s, back up 5 s after it ended for
+    # 1.5 s, wait 5 s after that for 3 s; then clear again.
+    assert [(t, name) for t, name, _ in starts] == [(10.0, "rotate"), (17.1, "backup"),
+                                                      (23.6, "wait")]
+    assert [c for *_, c in starts] == [(-1.0, -1.0, 0.0), (-1.0, 0.0, 0.2), (-1.0, 0.0, 0.0)]
+    assert nav.stats.recoveries == {"clear": 2, "rotate": 1, "backup": 1, "wait": 1}
+
+
+def test_a_recovery_drives_the_robot_instead_of_the_action_and_info_counts_it():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial", recovery_timeout=2.0)
+    env.reset(seed=1)
+    w = env.unwrapped.world
+    stand = np.array([-1.0, 0.0], np.float32)  # a controller that never moves
+    seen = {}
+    for _ in range(200):
+        x, y, th = w.pose
+        _, _, terminated, _, info = env.step(stand)
+        name = info["recovery"]
+        if name:
+            nx, ny, nth = w.pose
+            seen.setdefault(name, []).append((nx - x, ny - y, math.remainder(nth - th,
+                                                                             2 * math.pi), th))
+        assert not terminated
+    assert {"rotate", "backup", "wait"} <= set(seen)
+    assert any(abs(d[2]) > 0.1 for d in seen["rotate"])  # turned although told not to
+    back = [d for d in seen["backup"] if math.hypot(d[0], d[1]) > 1e-3]
+    assert back and all(d[0] * math.cos(d[3]) + d[1] * math.sin(d[3]) < 0 for d in back)
+    assert info["recovery_clear"] >= 1 and info["recovery_rotate"] >= 1
+    assert info["recovery_backup"] >= 1 and info["recovery_wait"] >= 1
+
+
+def test_the_static_env_has_no_recovery_entries():
+    env = gym.make(mlb_nav_env.ENV_ID, layout="open")
+    _, info = env.reset(seed=0)
+    _, _, _, _, info = env.step(env.action_space.sample())
+    assert not any(k.startswith("recovery") for k in info)
