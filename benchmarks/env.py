@@ -131,6 +131,68 @@ def driving_steps_per_second(n_steps: int, kwargs: dict, cart_sps: float) -> lis
                 "", f"{sps / cart_sps:.2f}x the CartPole-v1 median above (timer per step)")]
 
 
+def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 10) -> Row:
+    """Steps/s of ``MLBWarehouseDynamic-v0`` through ``gymnasium.make``: the scripted
+    controller's actions are recorded first, episode by episode, then replayed on the same
+    seeds (the env is deterministic, so the same trips) with only ``env.step`` timed."""
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
+                   map_knowledge=knowledge)
+    env.unwrapped.preload()
+    policy = mlb_nav_env.PurePursuit.for_env(env)
+    episodes: list[tuple[int, list[np.ndarray]]] = []
+    total, seed = 0, 0
+    while total < n_steps:
+        obs, _ = env.reset(seed=seed)
+        actions = []
+        while True:
+            a = policy(obs)
+            actions.append(a)
+            obs, _, terminated, truncated, _ = env.step(a)
+            if terminated or truncated:
+                break
+        episodes.append((seed, actions))
+        total += len(actions)
+        seed += 1
+    clock = time.perf_counter
+    sps = []
+    for _ in tqdm(range(rounds), desc=f"dynamic {knowledge}", unit="round", leave=False):
+        spent, steps = 0.0, 0
+        for seed, actions in episodes:
+            env.reset(seed=seed)
+            step = env.step
+            t0 = clock()
+            for a in actions:
+                step(a)
+            spent += clock() - t0
+            steps += len(actions)
+        sps.append(steps / spent)
+    env.close()
+    target = {"static_only": ">= 10,000", "full": ">= 5,000"}.get(knowledge, "")
+    return Row(f"{mlb_nav_env.DYNAMIC_ENV_ID} steps/s, {agents} agents, {knowledge} "
+               "(scripted actions replayed, gymnasium.make)", f"{statistics.median(sps):,.0f}",
+               target, f"median of {rounds} rounds over {len(episodes)} episodes "
+               f"({total:,} steps); min {min(sps):,.0f}, max {max(sps):,.0f}")
+
+
+def dynamic_reset_times(n: int, knowledge: str, agents: int = 10) -> Row:
+    """Reset time of ``MLBWarehouseDynamic-v0`` with every scene built first."""
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
+                   map_knowledge=knowledge)
+    env.unwrapped.preload()
+    for i in range(len(env.unwrapped.scenes) * 2):
+        env.reset(seed=20_000 + i)
+    times = []
+    for i in tqdm(range(n), desc=f"dynamic reset {knowledge}", unit="reset", leave=False):
+        t = time.perf_counter()
+        env.reset(seed=i)
+        times.append(time.perf_counter() - t)
+    env.close()
+    med = statistics.median(times) * 1e3
+    p95 = float(np.percentile(times, 95)) * 1e3
+    return Row(f"{mlb_nav_env.DYNAMIC_ENV_ID} reset, {agents} agents, {knowledge}: median / "
+               "p95 [ms]", f"{med:.1f} / {p95:.1f}", "<= 50 ms", f"{n} resets, scenes built")
+
+
 def gym_benchmark_step(duration: float, kwargs: dict) -> list[Row]:
     rows = []
     for name in ("CartPole-v1", ENV_ID):
@@ -237,18 +299,32 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--memory-steps", type=int, default=1_000_000)
     p.add_argument("--skip-fine", action="store_true",
                    help="skip the 0.05 m thesis grid (600 x 1000 cells)")
+    p.add_argument("--skip-dynamic", action="store_true",
+                   help="skip the rows of MLBWarehouseDynamic-v0")
+    p.add_argument("--only-dynamic", action="store_true",
+                   help="only CartPole and the rows of MLBWarehouseDynamic-v0")
+    p.add_argument("--dynamic-steps", type=int, default=20_000,
+                   help="scripted steps replayed per dynamic throughput round")
     args = p.parse_args(argv)
     if args.quick:
         args.steps, args.rounds, args.resets, args.frames = 5_000, 3, 30, 30
-        args.memory_steps = 20_000
+        args.memory_steps, args.dynamic_steps = 20_000, 2_000
     kwargs: dict = {}
     rows: list[Row] = []
     variants = [("defaults", kwargs)]
-    if not args.skip_fine:
+    if not (args.skip_fine or args.only_dynamic):
         variants.append(("thesis at 0.05 m", {"layout": "thesis", "resolution": 0.05}))
     thr, _ = throughput(args.steps, args.rounds, variants)
     rows += thr
     cart_sps = float(thr[0].value.replace(",", ""))
+    if not args.skip_dynamic:
+        for knowledge in ("static_only", "full", "partial"):
+            rows.append(dynamic_throughput(args.dynamic_steps, args.rounds, knowledge))
+        for knowledge in ("static_only", "full", "partial"):
+            rows.append(dynamic_reset_times(max(args.resets // 3, 10), knowledge))
+    if args.only_dynamic:
+        _print(rows)
+        return 0
     rows += driving_steps_per_second(args.steps, kwargs, cart_sps)
     rows += gym_benchmark_step(0.5 if args.quick else 5.0, kwargs)
     rows += reset_times("random pool (8 layouts, 0.1 m)", args.resets, kwargs)
@@ -258,14 +334,20 @@ def main(argv: list[str] | None = None) -> int:
                             {"layout": "thesis", "resolution": 0.05})
     rows += render_fps(args.frames, kwargs)
     rows += memory(args.memory_steps, kwargs)
+    _print(rows)
+    return 0
+
+
+def _print(rows: list[Row]) -> None:
+    """The table, with the load of the machine (it shares its cores)."""
     cpu = os.cpu_count()
     print(f"\n{ENV_ID} benchmark (python {sys.version.split()[0]}, gymnasium "
-          f"{gym.__version__}, {cpu} cores; default arguments unless stated)\n")
+          f"{gym.__version__}, {cpu} cores, load average {os.getloadavg()[0]:.1f}; default "
+          "arguments unless stated)\n")
     print("| measure | value | target | note |")
     print("|---|---|---|---|")
     for r in rows:
         print(f"| {r.what} | {r.value} | {r.target} | {r.note} |")
-    return 0
 
 
 if __name__ == "__main__":

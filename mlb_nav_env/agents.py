@@ -1,8 +1,9 @@
 """Moving agents (people and forklifts) and pallets dropped at reset.
 
 Each agent drives a closed, seeded route through the aisles: from a start to three
-destinations and back, along MLB A* paths planned for its own footprint (its own
-costmap, cached per scene), turning on the spot at corners, pausing 1 to 4 s at each
+destinations and back (all among 16 anchor cells of its kind, fixed per scene), along
+MLB A* paths planned for its own footprint (its own costmap; every leg planned once per
+scene and kept), turning on the spot at corners, pausing 1 to 4 s at each
 destination and stopping while the robot stands in its way. Routes cross aisles
 wherever the destinations lie. Everything is drawn from the generator the caller passes
 (the env's ``np_random``), so one seed gives one set of routes.
@@ -35,6 +36,9 @@ _DESTINATIONS = 3
 _PAUSE = (1.0, 4.0)  # [s] at each destination
 _LEG_TRIES = 12
 _KEEP_AWAY = 1.0  # [m] between an agent's start footprint and the robot's start disc
+_ROUTE_TRIES = 8
+_ANCHORS = 16  # route anchors (starts and destinations) per kind of agent and scene
+_ANCHOR_SEED = 16  # the anchors' draw is seeded once, so every process has the same
 
 
 @dataclass(frozen=True)
@@ -118,7 +122,9 @@ class Agents:
 
 
 class _KindMap:
-    """One kind's costmap on one scene: cells its footprint may visit, with tables."""
+    """One kind's costmap on one scene: cells its footprint may visit, a fixed set of
+    anchor cells (the starts and destinations of routes) and the legs between them,
+    planned once with MLB A* on first use and kept."""
 
     def __init__(self, scene: Scene, kind: AgentKind) -> None:
         blocked = scene.occupancy.astype(bool)
@@ -128,13 +134,45 @@ class _KindMap:
             inflation=planners.ThesisInflation(0, self.inscribed),
         )
         self.free = np.argwhere(self.costmap.costs == 0)
-        self._landmarks: planners.Landmarks | None = None
+        # Anchors: a seeded draw (the same in every process), the same for every episode.
+        pick = np.random.default_rng(_ANCHOR_SEED).permutation(len(self.free))[:_ANCHORS]
+        self.anchors = self.free[np.sort(pick)]
+        self._legs: dict[tuple[int, int], tuple[NDArray[np.float64], NDArray[np.int64]]
+                         | None] = {}
+        self._replanner: planners.Replanner | None = None
+        self.scene = scene
 
-    @property
-    def landmarks(self) -> planners.Landmarks:
-        if self._landmarks is None:
-            self._landmarks = planners.Landmarks.build(self.costmap, planners.CostModel.uniform())
-        return self._landmarks
+    def leg(self, i: int, j: int) -> tuple[NDArray[np.float64], NDArray[np.int64]] | None:
+        """The leg from anchor ``i`` to anchor ``j``: its waypoints after the first [m]
+        and the flat indices of the cells it passes; None when there is none. A leg is
+        planned once (uniform costs: the way back is the same leg reversed)."""
+        key = (min(i, j), max(i, j))
+        if key not in self._legs:
+            self._legs[key] = self._plan(*key)
+        leg = self._legs[key]
+        if leg is None:
+            return None
+        pts, cells = leg
+        return (pts[1:], cells) if i < j else (pts[::-1][1:], cells[::-1])
+
+    def _plan(self, i: int, j: int) -> tuple[NDArray[np.float64], NDArray[np.int64]] | None:
+        if self._replanner is None:
+            lm = planners.Landmarks.build(self.costmap, planners.CostModel.uniform())
+            self._replanner = planners.Replanner(self.costmap, cost_model="uniform",
+                                                 landmarks=lm)
+        a, b = self.anchors[i], self.anchors[j]
+        try:
+            res = self._replanner.plan((int(a[0]), int(a[1])), (int(b[0]), int(b[1])),
+                                       "mlb_astar")
+        except (planners.NoPathError, planners.InvalidCellError):
+            return None
+        if len(res.waypoints) < 2:
+            return None
+        w = self.costmap.shape[1]
+        cells = np.asarray(res.path, dtype=np.int64)
+        pts = planners.cell_to_world(np.asarray(res.waypoints), self.scene.resolution,
+                                     self.scene.origin).reshape(-1, 2)
+        return pts, cells[:, 0] * w + cells[:, 1]
 
 
 _KIND_MAPS: weakref.WeakKeyDictionary[Scene, dict[str, _KindMap]] = weakref.WeakKeyDictionary()
@@ -148,11 +186,13 @@ def _kind_map(scene: Scene, kind: AgentKind) -> _KindMap:
 
 
 def warm_routes(scene: Scene) -> None:
-    """Build the agents' route maps and tables of ``scene`` now (else the first reset)."""
+    """Build the agents' route maps of ``scene`` and plan every leg between their
+    anchors now (else as the resets need them)."""
     for kind in AGENT_KINDS:
         km = _kind_map(scene, kind)
-        if len(km.free):
-            km.landmarks  # noqa: B018 - built on first access
+        for i in range(len(km.anchors)):
+            for j in range(i + 1, len(km.anchors)):
+                km.leg(i, j)
 
 
 def spawn_agents(
@@ -164,6 +204,11 @@ def spawn_agents(
     pallets: tuple[tuple[float, float, float, float], ...] = (),
 ) -> Agents:
     """``n`` agents with seeded routes on ``scene``.
+
+    A route starts at one of its kind's anchor cells (drawn once per scene) away from the
+    robot, visits three other anchors and comes back, along legs planned once per scene
+    for the kind's footprint; a leg that meets a pallet (grown by the kind's clearance)
+    is not used.
 
     Parameters
     ----------
@@ -188,19 +233,20 @@ def spawn_agents(
     if n == 0:
         return Agents.none()
     maps = {k.name: _kind_map(scene, k) for k in AGENT_KINDS}
-    kinds = [k for k in AGENT_KINDS if len(maps[k.name].free) > 0]
+    kinds = [k for k in AGENT_KINDS if len(maps[k.name].anchors) > 1]
     if not kinds:
         raise ValueError(f"no agent fits anywhere on {scene.name!r}: every aisle is too narrow")
     shares = np.array([k.share for k in kinds])
-    planners_by_kind = {k.name: _route_planner(scene, maps[k.name], pallets) for k in kinds}
+    blocked = {k.name: _pallet_mask(scene, maps[k.name], pallets) for k in kinds}
     rows, points, pauses, names = [], [], [], []
     offset = 0
     for _ in range(n):
         kind = kinds[int(rng.choice(len(kinds), p=shares / shares.sum()))]
-        km = maps[kind.name]
-        replanner = planners_by_kind[kind.name]
-        route = _route(replanner, km, scene, rng, robot, kind)
-        if route is None:
+        for _ in range(_ROUTE_TRIES):
+            route = _route(maps[kind.name], blocked[kind.name], scene, rng, robot, kind)
+            if route is not None:
+                break
+        else:
             continue
         pts, pause = route
         a = np.zeros(AK.N_AGENT)
@@ -227,63 +273,56 @@ def spawn_agents(
                   np.ascontiguousarray(np.concatenate(pauses)), tuple(names))
 
 
-def _route_planner(scene: Scene, km: _KindMap,
-                   pallets: tuple[tuple[float, float, float, float], ...]) -> planners.Replanner:
-    """A replanner on the kind's costmap with the pallets (grown by its clearance) closed;
-    the tables stay exact: under the uniform model closing cells makes nothing cheaper."""
-    rp = planners.Replanner(km.costmap, cost_model="uniform", landmarks=km.landmarks)
-    if pallets:
-        shape = km.costmap.shape
-        cells = [rect_cells(p, scene.resolution, scene.origin, shape, km.inscribed)
-                 for p in pallets]
-        rp.update_cells(np.concatenate(cells), planners.LETHAL)
-    return rp
+def _pallet_mask(scene: Scene, km: _KindMap,
+                 pallets: tuple[tuple[float, float, float, float], ...]) -> NDArray[np.bool_]:
+    """Flat mask of the cells the kind's centre must not visit because of the pallets
+    (grown by its clearance)."""
+    shape = km.costmap.shape
+    mask = np.zeros(shape[0] * shape[1], bool)
+    for p in pallets:
+        cells = rect_cells(p, scene.resolution, scene.origin, shape, km.inscribed)
+        mask[cells[:, 0] * shape[1] + cells[:, 1]] = True
+    return mask
 
 
-def _route(replanner: planners.Replanner, km: _KindMap, scene: Scene,
-           rng: np.random.Generator, robot: tuple[float, float, float] | None,
+def _route(km: _KindMap, blocked: NDArray[np.bool_], scene: Scene, rng: np.random.Generator,
+           robot: tuple[float, float, float] | None,
            kind: AgentKind) -> tuple[NDArray[np.float64], NDArray[np.float64]] | None:
-    """A closed route: start, three destinations, back; its points and pauses."""
-    free = km.free
-    costs = replanner.costmap.costs
+    """A closed route: an anchor, three more, back; its points and pauses."""
     res, origin = scene.resolution, scene.origin
-
-    def draw() -> NDArray[np.int64]:
-        for _ in range(_LEG_TRIES):
-            cell = free[int(rng.integers(len(free)))]
-            if costs[cell[0], cell[1]] == 0:
-                return cell
-        return cell
-
+    n = len(km.anchors)
+    w = km.costmap.shape[1]
     start = None
     for _ in range(_LEG_TRIES):
-        cell = draw()
+        i = int(rng.integers(n))
+        cell = km.anchors[i]
+        if blocked[cell[0] * w + cell[1]]:
+            continue
         xy = planners.cell_to_world(cell, res, origin)
         if robot is None or math.hypot(xy[0] - robot[0], xy[1] - robot[1]) > (
             kind.bound + robot[2] + _KEEP_AWAY
         ):
-            start = cell
+            start = i
             break
     if start is None:
         return None
     here = start
-    points: list[NDArray[np.float64]] = [planners.cell_to_world(start, res, origin)[None]]
+    points: list[NDArray[np.float64]] = [planners.cell_to_world(km.anchors[start], res,
+                                                                origin)[None]]
     ends: list[int] = []  # index of each destination in the route
     count = 1
-    for i in range(_DESTINATIONS + 1):
+    for d in range(_DESTINATIONS + 1):
         for _ in range(_LEG_TRIES):
-            target = start if i == _DESTINATIONS else draw()
-            try:
-                leg = replanner.plan(tuple(here), tuple(target), "mlb_astar")
-            except (planners.NoPathError, planners.InvalidCellError):
-                if i == _DESTINATIONS:
+            target = start if d == _DESTINATIONS else int(rng.integers(n))
+            if target == here:
+                continue
+            leg = km.leg(here, target)
+            if leg is None or blocked[leg[1]].any():
+                if d == _DESTINATIONS:
                     return None
                 continue
-            if len(leg.waypoints) < 2:
-                continue
-            pts = planners.cell_to_world(np.asarray(leg.waypoints[1:]), res, origin)
-            points.append(pts)
-            count += len(pts)
+            points.append(leg[0])
+            count += len(leg[0])
             ends.append(count - 1)
             here = target
             break

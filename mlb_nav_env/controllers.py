@@ -13,6 +13,10 @@ from .config import EnvConfig
 
 __all__ = ["PurePursuit"]
 
+_JUMP = 0.5  # [m] a range change per step beyond this is a different object, not motion
+_NOISE = 0.3  # [m/s] approach rates below this are taken as none (turning, ray spacing)
+_FASTEST = 1.6  # [m/s] the fastest an agent drives
+
 
 @dataclass(frozen=True)
 class PurePursuit:
@@ -55,8 +59,11 @@ class PurePursuit:
         Check each command before giving it (on in the dynamic env): the motion it
         starts, one period at the command and then braking to a stop at full deceleration
         while still turning, must keep the robot's disc ``safety_margin`` clear of every
-        lidar hit (taken as standing still), or at least not bring it closer to one than
-        it is. Else it tries slower speeds, then straighter and opposite turns, then
+        lidar hit, or at least not bring it closer to one than it is. A hit counts as a
+        disc of half the gap between two rays at its range (an outline may reach between
+        rays), growing for up to a second at the speed the ray's range shrank since the
+        last scan beyond what the robot's own motion explains (an agent driving closer).
+        Else it tries slower speeds, then straighter and opposite turns, then
         stopping (braking straight, or turning on the spot); of none is safe, the one that
         keeps the most clearance.
     safety_margin : float
@@ -102,6 +109,11 @@ class PurePursuit:
 
         object.__setattr__(self, "_rays", ray_directions(self.config.n_rays,
                                                          self.config.lidar_fov))
+        gap = (self.config.lidar_fov / max(self.config.n_rays - 1, 1)
+               if self.config.lidar_fov < 2 * math.pi - 1e-9
+               else 2 * math.pi / self.config.n_rays)
+        object.__setattr__(self, "_ray_gap", gap)  # [rad] between neighbouring rays
+        object.__setattr__(self, "_memory", {})  # the last scan and speed (approach rates)
 
     def _gap_ahead(self, lidar: NDArray[np.float64], angle: float = 0.0) -> float:
         """Distance [m] from the robot's front to the nearest lidar hit in the corridor of
@@ -168,16 +180,38 @@ class PurePursuit:
                 w = math.copysign(cfg.max_turn_rate, w)
                 v = cfg.max_turn_rate / abs(curvature)
         if self.safe:
-            v, w = self._safe_command(v, w, v_now, turn * cfg.max_turn_rate, lidar)
+            if speed == 0.0 and turn == 0.0:  # at rest (as at a reset): start afresh, so
+                self._memory.clear()  # that an episode never depends on the one before
+            v, w = self._safe_command(v, w, v_now, turn * cfg.max_turn_rate, lidar,
+                                      self._approach(lidar, v_now))
         action = np.array([2.0 * v / cfg.max_speed - 1.0, w / cfg.max_turn_rate], np.float32)
         return np.clip(action, -1.0, 1.0)
 
+    def _approach(self, lidar: NDArray[np.float64], v_now: float) -> NDArray[np.float64]:
+        """Speed [m/s] at which what each ray sees comes closer, beyond what the robot's
+        own motion explains (0 for the first scan and for changes too large to be one
+        object's motion)."""
+        cfg = self.config
+        mem = self._memory
+        r = lidar * cfg.lidar_range
+        last, v_last = mem.get("lidar"), mem.get("speed", 0.0)
+        mem["lidar"], mem["speed"] = r, v_now
+        if last is None or len(last) != len(r):
+            return np.zeros(len(r))
+        own = v_last * self._rays[:, 0]  # a standing point comes closer at v cos(angle)
+        rate = (last - r) / cfg.dt - own
+        ok = (lidar < 1.0) & (last < cfg.lidar_range) & (np.abs(last - r) < _JUMP)
+        rate = np.where(ok & (rate > _NOISE), np.minimum(rate, _FASTEST), 0.0)
+        return rate
+
     def _clearance(self, v: float, w: float, v_now: float, w_now: float,
-                   pts: NDArray[np.float64]) -> NDArray[np.float64]:
-        """Distance [m] between the robot's disc and the nearest of the points ``pts``
-        (robot frame) at every half period of the motion the command (v, w) starts: one
-        period at the command, then braking to a stop while turning at the same rate
-        (within the limits)."""
+                   pts: NDArray[np.float64], spread: NDArray[np.float64],
+                   approach: NDArray[np.float64] | None = None) -> NDArray[np.float64]:
+        """Distance [m] between the robot's disc and the nearest of the discs of radius
+        ``spread`` (growing by ``approach`` [m/s] for up to a second: what comes closer)
+        around the points ``pts`` (robot frame) at every half period of the motion the
+        command (v, w) starts: one period at the command, then braking to a stop while
+        turning at the same rate (within the limits)."""
         cfg = self.config
         dt = cfg.dt
         x = y = th = 0.0
@@ -203,11 +237,15 @@ class PurePursuit:
             if speed <= 1e-9:
                 break
         p = np.asarray(poses)
-        d = np.sqrt(((p[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2)).min(axis=1)
-        return d - cfg.robot_radius
+        d = np.sqrt(((p[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2)) - spread[None, :]
+        if approach is not None:
+            tau = np.minimum(0.5 * dt * np.arange(1, len(p) + 1), 1.0)
+            d -= tau[:, None] * approach[None, :]
+        return d.min(axis=1) - cfg.robot_radius
 
     def _safe_command(self, v: float, w: float, v_now: float, w_now: float,
-                      lidar: NDArray[np.float64]) -> tuple[float, float]:
+                      lidar: NDArray[np.float64],
+                      approach: NDArray[np.float64] | None = None) -> tuple[float, float]:
         """(v, w), or the first safer command (see ``safe``); when none is safe, the one
         that reaches the margin last (then: that cuts into it least)."""
         cfg = self.config
@@ -219,12 +257,16 @@ class PurePursuit:
         if not near.any():
             return v, w
         pts = self._rays[hit][near] * r[near, None]
-        now = float(r[near].min()) - cfg.robot_radius
+        coming = None if approach is None else approach[hit][near]
+        # An outline may reach between two rays: each hit counts as a disc of half the
+        # gap to the next ray (at its range), which the robot's disc must keep clear of.
+        spread = r[near] * math.tan(0.5 * self._ray_gap)
+        now = float((r[near] - spread).min()) - cfg.robot_radius
         need = min(self.safety_margin, now - 1e-3)
         best, best_key = (0.0, 0.0), (-1, -math.inf)
         for cand in ((v, w), (0.5 * v, w), (0.25 * v, w), (v, 0.5 * w), (v, 0.0),
                      (0.5 * v, 0.0), (v, -w), (0.0, w), (0.0, 0.0), (0.0, -w)):
-            c = self._clearance(cand[0], cand[1], v_now, w_now, pts)
+            c = self._clearance(cand[0], cand[1], v_now, w_now, pts, spread, coming)
             bad = np.flatnonzero(c < need)
             if len(bad) == 0:
                 return cand
@@ -238,5 +280,10 @@ class PurePursuit:
         """Stable-Baselines3's policy interface: ``(action, None)``; batches of flat
         observations (2-D arrays) give batches of actions."""
         if isinstance(obs, np.ndarray) and obs.ndim == 2:
-            return np.stack([self(o) for o in obs]), None
+            out = []
+            for o in obs:  # scans of different envs: no approach rates between them
+                self._memory.clear()
+                out.append(self(o))
+            self._memory.clear()
+            return np.stack(out), None
         return self(obs), None

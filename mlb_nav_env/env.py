@@ -390,7 +390,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         world = self.world
         nav = self.navigator
         path = nav.update(self._steps * self.config.dt, world.pose, world.ranges,
-                          world.ray_angles, world.arc_length, world.agents)
+                          world.ray_angles, world.arc_length, world.agents,
+                          world.cross_track_error)
         info = self._static_info
         if (info["recovery"] != nav.recovery
                 or info["recovery_clear"] != nav.stats.recoveries["clear"]):
@@ -429,12 +430,13 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             agents = (spawn_agents(scene, cfg.dynamic_obstacles, rng,
                                    robot=(ends[0][0], ends[0][1], radius), pallets=pallets)
                       if cfg.dynamic_obstacles else Agents.none())
-            floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg, pallet_cells)
+            floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg)
             t0 = time.perf_counter()
             tables = planners.default_landmarks(floor) if cfg.planner == "mlb_astar" else None
             self._tables_seconds = time.perf_counter() - t0
+            known = pallet_cells if cfg.map_knowledge != "partial" else None
             try:
-                path = nav.reset(scene, floor, tables, start, goal)
+                path = nav.reset(scene, floor, tables, start, goal, known)
             except planners.NoPathError:
                 if "start" in opts or "query" in opts:
                     raise

@@ -6,17 +6,18 @@
   packages) and without the pallets; the lidar finds them.
 
 The robot's landmark tables are built on its *floor* map, the static map it knows at
-reset: once per scene for ``"partial"`` (the static map without object areas), at each
-reset with pallets otherwise (the scene's map with the pallets; 86 ms at 300 x 500
-cells). They are the exact tables MLB A* uses on that map.
-Everything the robot adds on top of the floor (pallets, discoveries, agents) is inflated
-only out to the inscribed radius (``LocalCostmap(band="inscribed")``): it makes cells
-impassable and changes no other cost, so no move ever gets cheaper than on the floor and
-the tables stay exact lower bounds through every episode, never rebuilt.
+reset without the episode's pallets: the scene's map (``"full"``, ``"static_only"``) or
+the static map without object areas (``"partial"``), both cached per scene with their
+tables, so a reset builds none. They are the exact tables MLB A* uses on that map.
+Everything the robot adds on top of the floor (the pallets it knows of, discoveries,
+agents) is inflated only out to the inscribed radius (``LocalCostmap(band="inscribed")``):
+it makes cells impassable and changes no other cost, so no move ever gets cheaper than
+on the floor and the tables stay exact lower bounds through every episode, never rebuilt.
 """
 
 from __future__ import annotations
 
+import math
 import weakref
 from dataclasses import replace
 from typing import Any
@@ -28,7 +29,7 @@ from scipy import ndimage
 import planners
 import warehouses
 
-from .scenes import Scene, clearance_field
+from .scenes import Scene
 
 __all__ = [
     "connected", "episode_grids", "floor_map", "inflation_of",
@@ -85,9 +86,27 @@ def episode_grids(scene: Scene, pallet_cells: NDArray[np.int64]
     occ = np.array(scene.occupancy)
     occ[pallet_cells[:, 0], pallet_cells[:, 1]] = 1
     occ.flags.writeable = False
-    clr = clearance_field(occ.astype(bool), scene.resolution)
+    clr = _with_pallets(scene.clearance, pallet_cells, scene.resolution)
     clr.flags.writeable = False
     return occ, clr
+
+
+def _with_pallets(clearance: NDArray[np.float64], cells: NDArray[np.int64],
+                  resolution: float) -> NDArray[np.float64]:
+    """The clearance field with ``cells`` blocked too: min(clearance, distance to the
+    nearest of ``cells``). Only cells within the largest clearance of them can change,
+    so the distances are computed in that window around them only (the same values as
+    :func:`clearance_field` on the whole grid)."""
+    h, w = clearance.shape
+    m = math.ceil(float(clearance.max()) / resolution) + 1
+    r0, c0 = np.maximum(cells.min(axis=0) - m, 0)
+    r1, c1 = np.minimum(cells.max(axis=0) + m + 1, (h, w))
+    free = np.ones((r1 - r0, c1 - c0), bool)
+    free[cells[:, 0] - r0, cells[:, 1] - c0] = False
+    d = ndimage.distance_transform_edt(free) * resolution
+    out = np.array(clearance)
+    np.minimum(out[r0:r1, c0:c1], d, out=out[r0:r1, c0:c1])
+    return out
 
 
 def connected(clearance: NDArray[np.float64], inscribed_radius: float, resolution: float,

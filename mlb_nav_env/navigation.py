@@ -336,6 +336,7 @@ _START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looke
 _BLOCKED_INTERVAL = 0.3  # [s] at least between two replans for a blocked path
 _ONE_BOX = 96  # [cells] changes spread wider are re-inflated tile by tile
 _TILE = 64  # [cells]
+_ON_PATH = 0.3  # [m] closer to its path, a robot on an unchanged map needs no new plan
 _PROGRESS_RADIUS = 0.5  # [m] the robot makes progress when it gets this far from where it was
 _FAILING = 2.0  # [s] of replans failing in a row that call for a recovery
 _CLEAR_RADIUS = 2.0  # [m] the first recovery keeps the marks within this of the robot
@@ -430,15 +431,22 @@ class Navigator:
         self._anchor_t = 0.0
         self._failing_since: float | None = None
         self._turn = 1.0
+        self._changes = 0  # cells changed since the last plan
 
     def reset(self, scene: Any, base: planners.Costmap, landmarks: planners.Landmarks | None,
-              start: NDArray[np.float64], goal: NDArray[np.float64]) -> Any:
-        """Start an episode: the local costmap on ``base`` (the floor map, all the robot
-        knows at reset, with ``landmarks`` for it), and the first plan (a ReferencePath).
+              start: NDArray[np.float64], goal: NDArray[np.float64],
+              known_cells: NDArray[np.int64] | None = None) -> Any:
+        """Start an episode: the local costmap on ``base`` (the floor map, with
+        ``landmarks`` for it), with ``known_cells`` ((N, 2) row, col: the pallets the robot
+        knows of) added in the inscribed band and never cleared, and the first plan (a
+        ReferencePath).
 
         Raises planners.NoPathError when the known map has no path."""
         cfg = self.config
         known = base.costs >= planners.LETHAL
+        if known_cells is not None and len(known_cells):
+            known = known.copy()
+            known[known_cells[:, 0], known_cells[:, 1]] = True
         self.local = LocalCostmap(known, scene.resolution, scene.origin,
                                   inflation_of(scene, cfg), base=base, landmarks=landmarks,
                                   band="inscribed", margin=cfg.obstacle_margin)
@@ -448,9 +456,12 @@ class Navigator:
         self.recovery = ""
         self.command = None
         self._level = 0
+        self._until = 0.0
+        self._turn = 1.0
         self._anchor = np.asarray(start, dtype=np.float64)[:2].copy()
         self._anchor_t = 0.0
         self._failing_since = None
+        self._changes = 0
         self._goal = np.asarray(goal, dtype=np.float64)
         self._dstar = None
         self._repairs = None
@@ -469,10 +480,14 @@ class Navigator:
         return path
 
     def update(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
-               angles: NDArray[np.float64], arc: float, agents: Any = None) -> Any:
+               angles: NDArray[np.float64], arc: float, agents: Any = None,
+               cross: float = 0.0) -> Any:
         """Fold in the sensing of time ``t`` [s]; return a new ReferencePath when it
         replanned, else None. ``arc``: the robot's arc length on the current path [m];
-        ``agents``: the true agents (used only with full knowledge)."""
+        ``agents``: the true agents (used only with full knowledge); ``cross``: the
+        robot's distance from its path [m]. A periodic replan is skipped while the map
+        has not changed since the last plan and the robot is within 0.3 m of its path
+        (the plan would be the rest of the current one)."""
         cfg = self.config
         lc = self.local
         if lc is None:
@@ -486,10 +501,12 @@ class Navigator:
             changed = lc.observe(pose, ranges, angles, cfg.lidar_range, t)
         if not cfg.replanning:
             return None
+        self._changes += changed
         force = cfg.recovery and self._recover(t, pose, ranges, angles)
         since = t - self._last
         blocked = changed > 0 and since >= _BLOCKED_INTERVAL - 1e-9 and self._blocked_ahead(arc)
-        due = cfg.replan_period > 0 and since >= cfg.replan_period - 1e-9
+        due = (cfg.replan_period > 0 and since >= cfg.replan_period - 1e-9
+               and (self._changes > 0 or abs(cross) > _ON_PATH or self._failing_since is not None))
         if not (blocked or due or force):
             return None
         self._last = t
@@ -504,6 +521,7 @@ class Navigator:
                 self._failing_since = t
             return None
         self._failing_since = None
+        self._changes = 0
         seconds = time.perf_counter() - t0 + self._repair_seconds()
         self.stats.replans += 1
         self.stats.blocked += int(blocked)

@@ -178,7 +178,7 @@ def test_agents_keep_off_shelves_drive_at_their_speeds_and_pause_and_turn():
     start = agents.state[:, [AK.A_X, AK.A_Y]].copy()
     headings = [agents.state[:, AK.A_THETA].copy()]
     stood = np.zeros(len(agents), bool)
-    for _ in range(300):
+    for _ in range(600):  # 60 s: routes between fixed anchors have long straight legs
         env.step(np.array([-1.0, 0.0]))  # the robot stands still at its start
         headings.append(agents.state[:, AK.A_THETA].copy())
         stood |= agents.state[:, AK.A_V] == 0.0
@@ -301,17 +301,24 @@ def test_replans_are_optimal_on_the_robot_map_and_keep_the_tables(planner):
 
     nav._search = checked_search
     policy = mlb_nav_env.PurePursuit.for_env(env)
-    obs, _ = env.reset(seed=4)
-    for _ in range(200):
-        obs, _, terminated, truncated, info = env.step(policy(obs))
-        if terminated or truncated:
+    total = 0
+    for seed in range(4, 14):  # episodes until enough plans were checked
+        checked.clear()
+        obs, _ = env.reset(seed=seed)
+        for _ in range(200):
+            obs, _, terminated, truncated, info = env.step(policy(obs))
+            if terminated or truncated:
+                break
+        assert nav.stats.replans == len(checked) - 1
+        for got, want in checked:
+            if want is not None:
+                assert got == pytest.approx(want, rel=1e-9)
+        assert nav.local.replanner.rebuilds == 0 and not nav.local.replanner.tables_stale
+        assert info["replans"] == nav.stats.replans
+        total += len(checked)
+        if total >= 12:
             break
-    assert len(checked) >= 5 and nav.stats.replans == len(checked) - 1
-    for got, want in checked:
-        if want is not None:
-            assert got == pytest.approx(want, rel=1e-9)
-    assert nav.local.replanner.rebuilds == 0 and not nav.local.replanner.tables_stale
-    assert info["replans"] == nav.stats.replans
+    assert total >= 12
 
 
 def test_without_replanning_the_first_plan_is_kept():

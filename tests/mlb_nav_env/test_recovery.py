@@ -16,6 +16,7 @@ import mlb_nav_env
 import planners
 from benchmarks.dynamic import run_task
 from mlb_nav_env import _kernels as K
+from mlb_nav_env.agents import Agents
 from mlb_nav_env.navigation import LocalCostmap
 from mlb_nav_env.reference import ReferencePath, polyline
 
@@ -30,23 +31,31 @@ def study_episode(agents, knowledge, seed, env_kw=None, policy_kw=None):
 
 
 # -- the seeded failures ----------------------------------------------------------------
-@pytest.mark.parametrize("seed", [777017, 777035])
+# The issue's seeds (777017, 777035, 777023, 777043) were episodes of the agents' routes
+# as they were then (planned at every reset); the routes now come from legs planned once
+# per scene, so the same seeds are other episodes. These are the held-out seeds where
+# the stack as it was (marks kept for good, no recoveries, no safety check) fails the
+# same ways in today's episodes; the original contact cases are replayed from saved
+# states below.
+@pytest.mark.parametrize("seed", [777013, 777026])
 def test_stale_marks_no_longer_keep_the_robot_from_the_goal(seed):
     old = study_episode(10, "partial", seed, OLD_STACK, {"safe": False})
-    assert old.truncated == 1 and old.failed_replans > 100  # the case as seen
+    assert old.truncated == 1 and old.failed_replans > 50  # stuck behind stale marks
     new = study_episode(10, "partial", seed)
     assert new.success == 1 and new.collisions == 0
 
 
-@pytest.mark.parametrize("knowledge,seed", [("full", 777023), ("partial", 777043)])
-def test_no_more_contact_with_a_stopped_forklift(knowledge, seed):
-    old = study_episode(10, knowledge, seed, OLD_STACK, {"safe": False})
-    assert old.agent_collisions == 1  # the case as seen
-    new = study_episode(10, knowledge, seed)
+@pytest.mark.parametrize("seed", [777005, 777052])
+def test_no_more_contact_where_the_old_controller_touched_an_agent(seed):
+    old = study_episode(10, "partial", seed, OLD_STACK, {"safe": False})
+    assert old.agent_collisions == 1
+    new = study_episode(10, "partial", seed)
     assert new.collisions == 0 and new.success == 1
 
 
 # -- the saved states: the safe controller never touches the forklift --------------------
+# Written by the code the cases were found with (seeds 777023 and 777043, a few steps
+# before contact; see data/make_contact_states.py): the agents' states and routes too.
 def _from_saved(name, safe):
     data = np.load(DATA)
     agents, seed, hit = (int(v) for v in data[f"{name}_meta"])
@@ -56,7 +65,9 @@ def _from_saved(name, safe):
     u = env.unwrapped
     w = u.world
     w.state[[K.S_X, K.S_Y, K.S_THETA, K.S_V, K.S_W]] = data[f"{name}_robot"]
-    w.agents.state[:] = data[f"{name}_agents"]
+    w.agents = Agents(np.array(data[f"{name}_agents"]), np.array(data[f"{name}_route_points"]),
+                      np.array(data[f"{name}_route_pauses"]),
+                      tuple(str(k) for k in data[f"{name}_kinds"]))
     pts, arc = polyline(data[f"{name}_path"])
     w.follow(ReferencePath(pts, arc, "mlb_astar", 0.0, 0.0, 0, 0.0, float(arc[-1])))
     return env, mlb_nav_env.PurePursuit.for_env(env, safe=safe), hit
@@ -204,3 +215,39 @@ def test_the_static_env_has_no_recovery_entries():
     _, info = env.reset(seed=0)
     _, _, _, _, info = env.step(env.action_space.sample())
     assert not any(k.startswith("recovery") for k in info)
+
+
+def test_episode_clearance_with_pallets_equals_the_whole_grid_transform(rng):
+    from mlb_nav_env.knowledge import episode_grids
+    from mlb_nav_env.scenes import clearance_field
+
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="random", dynamic_obstacles=0)
+    for seed in range(4):
+        env.reset(seed=seed)
+        scene = env.unwrapped.scene
+        free = np.argwhere(scene.occupancy == 0)
+        cells = free[rng.choice(len(free), 40, replace=False)]
+        occ, clr = episode_grids(scene, cells)
+        np.testing.assert_array_equal(clr, clearance_field(occ.astype(bool), scene.resolution))
+
+
+def test_an_episode_depends_only_on_its_seed_not_on_the_episodes_before():
+    def trajectory(env, seed, policy=None):
+        policy = policy or mlb_nav_env.PurePursuit.for_env(env)
+        obs, _ = env.reset(seed=seed)
+        out = []
+        for _ in range(400):
+            obs, reward, terminated, truncated, info = env.step(policy(obs))
+            out.append((obs.tobytes(), reward, info["recovery"]))
+            if terminated or truncated:
+                break
+        return out
+
+    kw = {"layout": "random", "map_knowledge": "partial", "dynamic_obstacles": 10,
+          "recovery_timeout": 2.0}
+    fresh = trajectory(gym.make(mlb_nav_env.DYNAMIC_ENV_ID, **kw), 777013)
+    used = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, **kw)
+    policy = mlb_nav_env.PurePursuit.for_env(used)  # one controller for every episode
+    for seed in (777005, 777026):
+        trajectory(used, seed, policy)
+    assert trajectory(used, 777013, policy) == fresh
