@@ -322,6 +322,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                 f"{self.world.path.planner}")
         if self.navigator is not None:
             text += f"   replans {self.navigator.stats.replans}"
+            if self.navigator.recovery:
+                text += f"   recovery: {self.navigator.recovery}"
         if self.render_mode == "human":
             renderer.show(self.world, text, self.navigator)
             return None

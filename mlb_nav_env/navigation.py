@@ -432,6 +432,11 @@ class Navigator:
         self._failing_since: float | None = None
         self._turn = 1.0
         self._changes = 0  # cells changed since the last plan
+        #: The recovery behaviours of the episode as they started: (t [s], name, x [m],
+        #: y [m]), for drawing.
+        self.events: list[tuple[float, str, float, float]] = []
+        #: Time [s] of the last update.
+        self.time = 0.0
 
     def reset(self, scene: Any, base: planners.Costmap, landmarks: planners.Landmarks | None,
               start: NDArray[np.float64], goal: NDArray[np.float64],
@@ -462,6 +467,8 @@ class Navigator:
         self._anchor_t = 0.0
         self._failing_since = None
         self._changes = 0
+        self.events = []
+        self.time = 0.0
         self._goal = np.asarray(goal, dtype=np.float64)
         self._dstar = None
         self._repairs = None
@@ -502,6 +509,7 @@ class Navigator:
         if not cfg.replanning:
             return None
         self._changes += changed
+        self.time = t
         force = cfg.recovery and self._recover(t, pose, ranges, angles)
         since = t - self._last
         blocked = changed > 0 and since >= _BLOCKED_INTERVAL - 1e-9 and self._blocked_ahead(arc)
@@ -562,6 +570,7 @@ class Navigator:
                 name = RECOVERIES[self._level]  # no room: wait instead
                 self._level = (self._level + 1) % len(RECOVERIES)
         self.stats.recoveries[name] += 1
+        self.events.append((t, name, float(xy[0]), float(xy[1])))
         if name == "clear":
             self.stats.cleared_marks += self.local.clear_beyond(xy, _CLEAR_RADIUS)
             return True

@@ -51,8 +51,15 @@ COLOURS: dict[str, tuple[int, int, int]] = {
     "pallet": (150, 100, 50),
     "discovered": (200, 40, 160),  # obstacles the robot found with its lidar
     "old_plan": (240, 160, 160),
+    # Recovery behaviours: a ring where each started (for 3 s), and round the robot
+    # while one runs.
+    "recovery_clear": (0, 170, 170),
+    "recovery_rotate": (120, 60, 200),
+    "recovery_backup": (220, 60, 60),
+    "recovery_wait": (110, 110, 110),
 }
 
+_EVENT_SECONDS = 3.0  # [s] a recovery's ring stays where it started this long
 _SHELF_COLOUR = {"LARGE_SHELF": "large_shelf", "SMALL_SHELF": "small_shelf",
                  "OBJECT_AREA": "object_area"}
 
@@ -181,6 +188,11 @@ class Renderer:
                 if len(pts) >= 2:
                     pg.draw.lines(canvas, COLOURS["old_plan"], False,
                                   self.to_px(pts).tolist(), 1)
+            for t, name, ex, ey in navigator.events:
+                if navigator.time - t <= _EVENT_SECONDS:
+                    (px, py), = self.to_px(np.array([[ex, ey]]))
+                    pg.draw.circle(canvas, COLOURS[f"recovery_{name}"], (round(px), round(py)),
+                                   max(4, round(0.8 * scale)), 3)
         agents = world.agents
         for a, kind in zip(agents.state, agents.kinds, strict=True):
             colour = COLOURS.get(kind, COLOURS["person"])
@@ -235,6 +247,9 @@ class Renderer:
         rad = max(2, round(world.config.robot_radius * scale))
         centre = (round(rx), round(ry))
         pg.draw.circle(canvas, COLOURS["robot"], centre, rad)
+        running = getattr(navigator, "recovery", "")
+        if running:
+            pg.draw.circle(canvas, COLOURS[f"recovery_{running}"], centre, rad + 4, 3)
         pg.draw.line(canvas, COLOURS["heading"], centre,
                      (rx + c * rad, ry - s * rad), max(1, rad // 4))
         if text:

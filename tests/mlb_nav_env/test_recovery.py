@@ -251,3 +251,22 @@ def test_an_episode_depends_only_on_its_seed_not_on_the_episodes_before():
     for seed in (777005, 777026):
         trajectory(used, seed, policy)
     assert trajectory(used, 777013, policy) == fresh
+
+
+def test_frames_draw_the_recoveries():
+    from mlb_nav_env.rendering.frames import COLOURS
+
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial", recovery_timeout=2.0, render_mode="rgb_array")
+    env.reset(seed=1)
+    stand = np.array([-1.0, 0.0], np.float32)
+    drawn = set()
+    for _ in range(150):
+        _, _, _, _, info = env.step(stand)
+        if info["recovery"]:
+            frame = env.render()
+            colours = {tuple(c) for c in frame.reshape(-1, 3).tolist()}
+            if COLOURS[f"recovery_{info['recovery']}"] in colours:
+                drawn.add(info["recovery"])
+    assert {"rotate", "backup", "wait"} <= drawn
+    assert env.unwrapped.navigator.events[0][1] == "clear"
