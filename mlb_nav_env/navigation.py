@@ -122,6 +122,7 @@ class LocalCostmap:
         self.replanner = planners.Replanner(base, cost_model=cost_model, landmarks=landmarks,
                                             tables=tables)
         self.listeners: list[Any] = []
+        self._pending: list[tuple[NDArray[np.int64], NDArray[np.uint8]]] = []
         reach_cells = max(float(self._added.radius),
                           self._added.inscribed_radius / self.resolution)
         self._reach = math.ceil(reach_cells) + 1
@@ -165,6 +166,7 @@ class LocalCostmap:
     @property
     def costmap(self) -> planners.Costmap:
         """The costmap as it is now."""
+        self.flush()
         return self.replanner.costmap
 
     @property
@@ -200,11 +202,16 @@ class LocalCostmap:
             raise ValueError(f"ranges {r.shape} and angles {a.shape} differ in length")
         if not (np.all(np.isfinite(r)) and math.isfinite(max_range) and max_range > 0):
             raise ValueError("ranges and max_range must be finite, max_range > 0")
+        return self._scan(x, y, th, r, a, float(max_range), float(t))
+
+    def _scan(self, x: float, y: float, th: float, r: NDArray[np.float64],
+              a: NDArray[np.float64], max_range: float, t: float) -> int:
+        """:meth:`observe` on checked input (contiguous float64 arrays, finite)."""
         h, w = self.known.shape
         self._stamp += 1
-        nm, nc = NK.scan(x, y, th, r, a, float(max_range), self.resolution, self.origin[0],
+        nm, nc = NK.scan(x, y, th, r, a, max_range, self.resolution, self.origin[0],
                          self.origin[1], h, w, self._occ, self._known, self._lidar,
-                         self._seen, self._free_seen, _MOTION_WINDOW, float(t),
+                         self._seen, self._free_seen, _MOTION_WINDOW, t,
                          self._stamps, self._stamp, self._marked, self._cleared)
         lst = self._marks_list
         lst[self._n_marks : self._n_marks + nm] = self._marked[:nm]
@@ -213,7 +220,7 @@ class LocalCostmap:
             steady = (STEADY_FACTOR * self.persistence if self.steady_persistence is None
                       else self.steady_persistence)
             self._n_marks, nc = NK.expire(self._occ, self._lidar, self._seen, lst,
-                                          self._n_marks, float(t), float(self.persistence),
+                                          self._n_marks, t, float(self.persistence),
                                           float(steady), 0.0, 0.0, -1.0, self.resolution,
                                           self.origin[0],
                                           self.origin[1], w, self._cleared, nc)
@@ -269,9 +276,24 @@ class LocalCostmap:
         self._reinflate(np.stack(np.divmod(flat, w), axis=1), h, w)
 
     def _tell(self, cells: NDArray[np.int64], values: NDArray[np.uint8]) -> None:
-        self.replanner.update_cells(cells, values)
+        """Pass cost changes on: at once to the listeners, to the replanner when it next
+        plans (:meth:`flush`; one edit for many scans, the same costs in the end)."""
+        self._pending.append((cells, values))
+        if len(self._pending) >= _MAX_PENDING:
+            self.flush()
         for listener in self.listeners:
             listener.update_cells(cells, values)
+
+    def flush(self) -> None:
+        """Hand the replanner the cost changes not yet given to it, in order."""
+        if not self._pending:
+            return
+        pending, self._pending = self._pending, []
+        if len(pending) == 1:
+            self.replanner.update_cells(*pending[0])
+            return
+        self.replanner.update_cells(np.concatenate([c for c, _ in pending]),
+                                    np.concatenate([v for _, v in pending]))
 
     def _reinflate(self, changed: NDArray[np.int64], h: int, w: int) -> None:
         """Recompute the costs around ``changed``: one box around them all when they lie
@@ -320,6 +342,7 @@ class LocalCostmap:
     def plan(self, start_xy: ArrayLike, goal_xy: ArrayLike,
              planner: str = "mlb_astar") -> planners.PlanResult:
         """Plan on the map as the robot knows it now (start and goal in metres)."""
+        self.flush()
         return self.replanner.plan(start_xy, goal_xy, planner, frame="world")
 
     def blocked(self, path: ArrayLike) -> bool:
@@ -336,6 +359,7 @@ _START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looke
 _BLOCKED_INTERVAL = 0.3  # [s] at least between two replans for a blocked path
 _ONE_BOX = 96  # [cells] changes spread wider are re-inflated tile by tile
 _TILE = 64  # [cells]
+_MAX_PENDING = 64  # cost edits kept for the replanner before they are handed over
 _ON_PATH = 0.3  # [m] closer to its path, a robot on an unchanged map needs no new plan
 _PROGRESS_RADIUS = 0.5  # [m] the robot makes progress when it gets this far from where it was
 _FAILING = 2.0  # [s] of replans failing in a row that call for a recovery
@@ -505,7 +529,7 @@ class Navigator:
                      if agents is not None else np.zeros((0, 2), np.int64))
             changed = lc.track(cells)
         else:
-            changed = lc.observe(pose, ranges, angles, cfg.lidar_range, t)
+            changed = lc._scan(pose[0], pose[1], pose[2], ranges, angles, cfg.lidar_range, t)
         if not cfg.replanning:
             return None
         self._changes += changed
@@ -592,6 +616,7 @@ class Navigator:
         if self._dstar is not None:
             self._dstar.move_start(cell)
             return self._dstar.plan()
+        lc.flush()
         return lc.replanner.plan(cell, self._cell(self._goal), cfg.planner,
                                  smoothing_threshold=cfg.smoothing_threshold)
 
