@@ -2,11 +2,14 @@
 
 :class:`LocalCostmap` starts from the occupancy the robot knows (the static map, or less).
 Each lidar scan marks the cells its rays hit as obstacles and clears the discovered
-obstacles its rays pass through (the known static map is never cleared). Only the window
-around the changed cells is inflated again, with the planner's inflation, so the costs
-always equal those of ``planners.Costmap.from_occupancy`` on the whole current occupancy.
-Every change is handed to a :class:`planners.Replanner`, which keeps MLB A*'s landmark
-tables while no move gets cheaper. Pure numpy; no pygame, no env.
+obstacles its rays pass through (the known static map is never cleared); marks not seen
+again within a persistence time expire. Only the cells around the changes get new
+costs (compiled, :mod:`._nav_kernels`, for the inscribed band the navigator uses; the
+window re-inflated with the planner's inflation otherwise), so the costs always equal
+those of the whole current occupancy inflated. The changes go to a
+:class:`planners.Replanner`, which keeps MLB A*'s landmark tables while no move gets
+cheaper. :class:`Navigator` adds replanning and the recovery behaviours. Pure numpy and
+numba; no pygame, no env.
 """
 
 from __future__ import annotations
