@@ -183,8 +183,16 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
       come from ``env.unwrapped.navigator`` (:class:`~mlb_nav_env.navigation.Navigator`):
       a local costmap the lidar keeps up to date and, with ``replanning``, new plans that
       replace the reference path (the look-ahead points follow; progress counts along the
-      new path). Step infos add ``replans`` and ``collided_with_agent``, the reset info
-      ``agents`` and ``pallets``; replanning times are in ``navigator.stats``.
+      new path). ``mark_persistence=5`` [s]: a lidar mark not seen again for this long
+      is cleared (0: never; the known map never is). ``recovery=True``,
+      ``recovery_timeout=5`` [s]: with replanning, a robot that made no progress for that
+      long, or whose replans fail, runs recovery behaviours in turn (clear the marks
+      beyond 2 m, rotate, back up, wait; see the Navigator), which drive it instead of
+      the action while they run. Step infos add ``replans``, ``collided_with_agent``,
+      ``recovery`` (the running behaviour, or "") and ``recovery_clear``,
+      ``recovery_rotate``, ``recovery_backup``, ``recovery_wait`` (how many times each ran),
+      the reset info ``agents`` and ``pallets``; replanning times are in
+      ``navigator.stats``.
 
     Scenes (costmaps, grids, landmark tables) are cached per process, so resets on a
     layout already seen do no preprocessing; ``env.unwrapped.preload()`` builds them all.
@@ -267,7 +275,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         self._static_info = {"path_length": path.length, "planner": path.planner,
                              "expansions": path.expansions}
         if self.navigator is not None:
-            self._static_info.update(replans=0, collided_with_agent=False)
+            self._static_info.update(replans=0, collided_with_agent=False, recovery="",
+                                     **_recovery_counts(self.navigator))
             self._sense()
         info = self._info(RUNNING, self.world.terms.tolist())
         info.update(planning_time=path.planning_time, preprocessing_time=path.preprocessing_time,
@@ -292,6 +301,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                 "the action must be real numbers of shape (2,) (speed, turn rate) in [-1, 1], got "
                 f"{type(action).__name__} {_short(action)}"
             )
+        if self.navigator is not None:
+            world.override = self.navigator.command  # a recovery behaviour drives
         status = world.step(action)
         self._status = status
         self._steps += 1
@@ -323,6 +334,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                 f"{self.world.path.planner}")
         if self.navigator is not None:
             text += f"   replans {self.navigator.stats.replans}"
+            if self.navigator.recovery:
+                text += f"   recovery: {self.navigator.recovery}"
         if self.render_mode == "human":
             renderer.show(self.world, text, self.navigator)
             return None
@@ -400,8 +413,14 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
     def _sense(self) -> None:
         """Hand the navigator this step's sensing; follow its new plan, if it made one."""
         world = self.world
-        path = self.navigator.update(self._steps * self.config.dt, world.pose, world.ranges,
-                                     world.ray_angles, world.arc_length, world.agents)
+        nav = self.navigator
+        path = nav.update(self._steps * self.config.dt, world.pose, world.ranges,
+                          world.ray_angles, world.arc_length, world.agents,
+                          world.cross_track_error)
+        info = self._static_info
+        if (info["recovery"] != nav.recovery
+                or info["recovery_clear"] != nav.stats.recoveries["clear"]):
+            info.update(recovery=nav.recovery, **_recovery_counts(nav))
         if path is None:
             return
         world.follow(path)
@@ -436,12 +455,13 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             agents = (spawn_agents(scene, cfg.dynamic_obstacles, rng,
                                    robot=(ends[0][0], ends[0][1], radius), pallets=pallets)
                       if cfg.dynamic_obstacles else Agents.none())
-            floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg, pallet_cells)
+            floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg)
             t0 = time.perf_counter()
             tables = planners.default_landmarks(floor) if cfg.planner == "mlb_astar" else None
             self._tables_seconds = time.perf_counter() - t0
+            known = pallet_cells if cfg.map_knowledge != "partial" else None
             try:
-                path = nav.reset(scene, floor, tables, start, goal)
+                path = nav.reset(scene, floor, tables, start, goal, known)
             except planners.NoPathError:
                 if "start" in opts or "query" in opts:
                     raise
@@ -497,6 +517,11 @@ def _short(value: Any, limit: int = 60) -> str:
     """``repr(value)`` cut to ``limit`` characters, for error messages."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _recovery_counts(nav: Navigator) -> dict[str, int]:
+    """``recovery_<name>``: how many times each recovery behaviour ran so far."""
+    return {f"recovery_{k}": v for k, v in nav.stats.recoveries.items()}
 
 
 def _point(name: str, value: Any) -> NDArray[np.float64]:
