@@ -260,7 +260,7 @@ def report(figures: list[MapFigures]) -> str:
     for key in next(iter(met.values())):
         ok = [n for n, m in met.items() if m[key]]
         miss = [n for n, m in met.items() if not m[key]]
-        which = (f"; met on: {', '.join(ok)}" if len(ok) < len(miss)
+        which = ((f"; met on: {', '.join(ok)}" if ok else "") if len(ok) < len(miss)
                  else f"; missed on: {', '.join(miss)}" if miss else "")
         lines.append(check(key, not miss, f"{len(ok)} of {len(met)} maps{which}"))
     big = [f for f in figures if 500_000 <= f.cells <= 700_000]
