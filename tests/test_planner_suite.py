@@ -1,0 +1,41 @@
+"""The planner suite's parts run (a small map, few pairs) and the generated maze is a maze."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from benchmarks.planner_suite import SuiteMap, maze_occupancy, measure, pair_distance, report
+from planners import Costmap, CostModel, ThesisInflation
+
+
+def test_the_maze_is_one_connected_perfect_maze():
+    occ = maze_occupancy(rows=4, cols=6, cell=10, wall=2, seed=3)
+    assert occ.shape == (4 * 10 + 2, 6 * 10 + 2)
+    _, count = ndimage.label(~occ)
+    assert count == 1  # every room reachable
+    # a perfect maze on 4 x 6 rooms has 23 openings: rooms + openings - 1 cycles = 0
+    rooms = 4 * 6
+    openings = 0
+    for r in range(4):
+        for c in range(6):
+            if c + 1 < 6 and not occ[r * 10 + 2 + 4, (c + 1) * 10]:
+                openings += 1
+            if r + 1 < 4 and not occ[(r + 1) * 10, c * 10 + 2 + 4]:
+                openings += 1
+    assert openings == rooms - 1
+    assert not np.array_equal(occ, maze_occupancy(rows=4, cols=6, cell=10, wall=2, seed=4))
+
+
+def test_measure_and_report_on_a_small_map(movingai_dir):
+    from planners.movingai import read_map
+
+    occ = read_map(movingai_dir / "room-32-32-4.map")
+    cm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
+    model = CostModel.uniform()
+    sm = SuiteMap("room-32-32-4 [uniform]", cm, model, pair_distance(cm, model, np.inf))
+    f = measure(sm, repeats=1, pairs=5)
+    assert len(f.exp_per_cell) == 5 and np.all(f.exp_per_cell >= 1.0)
+    assert f.gap <= 1e-9 and np.all(f.wall >= f.search) and np.all(f.speedup > 0)
+    text = report([f])
+    assert "room-32-32-4 [uniform]" in text and "exact: cost equals scipy's" in text
