@@ -46,20 +46,27 @@ def move_masks(passable: NDArray[np.bool_], corner_cutting: bool) -> NDArray[np.
     return masks
 
 
+class _PicklesWithoutLock:
+    """Pickled without its ``lock`` (a lock cannot be pickled): a new one on unpickling
+    (an env sent to a Ray or async vector-env worker)."""
+
+    lock: threading.Lock
+
+    def __getstate__(self) -> dict:
+        return {**self.__dict__, "lock": None}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self.lock = threading.Lock()
+
+
 @dataclass
-class Workspace:
+class Workspace(_PicklesWithoutLock):
     """Per-query arrays reused across queries; ``qid`` stamps make resets O(1)."""
 
     n: int
     qid: int = 0
     lock: threading.Lock = field(default_factory=threading.Lock)
-
-    def __getstate__(self) -> dict:
-        return {**self.__dict__, "lock": None}  # a lock cannot be pickled: a new one
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self.lock = threading.Lock()
 
     def __post_init__(self) -> None:
         n = self.n
@@ -103,7 +110,7 @@ def own_workspace(graph: GridGraph, workspace: Workspace) -> Iterator[None]:
         del own[graph]
 
 
-class GridGraph:
+class GridGraph(_PicklesWithoutLock):
     """Flat arrays of a costmap's 8-connected graph under one cost model.
 
     It holds no reference to its costmap: the cache is keyed weakly on the costmap, so the
@@ -128,17 +135,10 @@ class GridGraph:
         self.labels = labels.ravel()
         self.n_components = int(count)
         self._workspace: Workspace | None = None
+        self._pool: list[Workspace] = []
         self._clear: NDArray[np.int32] | None = None
         self.mutable = False
         self.landmarks: dict[tuple, object] = {}
-        self.lock = threading.Lock()
-
-    def __getstate__(self) -> dict:
-        # Pickled without its lock (an env sent to a Ray or async vector-env worker).
-        return {**self.__dict__, "lock": None}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
         self.lock = threading.Lock()
 
     def mutable_copy(self) -> GridGraph:
@@ -154,6 +154,7 @@ class GridGraph:
         g.labels = None
         g.n_components = self.n_components
         g._workspace = None
+        g._pool = []
         g._clear = None
         g.mutable = True
         g.landmarks = {}
@@ -174,10 +175,9 @@ class GridGraph:
     def workspace_pool(self, count: int) -> list[Workspace]:
         """``count`` workspaces for concurrent queries (kept for later batches)."""
         with self.lock:
-            pool = self.__dict__.setdefault("_pool", [])
-            while len(pool) < count:
-                pool.append(Workspace(self.n))
-            return pool[:count]
+            while len(self._pool) < count:
+                self._pool.append(Workspace(self.n))
+            return self._pool[:count]
 
     @property
     def clear_table(self) -> NDArray[np.int32] | None:

@@ -2,16 +2,15 @@
 
 from __future__ import annotations
 
-import itertools
 import os
-from collections.abc import Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core, _graph
+from ._threads import on_threads
 from .costmap import Costmap
 from .errors import PlanningError
 from .planning import PLANNERS, default_landmarks
@@ -106,29 +105,24 @@ def plan_many(
     ):
         default_landmarks(cm, model)  # built once, not by the first query of each thread
     out: list[PlanResult | PlanningError | None] = [None] * n
-    next_pair = itertools.count()  # next() on a count is atomic under the GIL
 
-    def work() -> None:
-        for i in iter(next_pair.__next__, None):
-            if i >= n:
-                return
+    def plan_pairs(jobs: Iterator[int]) -> None:
+        for i in jobs:
             try:
                 out[i] = fn(cm, s_list[i], g_list[i], **options)
             except PlanningError as e:
                 out[i] = e
 
     workers = min(int(threads), n)
-    if workers == 1:
-        work()
-    else:
-        graph = _graph.graph_for(cm, model)
-        pool = graph.workspace_pool(workers)
+    if workers == 1:  # on the graph's shared workspace, as plan does
+        plan_pairs(iter(range(n)))
+        return out  # type: ignore[return-value]
+    graph = _graph.graph_for(cm, model)
+    pool = graph.workspace_pool(workers)
 
-        def run(k: int) -> None:
-            with _graph.own_workspace(graph, pool[k]):
-                work()
+    def work(jobs: Iterator[int], k: int) -> None:
+        with _graph.own_workspace(graph, pool[k]):
+            plan_pairs(jobs)
 
-        with ThreadPoolExecutor(max_workers=workers) as ex:
-            for f in [ex.submit(run, k) for k in range(workers)]:
-                f.result()
+    on_threads(n, workers, work)
     return out  # type: ignore[return-value]

@@ -12,7 +12,7 @@ import hashlib
 import os
 import time
 import zipfile
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage
 
 from . import _graph
+from ._threads import on_threads
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import CostmapError, LandmarkError
@@ -63,24 +64,17 @@ def distance_fields(
         return out
     if threads is None:
         threads = os.cpu_count() or 1
-    threads = max(1, min(int(threads), len(sources)))
-    nxt = iter(range(len(sources)))
 
-    def work() -> None:
+    def work(jobs: Iterator[int], _thread: int) -> None:
         # One queue and one contiguous field per thread, reused field by field: the search
         # runs on a compact array (a table column is strided), then the field is copied in.
         buffers = _graph.FieldBuffers(graph)
         scratch = np.empty(graph.n)
-        for k in nxt:  # a shared iterator: each field taken by one thread
+        for k in jobs:
             _graph.cost_field(graph, np.array([sources[k]], dtype=np.int64), scratch, buffers)
             views[k][:] = scratch
 
-    if threads == 1:
-        work()
-    else:
-        with ThreadPoolExecutor(max_workers=threads) as pool:
-            for f in [pool.submit(work) for _ in range(threads)]:
-                f.result()
+    on_threads(len(sources), max(1, min(int(threads), len(sources))), work)
     return out
 
 
@@ -144,9 +138,7 @@ def _select(
             field = _graph.cost_field(graph, np.array([cand], dtype=np.int64), scratch, buffers)
             table[:, done] = field
             done += 1
-            if mind is f0:
-                mind = f0.copy()
-            np.minimum(mind, field, out=mind)
+            np.minimum(mind, field, out=mind)  # f0 itself is not read again once chosen
     if not chosen:  # nothing is farther than the centre (a one-cell region)
         chosen.append(centre)
         table[:, 0] = f0

@@ -185,27 +185,6 @@ def join(par_f, par_r, meet):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def path_cost(path, cval, W, alpha, beta):  # pragma: no cover - compiled
-    """Sum of edge weights along flat cells ``path``; -1.0 if two cells are not neighbours."""
-    ha = 0.5 * alpha
-    total = 0.0
-    for i in range(path.shape[0] - 1):
-        u = path[i]
-        v = path[i + 1]
-        ru = u // W
-        rv = v // W
-        dr = abs(ru - rv)
-        dc = abs((u - ru * W) - (v - rv * W))
-        if dr > 1 or dc > 1 or (dr == 0 and dc == 0):
-            return -1.0
-        step = np.sqrt(2.0) if (dr == 1 and dc == 1) else 1.0
-        cu = cval[u]
-        cv = cval[v]
-        total += edge_weight(step, cu, cv, ha, beta)
-    return total
-
-
-@njit(cache=True, nogil=True)
 def bucket_field(
     cval, nbr, offs, steps, alpha, beta, sources, dist, nbuckets, head, pnode, pkey, pnext
 ):  # pragma: no cover - compiled
