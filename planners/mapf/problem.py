@@ -182,6 +182,21 @@ def distance_rows(graph: Graph, grid: NDArray[np.bool_], goal_v: NDArray[np.int3
     return np.stack([rows[int(g)] for g in goal_v])
 
 
+def check_instance(
+    grid: ArrayLike, starts: ArrayLike, goals: ArrayLike
+) -> tuple[NDArray[np.bool_], NDArray[np.int64], NDArray[np.int64]]:
+    """The grid, starts and goals as arrays, checked for form: a bool grid, (N, 2) cells
+    inside it, as many starts as goals. Raises MAPFInputError."""
+    g = _check_grid(grid)
+    s = check_cells("starts", starts, g.shape)
+    t = check_cells("goals", goals, g.shape)
+    if s.shape != t.shape:
+        raise MAPFInputError(
+            f"starts and goals must have the same shape, got {s.shape} and {t.shape}"
+        )
+    return g, s, t
+
+
 def make_problem(grid: ArrayLike, starts: ArrayLike, goals: ArrayLike, *,
                  heuristic: str = "exact") -> Problem:
     """Check an instance and build its graph and distance tables (``heuristic``:
@@ -197,13 +212,7 @@ def make_problem(grid: ArrayLike, starts: ArrayLike, goals: ArrayLike, *,
     if heuristic != "exact" and heuristic not in HEURISTICS:
         raise MAPFInputError(f"unknown heuristic {heuristic!r}; known: exact, "
                              f"{', '.join(sorted(HEURISTICS))}")
-    g = _check_grid(grid)
-    s = check_cells("starts", starts, g.shape)
-    t = check_cells("goals", goals, g.shape)
-    if s.shape != t.shape:
-        raise MAPFInputError(
-            f"starts and goals must have the same shape, got {s.shape} and {t.shape}"
-        )
+    g, s, t = check_instance(grid, starts, goals)
     _check_free_distinct("starts", s, g)
     _check_free_distinct("goals", t, g)
     graph = Graph.from_grid(g)

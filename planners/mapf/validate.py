@@ -7,8 +7,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import ConflictError, MAPFInputError
-from .problem import _check_grid, check_cells
+from .errors import ConflictError
+from .problem import check_instance
 
 __all__ = ["as_paths", "validate"]
 
@@ -81,13 +81,7 @@ def validate(
     ...
     planners.mapf.errors.ConflictError: vertex conflict: agents 0 and 1 both at (0, 1) at t=1
     """
-    g = _check_grid(grid)
-    s = check_cells("starts", starts, g.shape)
-    t = check_cells("goals", goals, g.shape)
-    if s.shape != t.shape:
-        raise MAPFInputError(
-            f"starts and goals must have the same shape, got {s.shape} and {t.shape}"
-        )
+    g, s, t = check_instance(grid, starts, goals)
     p = as_paths(paths, s.shape[0])
     horizon = p.shape[1]
     h, w = g.shape

@@ -5,14 +5,13 @@ before its workload (so the table runs in seconds)."""
 from __future__ import annotations
 
 import os
-import struct
 import subprocess
 import sys
-import zlib
 from pathlib import Path
 
 import numpy as np
 import pytest
+from image_headers import png_header
 
 from mlb_nav_env.cli import main
 from warehouses import save_map
@@ -107,19 +106,11 @@ BAD: list[tuple[str, str]] = [
 ]
 
 
-def _png_header(width: int, height: int) -> bytes:
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return (struct.pack(">I", len(data)) + kind + data
-                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
-    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IEND", b"")
-
-
 @pytest.fixture(scope="module")
 def files(tmp_path_factory: pytest.TempPathFactory, movingai_dir: Path) -> dict[str, str]:
     d = tmp_path_factory.mktemp("cli_bad")
     (d / "file").write_text("not a folder\n")
-    (d / "bomb.png").write_bytes(_png_header(100_000, 100_000))
+    (d / "bomb.png").write_bytes(png_header(100_000, 100_000))
     (d / "bomb.yaml").write_text("image: bomb.png\nresolution: 0.05\norigin: [0, 0, 0]\n"
                                  "negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n")
     occ = np.zeros((40, 60), bool)

@@ -5,13 +5,12 @@ map_server's number syntax accepted; saves that leave nothing behind."""
 from __future__ import annotations
 
 import os
-import struct
 import tracemalloc
-import zlib
 from pathlib import Path
 
 import numpy as np
 import pytest
+from image_headers import png_header
 
 from warehouses import MapFormatError, RosMap, load_map, save_map
 from warehouses.raster import MAX_GRID_CELLS
@@ -135,17 +134,8 @@ def test_p2_pixels_out_of_range(tmp_path: Path, pixels: bytes, match: str) -> No
     assert "m.pgm" in str(e.value)
 
 
-def _png_header(width: int, height: int) -> bytes:
-    """A PNG whose IHDR declares ``width`` x ``height`` and holds no pixel data."""
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return (struct.pack(">I", len(data)) + kind + data
-                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
-    ihdr = struct.pack(">IIBBBBB", width, height, 8, 0, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", ihdr) + chunk(b"IEND", b"")
-
-
 @pytest.mark.parametrize("image, body", [
-    ("m.png", _png_header(100_000, 100_000)),  # 10^10 pixels: PIL's DecompressionBombError
+    ("m.png", png_header(100_000, 100_000)),  # 10^10 pixels: PIL's DecompressionBombError
     ("m.pgm", b"P5\n100000 100000\n255\n"),
     ("m.pgm", b"P2\n100000 100000\n255\n0 0 0\n"),
 ])
