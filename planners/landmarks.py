@@ -9,6 +9,7 @@ contiguous row.
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 import time
 import zipfile
@@ -20,14 +21,19 @@ from numpy.typing import ArrayLike, NDArray
 from scipy import ndimage
 
 from . import _graph
+from ._kernels.coverage import greedy_cover
 from ._threads import on_threads
 from .cost_model import CostModel
-from .costmap import Costmap
+from .costmap import LETHAL, Costmap
 from .errors import CostmapError, LandmarkError
 
 __all__ = ["STRATEGIES", "Landmarks", "distance_fields"]
 
-STRATEGIES = ("sectors", "farthest", "thesis")
+STRATEGIES = ("sectors", "farthest", "thesis", "coverage")
+#: The ``"coverage"`` selection: seeded random pairs it covers, and the size [cells] of the
+#: coarse copy of the graph it measures them on.
+COVER_PAIRS = 100
+COVER_CELLS = 25_000
 _FORMAT_VERSION = 2  # 2: with a checksum of the cells and table; 1 still loads
 _READABLE_VERSIONS = (1, 2)
 
@@ -92,7 +98,7 @@ def _snap(graph: _graph.GridGraph, cells: list[tuple[int, int]]) -> list[int]:
 
 def _select(
     graph: _graph.GridGraph, count: int, strategy: str, threads: int | None,
-    table: NDArray[np.float64],
+    table: NDArray[np.float64], costs: NDArray[np.uint8],
 ) -> tuple[list[int], int]:
     """Landmark cells (flat), and how many of them (the first ``done``) selection has
     already written their fields for, into those columns of ``table`` (N, >= count)."""
@@ -104,19 +110,23 @@ def _select(
     reach = np.flatnonzero(np.isfinite(f0))
     chosen: list[int] = []
     done = 0
-    if strategy == "sectors":
+    if strategy in ("sectors", "coverage"):
+        # "coverage": two thirds by sectors, the rest by cover
+        sectors = count if strategy == "sectors" else max(1, (2 * count) // 3)
         r0, c0 = divmod(centre, w)
         rr, cc = np.divmod(reach, w)
         ang = np.arctan2(rr - r0, cc - c0)
-        sector = np.floor((ang + np.pi) / (2 * np.pi) * count).astype(np.int64) % count
+        sector = np.floor((ang + np.pi) / (2 * np.pi) * sectors).astype(np.int64) % sectors
         fr = f0[reach]
-        for k in range(count):
+        for k in range(sectors):
             sel = np.flatnonzero(sector == k)
             if len(sel) == 0:
                 continue
             cand = int(reach[sel[np.argmax(fr[sel])]])
             if cand not in chosen:
                 chosen.append(cand)
+    if strategy == "coverage":
+        _cover(graph, costs, centre, reach, chosen, count, threads)
     # Farthest-point selection for "farthest", and to fill sectors that came up empty.
     # mind: cost from the nearest landmark so far (from the centre before the first one).
     if len(chosen) < count:
@@ -144,6 +154,52 @@ def _select(
         table[:, 0] = f0
         done = 1
     return chosen, done
+
+
+def _cover(graph: _graph.GridGraph, costs: NDArray[np.uint8], centre: int,
+           reach: NDArray[np.int64], chosen: list[int], count: int,
+           threads: int | None) -> None:
+    """Append to ``chosen`` (up to ``count``) the cells whose bounds best cover
+    :data:`COVER_PAIRS` seeded random pairs, greedily.
+
+    The pairs and the candidates are measured on a coarse copy of the graph: blocks of
+    f x f cells (f chosen for about :data:`COVER_CELLS` blocks), passable where one of their
+    cells is reachable, at the cheapest cost of those cells. The selection needs no exact
+    cost; the tables of the cells it picks are exact.
+    """
+    h, w = graph.shape
+    f = max(1, round(math.sqrt(graph.n / COVER_CELLS)))
+    hb, wb = -(-h // f), -(-w // f)
+    ok = np.zeros(hb * f * wb * f, bool).reshape(hb * f, wb * f)
+    ok.ravel()[(reach // w) * (wb * f) + reach % w] = True
+    padded = np.full(ok.shape, LETHAL, np.uint8)
+    padded[:h, :w] = costs
+    padded[~ok] = LETHAL
+    blocks = padded.reshape(hb, f, wb, f).min(axis=(1, 3))
+    coarse = _graph.GridGraph(Costmap(blocks), graph.model)
+
+    def block(cell: int) -> int:
+        return (cell // w // f) * wb + (cell % w) // f
+
+    free = np.flatnonzero(coarse.labels == coarse.labels[block(centre)])
+    ends = np.random.default_rng(0).choice(free, 2 * COVER_PAIRS)
+    fields = distance_fields(coarse, [int(e) for e in ends], threads)
+    dist = fields[np.arange(COVER_PAIRS), ends[COVER_PAIRS:]]
+    da = np.ascontiguousarray(fields[:COVER_PAIRS, free].T)
+    db = np.ascontiguousarray(fields[COVER_PAIRS:, free].T)
+    forced = np.searchsorted(free, [block(c) for c in chosen]).astype(np.int64)
+    forced = forced[(forced < free.size) & (free[np.minimum(forced, free.size - 1)]
+                                            == np.array([block(c) for c in chosen]))]
+    for pick in greedy_cover(da, db, dist, forced, count - len(chosen)):
+        if pick < 0:
+            break
+        br, bc = divmod(int(free[pick]), wb)
+        sub = ok[br * f:(br + 1) * f, bc * f:(bc + 1) * f]
+        rr, cc = np.nonzero(sub)
+        k = int(np.argmin((rr - (f - 1) / 2) ** 2 + (cc - (f - 1) / 2) ** 2))
+        cell = (br * f + int(rr[k])) * w + bc * f + int(cc[k])
+        if cell not in chosen:
+            chosen.append(cell)
 
 
 class Landmarks:
@@ -225,11 +281,16 @@ class Landmarks:
         cost_model : CostModel, optional
             Default ``CostModel.thesis()``.
         count : int
-            Number of landmarks for ``"sectors"`` and ``"farthest"`` (default 16).
-        strategy : {"sectors", "farthest", "thesis"}
+            Number of landmarks for ``"sectors"``, ``"farthest"`` and ``"coverage"``
+            (default 16).
+        strategy : {"sectors", "farthest", "thesis", "coverage"}
             ``"sectors"``: the cell farthest (by path cost) from the centre in each of
             ``count`` angle sectors around it. ``"farthest"``: farthest-point selection by
-            path cost. ``"thesis"``: the four corners and the centre, each snapped to the
+            path cost. ``"coverage"``: two thirds of ``count`` by sectors, then, greedily,
+            the cells whose bounds cover best :data:`COVER_PAIRS` seeded random pairs
+            (measured on a coarse copy of the graph): landmarks inside the aisles of racks
+            that run wall to wall, which boundary landmarks bound poorly.
+            ``"thesis"``: the four corners and the centre, each snapped to the
             nearest cell of the largest connected region.
         cells : array_like of int, shape (L, 2), optional
             Explicit landmark cells (overrides ``strategy``); each must be passable.
@@ -293,7 +354,7 @@ class Landmarks:
                 raise LandmarkError(f"count must be an int >= 1, got {count!r}")
             # one cell-major table, written column by column: no second copy is held
             table = np.empty((graph.n, 5 if strategy == "thesis" else int(count)))
-            flat, done = _select(graph, int(count), strategy, threads, table)
+            flat, done = _select(graph, int(count), strategy, threads, table, costmap.costs)
             if len(flat) < table.shape[1]:  # fewer distinct landmarks than asked for
                 table = np.ascontiguousarray(table[:, : len(flat)])
         distance_fields(graph, flat[done:], threads, out=table,

@@ -58,7 +58,7 @@ def test_thesis_strategy_snaps_to_the_largest_region(rooms, model):
     assert set(cells) == set(want)
 
 
-@pytest.mark.parametrize("strategy", ["sectors", "farthest"])
+@pytest.mark.parametrize("strategy", ["sectors", "farthest", "coverage"])
 @pytest.mark.parametrize("count", [1, 4, 16, 32])
 def test_spread_strategies(rooms, strategy, count):
     model = CostModel.thesis()
@@ -82,7 +82,7 @@ def test_count_larger_than_the_region():
     occ = np.ones((5, 5), bool)
     occ[2, 1:4] = False
     cm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
-    for strategy in ("sectors", "farthest"):
+    for strategy in ("sectors", "farthest", "coverage"):
         lm = Landmarks.build(cm, count=16, strategy=strategy)
         assert 1 <= lm.count <= 3
         r = planners.mlb_astar(cm, (2, 1), (2, 3), landmarks=lm)
@@ -263,3 +263,42 @@ def test_cached_graph_and_tables_go_with_their_costmap():
     del cm
     gc.collect()
     assert ref() is None, "the planner cache keeps the costmap alive"
+
+
+def racks(rows: int = 180, cols: int = 300) -> Costmap:
+    """Racks running almost wall to wall: each aisle is open only at its two ends."""
+    occ = np.zeros((rows, cols), bool)
+    for r in range(20, rows - 10, 25):
+        occ[r : r + 8, 12 : cols - 12] = True
+    return Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=2))
+
+
+def test_coverage_keeps_the_sectors_and_adds_cover():
+    cm = racks()
+    cov = Landmarks.build(cm, count=24, strategy="coverage")
+    sec = Landmarks.build(cm, count=16, strategy="sectors")
+    assert cov.count == 24 and cov.strategy == "coverage"
+    np.testing.assert_array_equal(cov.cells[:16], sec.cells)
+    again = Landmarks.build(cm, count=24, strategy="coverage")
+    np.testing.assert_array_equal(again.cells, cov.cells)  # seeded: the same cells each build
+
+
+def test_coverage_bounds_aisle_to_aisle_queries_better_than_sectors():
+    # Between two aisles the path runs to an aisle end and back: boundary (sector)
+    # landmarks bound that poorly, landmarks inside the aisles well.
+    cm = racks()
+    model = CostModel.thesis()
+    rng = np.random.default_rng(5)
+    free = np.argwhere(cm.costs == 0)
+    pairs = [(tuple(free[i]), tuple(free[j])) for i, j in rng.integers(0, len(free), (40, 2))]
+    ref = [planners.dijkstra(cm, s, g, cost_model=model).cost for s, g in pairs]
+    per_cell = {}
+    for strategy in ("sectors", "coverage"):  # the same count: 24 (coverage: 16 + 8)
+        lm = Landmarks.build(cm, model, count=24, strategy=strategy)
+        results = [planners.mlb_astar(cm, s, g, cost_model=model, landmarks=lm)
+                   for s, g in pairs]
+        np.testing.assert_allclose([r.cost for r in results], ref, rtol=1e-9)
+        per_cell[strategy] = np.array([r.expansions / len(r.path) for r in results])
+    # measured: 180 against 396 in sum, medians 1.9 against 5.4
+    assert per_cell["coverage"].sum() < 0.7 * per_cell["sectors"].sum(), per_cell
+    assert np.median(per_cell["coverage"]) < np.median(per_cell["sectors"]), per_cell

@@ -91,7 +91,7 @@ def test_planners_with_smoothing_threshold(p: Problem, threshold: float):
 @SETTINGS
 @given(problems(max_pairs=3), st.data())
 def test_mlb_astar_with_explicit_landmarks(p: Problem, data):
-    how = data.draw(st.sampled_from(["sectors", "farthest", "thesis", "cells"]))
+    how = data.draw(st.sampled_from(["sectors", "farthest", "thesis", "coverage", "cells"]))
     if how == "cells":
         cells = p.ref.passable_cells()
         picks = data.draw(st.lists(st.integers(0, len(cells) - 1), min_size=1, max_size=6,
