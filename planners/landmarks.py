@@ -33,7 +33,7 @@ STRATEGIES = ("sectors", "farthest", "thesis", "coverage")
 #: The ``"coverage"`` selection: seeded random pairs it covers, and the size [cells] of the
 #: coarse copy of the graph it measures them on.
 COVER_PAIRS = 100
-COVER_CELLS = 25_000
+COVER_CELLS = 10_000
 _FORMAT_VERSION = 2  # 2: with a checksum of the cells and table; 1 still loads
 _READABLE_VERSIONS = (1, 2)
 
@@ -168,7 +168,7 @@ def _cover(graph: _graph.GridGraph, costs: NDArray[np.uint8], centre: int,
     cost; the tables of the cells it picks are exact.
     """
     h, w = graph.shape
-    f = max(1, round(math.sqrt(graph.n / COVER_CELLS)))
+    f = max(1, math.ceil(math.sqrt(graph.n / COVER_CELLS)))
     hb, wb = -(-h // f), -(-w // f)
     ok = np.zeros(hb * f * wb * f, bool).reshape(hb * f, wb * f)
     ok.ravel()[(reach // w) * (wb * f) + reach % w] = True
