@@ -32,7 +32,7 @@ __all__ = ["STRATEGIES", "Landmarks", "distance_fields"]
 STRATEGIES = ("sectors", "farthest", "thesis", "coverage")
 #: The ``"coverage"`` selection: seeded random pairs it covers, and the size [cells] of the
 #: coarse copy of the graph it measures them on.
-COVER_PAIRS = 100
+COVER_PAIRS = 50
 COVER_CELLS = 10_000
 _FORMAT_VERSION = 2  # 2: with a checksum of the cells and table; 1 still loads
 _READABLE_VERSIONS = (1, 2)
