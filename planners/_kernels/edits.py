@@ -41,12 +41,16 @@ def set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting):  # 
     for i in range(cells.shape[0]):
         cval[cells[i]] = values[i]
         passable[cells[i]] = ok[i]
+    done = np.zeros(H * W, np.bool_)  # each cell's moves once, however many blocks hold it
     for i in range(cells.shape[0]):
         r = cells[i] // W
         c = cells[i] - r * W
         for rr in range(max(r - 1, 0), min(r + 2, H)):
             for cc in range(max(c - 1, 0), min(c + 2, W)):
-                nbr[rr * W + cc] = cell_mask(rr * W + cc, H, W, passable, corner_cutting)
+                u = rr * W + cc
+                if not done[u]:
+                    done[u] = True
+                    nbr[u] = cell_mask(u, H, W, passable, corner_cutting)
 
 
 @njit(cache=True, nogil=True)
@@ -86,17 +90,21 @@ def edit_tracking_cheaper(
 ):  # pragma: no cover - compiled
     """:func:`set_cells`, then redo :func:`cheaper_bits` of the 3 x 3 block around each
     changed cell (every move whose weight or existence can change starts there) into
-    ``bits``. Returns the change of the total number of set bits (cells listed twice, or
-    in overlapping blocks, add nothing the second time)."""
+    ``bits``, once per cell however many blocks hold it. Returns the change of the total
+    number of set bits."""
     set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting)
     ha = 0.5 * alpha
     delta = 0
+    done = np.zeros(H * W, np.bool_)  # each cell's bits once, however many blocks hold it
     for i in range(cells.shape[0]):
         r = cells[i] // W
         c = cells[i] - r * W
         for rr in range(max(r - 1, 0), min(r + 2, H)):
             for cc in range(max(c - 1, 0), min(c + 2, W)):
                 u = rr * W + cc
+                if done[u]:
+                    continue
+                done[u] = True
                 b = cheaper_bits(u, cval, nbr, cval0, nbr0, offs, steps, ha, beta)
                 delta += popcount8(b) - popcount8(bits[u])
                 bits[u] = b
