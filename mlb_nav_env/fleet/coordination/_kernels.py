@@ -1,0 +1,287 @@
+"""Compiled kernels of the coordination: the coarse-cell disc test, the lifelong PIBT
+steps without rotations, and the per-tick progress / release pass of the action
+dependency graph. Arrays and scalars only; the public modules validate and allocate.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from planners.mapf._kernels.pibt import order_of, pibt, update_priorities
+
+
+# --------------------------------------------------------------------------- coarse grid
+@njit(cache=True, nogil=True)
+def coarse_free(blocked, res, ox, oy, cx0, cy0, size, radius, out):  # pragma: no cover
+    """``out[i, j]``: no blocked fine cell, and no point off the fine grid, lies within
+    ``radius`` [m] of coarse cell ``(i, j)``'s closed square ``[cx0 + j s, cx0 + (j+1) s]
+    x [cy0 + i s, cy0 + (i+1) s]`` (a disc of ``radius`` anywhere in it touches nothing)."""
+    h, w = blocked.shape
+    gx1 = ox + w * res
+    gy1 = oy + h * res
+    rows, cols = out.shape
+    for i in range(rows):
+        y0 = cy0 + i * size
+        y1 = y0 + size
+        for j in range(cols):
+            x0 = cx0 + j * size
+            x1 = x0 + size
+            if x0 - radius < ox or y0 - radius < oy or x1 + radius > gx1 or \
+                    y1 + radius > gy1:
+                out[i, j] = False
+                continue
+            c_lo = max(math.floor((x0 - radius - ox) / res) - 1, 0)
+            c_hi = min(math.floor((x1 + radius - ox) / res) + 1, w - 1)
+            r_lo = max(math.floor((y0 - radius - oy) / res) - 1, 0)
+            r_hi = min(math.floor((y1 + radius - oy) / res) + 1, h - 1)
+            ok = True
+            r2 = radius * radius
+            for r in range(r_lo, r_hi + 1):
+                fy0 = oy + r * res
+                dy = max(0.0, fy0 - y1, y0 - (fy0 + res))
+                if dy * dy > r2:
+                    continue
+                for c in range(c_lo, c_hi + 1):
+                    if not blocked[r, c]:
+                        continue
+                    fx0 = ox + c * res
+                    dx = max(0.0, fx0 - x1, x0 - (fx0 + res))
+                    if dx * dx + dy * dy <= r2:
+                        ok = False
+                        break
+                if not ok:
+                    break
+            out[i, j] = ok
+
+
+# ------------------------------------------------------------------------------ planning
+@njit(cache=True, nogil=True)
+def cancel_rotations(q_from, q_to, occ_now, occ_next, nxt, mark):  # pragma: no cover
+    """Make every agent of a rotation (a cycle of agents each moving into the cell the
+    next one leaves in the same step) wait, and then every agent moving into the cell of
+    an agent that waits. ``occ_now`` / ``occ_next`` (cell -> agent, -1 free) describe the
+    step and are kept consistent. ``nxt`` (N,) int32 and ``mark`` (N,) int8 are scratch.
+    Returns the number of agents made to wait.
+
+    Each agent moves into at most one occupied cell and at most one agent moves into
+    each cell, so "moves into the cell of" is a functional graph of paths and cycles.
+    """
+    n = q_from.shape[0]
+    for a in range(n):
+        nxt[a] = occ_now[q_to[a]] if q_to[a] != q_from[a] else -1
+        mark[a] = 0  # 0 unvisited, 1 on the current walk, 2 done
+    changed = 0
+    for s in range(n):
+        a = s
+        while a >= 0 and mark[a] == 0:
+            mark[a] = 1
+            a = nxt[a]
+        if a >= 0 and mark[a] == 1:  # the walk closed a cycle through a
+            b = a
+            while True:
+                q_to[b] = q_from[b]
+                changed += 1
+                b = nxt[b]
+                if b == a:
+                    break
+        a = s
+        while a >= 0 and mark[a] == 1:
+            mark[a] = 2
+            a = nxt[a]
+    if changed == 0:
+        return 0
+    again = True
+    while again:
+        again = False
+        for a in range(n):
+            b = nxt[a]
+            if q_to[a] != q_from[a] and b >= 0 and q_to[b] == q_from[b]:
+                q_to[a] = q_from[a]
+                changed += 1
+                again = True
+    for a in range(n):
+        if q_to[a] == q_from[a]:
+            occ_next[q_from[a]] = a
+    return changed
+
+
+@njit(cache=True, nogil=True)
+def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
+               occ_now, occ_next, q_to, cand, ckey, nxt, mark):  # pragma: no cover
+    """``n_steps`` lifelong PIBT steps from ``conf`` (advanced in place) towards
+    ``goal_v``, rotations cancelled; ``out[k]`` is the configuration after step ``k``.
+    ``prio`` (PIBT's dynamic priorities) is carried over between calls. Returns the
+    number of agents made to wait by the rotation rule."""
+    n = conf.shape[0]
+    cancelled = 0
+    for k in range(n_steps):
+        for i in range(n):
+            occ_now[conf[i]] = i
+            q_to[i] = -1
+        order = order_of(prio)
+        for kk in range(n):
+            i = order[kk]
+            if q_to[i] < 0:
+                pibt(i, nbr, deg, dist, goal_v, occ_now, occ_next, conf, q_to, cand, ckey,
+                     rng, swap)
+        cancelled += cancel_rotations(conf, q_to, occ_now, occ_next, nxt, mark)
+        for i in range(n):
+            occ_now[conf[i]] = -1
+            occ_next[q_to[i]] = -1
+        for i in range(n):
+            conf[i] = q_to[i]
+            out[k, i] = q_to[i]
+        update_priorities(dist, conf, prio, prio)
+    return cancelled
+
+
+# ----------------------------------------------------------------- dependency graph pass
+@njit(cache=True, nogil=True, inline="always")
+def _seg_dist2(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
+    dx = bx - ax
+    dy = by - ay
+    ll = dx * dx + dy * dy
+    t = 0.0
+    if ll > 0.0:
+        t = ((px - ax) * dx + (py - ay) * dy) / ll
+        t = min(1.0, max(0.0, t))
+    ex = ax + t * dx - px
+    ey = ay + t * dy - py
+    return ex * ex + ey * ey
+
+
+@njit(cache=True, nogil=True)
+def track_and_release(pos, tol, centres, v_cell, v_robot, v_next_robot, v_next_cell,
+                      q_head, q_tail, cur, rel, free_stack, n_free, chain, off_track,
+                      waiting_for):  # pragma: no cover - compiled
+    """One tick of the action dependency graph.
+
+    1. Progress: robot ``i``'s released polyline is the centres of its visits ``cur[i]``
+       .. ``rel[i]`` (linked by ``v_next_robot``). It has reached the furthest visit ``j``
+       with ``dist(pos[i], polyline[j:]) <= tol``; the visits before it are complete and
+       leave their cells' queues (``q_head``), their slots return to ``free_stack``.
+       A robot within ``tol`` of no part of its polyline keeps its progress and is
+       flagged in ``off_track``.
+    2. Release: a robot's next planned visit is released (``rel`` advances) while it is
+       the head of its cell's queue: every visit of that cell planned before it is done.
+
+    ``chain`` is (K,) int32 scratch (K >= the longest released polyline). Returns the
+    new number of free slots; ``waiting_for[i]`` is the robot holding the cell robot
+    ``i`` waits for (-1: none).
+    """
+    n = cur.shape[0]
+    tol2 = tol * tol
+    for i in range(n):
+        px = pos[i, 0]
+        py = pos[i, 1]
+        k = 0
+        v = cur[i]
+        while True:
+            chain[k] = v
+            k += 1
+            if v == rel[i]:
+                break
+            v = v_next_robot[v]
+        # furthest j with dist(p, polyline[j:]) <= tol (suffix minimum from the end)
+        best = -1
+        c = v_cell[chain[k - 1]]
+        if (centres[c, 0] - px) ** 2 + (centres[c, 1] - py) ** 2 <= tol2:
+            best = k - 1
+        else:
+            for j in range(k - 2, -1, -1):
+                a = v_cell[chain[j]]
+                b = v_cell[chain[j + 1]]
+                if _seg_dist2(px, py, centres[a, 0], centres[a, 1], centres[b, 0],
+                              centres[b, 1]) <= tol2:
+                    # within tol of segment j: of polyline[j:]; also of polyline[j+1:]
+                    # when within tol of centre j+1 (the segment's end)
+                    if (centres[b, 0] - px) ** 2 + (centres[b, 1] - py) ** 2 <= tol2:
+                        best = j + 1
+                    else:
+                        best = j
+                    break
+        off_track[i] = best < 0
+        for j in range(max(best, 0)):
+            w = chain[j]
+            c = v_cell[w]
+            # a released visit is the head of its cell's queue until it completes
+            q_head[c] = v_next_cell[w]
+            if v_next_cell[w] < 0:
+                q_tail[c] = -1
+            free_stack[n_free] = w
+            n_free += 1
+        if best > 0:
+            cur[i] = chain[best]
+    for i in range(n):
+        waiting_for[i] = -1
+        while True:
+            nx = v_next_robot[rel[i]]
+            if nx < 0:
+                break
+            c = v_cell[nx]
+            if q_head[c] == nx:
+                rel[i] = nx
+            else:
+                waiting_for[i] = v_robot[q_head[c]]
+                break
+    return n_free
+
+
+@njit(cache=True, nogil=True)
+def append_steps(configs, t0, v_cell, v_robot, v_time, v_next_robot, v_next_cell,
+                 q_head, q_tail, last, free_stack, n_free):  # pragma: no cover - compiled
+    """Append planned configurations ``configs`` (steps ``t0 + 1 ..``) to the graph: a
+    visit for every robot that changes cell, at the tail of that cell's queue and of the
+    robot's own chain. Returns the new number of free slots, or -1 if the pool ran out
+    (the caller grows it and retries from the same state: nothing is changed then)."""
+    n_moves = 0
+    steps, n = configs.shape
+    for k in range(steps):
+        for i in range(n):
+            prev = v_cell[last[i]] if k == 0 else configs[k - 1, i]
+            if configs[k, i] != prev:
+                n_moves += 1
+    if n_moves > n_free:
+        return -1
+    for k in range(steps):
+        for i in range(n):
+            c = configs[k, i]
+            if c == v_cell[last[i]]:
+                continue
+            n_free -= 1
+            w = free_stack[n_free]
+            v_cell[w] = c
+            v_robot[w] = i
+            v_time[w] = t0 + 1 + k
+            v_next_robot[w] = -1
+            v_next_cell[w] = -1
+            v_next_robot[last[i]] = w
+            last[i] = w
+            if q_tail[c] < 0:
+                q_head[c] = w
+            else:
+                v_next_cell[q_tail[c]] = w
+            q_tail[c] = w
+    return n_free
+
+
+@njit(cache=True, nogil=True)
+def collect_chains(cur, rel, v_next_robot, v_cell, scratch):  # pragma: no cover
+    """The cells of every robot's released polyline, concatenated: ``(cells, ends)``
+    with robot ``i``'s cells ``cells[ends[i-1]:ends[i]]``."""
+    n = cur.shape[0]
+    ends = np.empty(n, np.int64)
+    k = 0
+    for i in range(n):
+        v = cur[i]
+        while True:
+            scratch[k] = v_cell[v]
+            k += 1
+            if v == rel[i]:
+                break
+            v = v_next_robot[v]
+        ends[i] = k
+    return scratch[:k].copy(), ends

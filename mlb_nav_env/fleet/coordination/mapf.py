@@ -1,0 +1,401 @@
+"""The ``"mapf"`` coordinator: lifelong PIBT on the coarse grid, executed through an
+action dependency graph (Hönig et al., 2019) by asynchronous robots.
+
+The plan is a growing sequence of coarse configurations (one per coarse step). Every
+move of a robot into a cell is a *visit*; each cell keeps its visits in planned order (a
+queue) and each robot its own visits in order (a chain). A robot's next visit is
+*released* when it is the head of its cell's queue (every visit planned through that
+cell before it is done); a visit is *done* when the robot has reached the next one. The
+robot drives along the centres of its released visits. See ``docs/fleet_coordination.md``
+for the safety and liveness argument.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from planners.mapf._kernels.pibt import initial_priorities
+
+from ._kernels import append_steps, collect_chains, plan_steps, track_and_release
+from .coarse_grid import CoarseGrid, build_coarse_grid
+from .errors import CoordinationError
+from .interface import Directives, FleetMap
+from .oracle import ORACLES, DistanceOracle
+
+__all__ = ["MAPFCoordinator", "MAPFOptions"]
+
+
+@dataclass(frozen=True)
+class MAPFOptions:
+    """Options of the ``"mapf"`` coordinator.
+
+    Attributes
+    ----------
+    cell_size : float
+        Coarse cell side [m]; the tracking tolerance is ``(cell_size - 2 robot_radius -
+        margin) / 2`` (0.1 m for 0.8 m cells and a 0.3 m robot).
+    margin : float
+        Extra gap [m] kept between discs and between a disc and an obstacle.
+    offset : tuple of float, optional
+        Shift [m] of the coarse grid; None tries ``align_steps ** 2`` and keeps the best.
+    align_steps : int
+    horizon : int
+        Coarse steps the plan may run ahead of the slowest robot.
+    batch : int
+        Coarse steps planned per extension.
+    oracle : {"bfs", "landmarks"}
+        Distance rows for PIBT (see :mod:`.oracle`).
+    swap : bool
+        PIBT with LaCAM3's swap operation (for head-on meetings in one-cell aisles).
+    """
+
+    cell_size: float = 0.8
+    margin: float = 0.0
+    offset: tuple[float, float] | None = None
+    align_steps: int = 4
+    horizon: int = 12
+    batch: int = 4
+    oracle: str = "bfs"
+    swap: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("horizon", "batch", "align_steps"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise CoordinationError(f"{name} must be an int >= 1, got {v!r}")
+        if self.batch > self.horizon:
+            raise CoordinationError(f"batch ({self.batch}) must not exceed horizon "
+                                    f"({self.horizon})")
+        if self.oracle not in ORACLES:
+            raise CoordinationError(f"unknown oracle {self.oracle!r}; choose one of "
+                                    f"{', '.join(ORACLES)}")
+
+
+_GRID_CACHE: dict[tuple, CoarseGrid] = {}
+
+
+def _grid_for(fm: FleetMap, o: MAPFOptions) -> CoarseGrid:
+    key = (hashlib.sha1(np.packbits(fm.blocked).tobytes()).hexdigest(), fm.blocked.shape,
+           float(fm.resolution), tuple(map(float, fm.origin)), float(fm.robot_radius),
+           o.cell_size, o.margin, o.offset, o.align_steps)
+    g = _GRID_CACHE.get(key)
+    if g is None:
+        if len(_GRID_CACHE) > 16:
+            _GRID_CACHE.clear()
+        g = build_coarse_grid(fm, o.cell_size, margin=o.margin, offset=o.offset,
+                              align_steps=o.align_steps)
+        _GRID_CACHE[key] = g
+    return g
+
+
+class MAPFCoordinator:
+    """Lifelong MAPF coordination of a fleet on a coarse grid (``make_coordinator("mapf",
+    **options)``; options: :class:`MAPFOptions`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> blocked = np.zeros((64, 64), bool); blocked[[0, -1], :] = blocked[:, [0, -1]] = True
+    >>> fm = FleetMap(blocked, 0.05, (0.0, 0.0), 0.3)
+    >>> c = MAPFCoordinator(offset=(0.0, 0.0))
+    >>> grid = c.prepare(fm)              # the coarse grid: 2 x 2 free cells of 0.8 m here
+    >>> starts = np.array([c.snap((1.0, 1.0)), c.snap((2.2, 2.2))])
+    >>> c.reset(fm, starts, np.random.default_rng(0))
+    >>> c.set_goal(0, np.array([2.0, 1.2]))
+    >>> d = c.update(starts, 0.0)
+    >>> d.waypoints[0].round(2).tolist(), bool(d.hold[1])
+    ([[1.2, 1.2], [2.0, 1.2]], True)
+    """
+
+    name = "mapf"
+
+    def __init__(self, **options: object) -> None:
+        try:
+            self.options = MAPFOptions(**options)  # type: ignore[arg-type]
+        except TypeError as e:
+            raise CoordinationError(f"bad option for the 'mapf' coordinator: {e}") from None
+        self.grid: CoarseGrid | None = None
+        self._n = 0
+
+    # ------------------------------------------------------------------ small helpers
+    def _need_grid(self) -> CoarseGrid:
+        if self.grid is None:
+            raise CoordinationError("call reset(fleet_map, positions, rng) first")
+        return self.grid
+
+    def cell_of(self, position: ArrayLike) -> tuple[int, int] | None:
+        """The coarse cell ``(row, col)`` holding world ``position`` [m], None off the
+        coarse graph."""
+        return self._need_grid().cell_of(position)
+
+    def snap(self, position: ArrayLike) -> NDArray[np.float64]:
+        """The nearest free coarse-cell centre [m] (for spawns, task spots, parking)."""
+        return self._need_grid().snap(position)
+
+    @property
+    def tolerance(self) -> float:
+        """The tracking tolerance [m] each robot's centre must keep to its polyline."""
+        return self._need_grid().tolerance
+
+    def prepare(self, fleet_map: FleetMap) -> CoarseGrid:
+        """Build (or fetch from the cache) the coarse grid of ``fleet_map`` before a
+        reset, so that ``snap`` and ``cell_of`` work for placing spawns."""
+        if not isinstance(fleet_map, FleetMap):
+            raise CoordinationError(f"fleet_map must be a FleetMap, got "
+                                    f"{type(fleet_map).__name__}")
+        self.grid = _grid_for(fleet_map, self.options)
+        return self.grid
+
+    # ------------------------------------------------------------------------- reset
+    def reset(self, fleet_map: FleetMap, positions: ArrayLike,
+              rng: np.random.Generator) -> None:
+        """Start an episode: robots at ``positions`` (N, 2) [m], each within the
+        tolerance of a distinct free coarse-cell centre (place them with ``snap``).
+
+        Raises
+        ------
+        CoordinationError
+            A robot off the coarse graph or too far from its cell centre, two robots in
+            one cell, malformed positions, ``rng`` not a Generator.
+        """
+        if not isinstance(rng, np.random.Generator):
+            raise CoordinationError(f"rng must be a numpy Generator, got "
+                                    f"{type(rng).__name__}")
+        g = self.prepare(fleet_map)
+        pos = np.asarray(positions, dtype=np.float64)
+        if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1 or \
+                not np.isfinite(pos).all():
+            raise CoordinationError(f"positions must be a finite (N, 2) array of world "
+                                    f"(x, y) [m] with N >= 1, got shape {pos.shape}")
+        n = pos.shape[0]
+        start = np.empty(n, dtype=np.int32)
+        for i in range(n):
+            v = g.vertex_of(pos[i])
+            if v < 0:
+                raise CoordinationError(
+                    f"robot {i} at {tuple(pos[i].round(3).tolist())} is off the coarse "
+                    f"graph (spawn it at snap(position))")
+            d = float(np.hypot(*(pos[i] - g.centres[v])))
+            if d > g.tolerance:
+                raise CoordinationError(
+                    f"robot {i} is {d:.3f} m from the centre of its coarse cell "
+                    f"{tuple(g.graph.cells[v].tolist())}, more than the tracking tolerance "
+                    f"{g.tolerance:.3f} m (spawn it at snap(position))")
+            start[i] = v
+        uniq, counts = np.unique(start, return_counts=True)
+        if (counts > 1).any():
+            v = uniq[np.argmax(counts > 1)]
+            who = np.nonzero(start == v)[0].tolist()
+            raise CoordinationError(f"robots {who} are in one coarse cell "
+                                    f"{tuple(g.graph.cells[v].tolist())}")
+        self._n = n
+        self._oracle = DistanceOracle(g, self.options.oracle)
+        n_v = g.n_cells
+        cap = 4 * n * (self.options.horizon + self.options.batch + 2) + n
+        self._alloc(cap)
+        self._q_head = np.full(n_v, -1, np.int32)
+        self._q_tail = np.full(n_v, -1, np.int32)
+        slots = self._free_stack[self._n_free - n:self._n_free][::-1].copy()
+        self._n_free -= n
+        self._v_cell[slots] = start
+        self._v_robot[slots] = np.arange(n)
+        self._v_time[slots] = 0
+        self._q_head[start] = slots
+        self._q_tail[start] = slots
+        self._cur = slots.astype(np.int32)
+        self._rel = self._cur.copy()
+        self._last = self._cur.copy()
+        self._t_end = 0
+        self._conf = start.copy()
+        self._goal_v = start.copy()
+        self._has_goal = np.zeros(n, dtype=bool)
+        self._dist = np.empty((n, n_v), dtype=np.int32)
+        for i in range(n):
+            self._dist[i] = self._oracle.row(int(start[i]))
+        self._prio = np.empty(n, dtype=np.float64)
+        initial_priorities(self._dist, self._conf, self._prio)
+        self._rng_state = np.array([int(rng.integers(1, 2**63 - 1))], dtype=np.uint64)
+        # scratch
+        self._occ_now = np.full(n_v, -1, np.int32)
+        self._occ_next = np.full(n_v, -1, np.int32)
+        self._q_to = np.full(n, -1, np.int32)
+        self._cand = np.empty((n, 5), np.int32)
+        self._ckey = np.empty((n, 5), np.float64)
+        self._nxt = np.empty(n, np.int32)
+        self._mark = np.empty(n, np.int8)
+        self._off_track = np.zeros(n, dtype=np.bool_)
+        self._waiting = np.full(n, -1, np.int64)
+        self._waypoints: list[NDArray[np.float64]] | None = None
+        self._seen = (None, None)
+        self.stats = {"extensions": 0, "steps": 0, "rotations_cancelled": 0,
+                      "off_track_ticks": 0, "planning_ms_total": 0.0}
+
+    def _alloc(self, cap: int) -> None:
+        self._cap = cap
+        self._v_cell = np.full(cap, -1, np.int32)
+        self._v_robot = np.full(cap, -1, np.int32)
+        self._v_time = np.zeros(cap, np.int64)
+        self._v_next_robot = np.full(cap, -1, np.int32)
+        self._v_next_cell = np.full(cap, -1, np.int32)
+        self._free_stack = np.arange(cap - 1, -1, -1, dtype=np.int32)
+        self._n_free = cap
+        self._chain = np.empty(cap, np.int32)
+
+    def _grow(self) -> None:
+        old = self._cap
+        new = 2 * old
+        for name in ("_v_cell", "_v_robot", "_v_next_robot", "_v_next_cell"):
+            a = getattr(self, name)
+            b = np.full(new, -1, a.dtype)
+            b[:old] = a
+            setattr(self, name, b)
+        t = np.zeros(new, np.int64)
+        t[:old] = self._v_time
+        self._v_time = t
+        stack = np.empty(new, np.int32)
+        stack[:self._n_free] = self._free_stack[:self._n_free]
+        stack[self._n_free:self._n_free + (new - old)] = np.arange(new - 1, old - 1, -1)
+        self._free_stack = stack
+        self._n_free += new - old
+        self._cap = new
+        self._chain = np.empty(new, np.int32)
+
+    # ---------------------------------------------------------------------- set_goal
+    def set_goal(self, robot: int, goal: ArrayLike | None) -> None:
+        """Give ``robot`` a new goal: world ``(x, y)`` [m] inside a free coarse cell (its
+        centre: ``snap``), or None to park where its plan ends. Used from the next
+        extension of the plan on.
+
+        Raises
+        ------
+        CoordinationError
+            A bad robot index, a goal off the coarse graph or unreachable.
+        """
+        g = self._need_grid()
+        if self._n == 0:
+            raise CoordinationError("call reset(fleet_map, positions, rng) first")
+        if isinstance(robot, bool) or not isinstance(robot, (int, np.integer)) or \
+                not 0 <= robot < self._n:
+            raise CoordinationError(f"robot must be an int in [0, {self._n}), got {robot!r}")
+        i = int(robot)
+        if goal is None:
+            v = int(self._conf[i])
+            self._has_goal[i] = False
+        else:
+            v = g.vertex_of(goal)
+            if v < 0:
+                raise CoordinationError(
+                    f"robot {i}: goal {tuple(np.asarray(goal, float).round(3).tolist())} is "
+                    f"off the coarse graph (place task spots at snap(position))")
+            self._has_goal[i] = True
+        if v == self._goal_v[i]:
+            return
+        row = self._oracle.row(v)
+        if row[self._conf[i]] < 0:
+            raise CoordinationError(f"robot {i}: goal cell {tuple(g.graph.cells[v].tolist())}"
+                                    f" cannot be reached from its cell")
+        self._goal_v[i] = v
+        self._dist[i] = row
+        # a new task starts at the bottom of PIBT's priorities' integer part
+        self._prio[i] = self._prio[i] - np.floor(self._prio[i])
+
+    # ------------------------------------------------------------------------ update
+    def update(self, positions: ArrayLike, t: float) -> Directives:
+        """One env tick: read the robots' positions (N, 2) [m], mark the visits they
+        completed, release what the dependency graph allows, extend the plan when a robot
+        runs out of it, and say what each robot may do now.
+
+        Raises
+        ------
+        CoordinationError
+            Malformed positions, or called before ``reset``.
+        """
+        g = self._need_grid()
+        pos = np.asarray(positions, dtype=np.float64)
+        if pos.shape != (self._n, 2) or not np.isfinite(pos).all():
+            raise CoordinationError(f"positions must be a finite ({self._n}, 2) array, got "
+                                    f"shape {pos.shape}")
+        self._track(pos)
+        ms = 0.0
+        steps = self._steps_wanted()
+        if steps:
+            t0 = time.perf_counter()
+            self._extend(steps)
+            self._track(pos)
+            ms = (time.perf_counter() - t0) * 1e3
+            self.stats["planning_ms_total"] += ms
+        self.stats["off_track_ticks"] += int(self._off_track.sum())
+        seen = (self._cur.tobytes(), self._rel.tobytes())
+        if self._waypoints is None or seen != self._seen:
+            cells, ends = collect_chains(self._cur, self._rel, self._v_next_robot,
+                                         self._v_cell, self._chain)
+            pts = g.centres[cells[:ends[-1]]]
+            self._waypoints = np.split(pts, ends[:-1])
+            self._seen = seen
+        hold = self._cur == self._rel
+        return Directives(list(self._waypoints), hold, self._waiting.copy(), ms)
+
+    def _track(self, pos: NDArray[np.float64]) -> None:
+        g = self.grid
+        self._n_free = track_and_release(
+            pos, g.tolerance, g.centres, self._v_cell, self._v_robot, self._v_next_robot,
+            self._v_next_cell, self._q_head, self._q_tail, self._cur, self._rel,
+            self._free_stack, self._n_free, self._chain, self._off_track, self._waiting)
+
+    def _steps_wanted(self) -> int:
+        nxt = self._v_next_robot[self._cur]
+        pending = nxt >= 0
+        nxt2 = np.where(pending, self._v_next_robot[np.maximum(nxt, 0)], -1)
+        starving = (nxt2 < 0) & (self._conf != self._goal_v)
+        if not starving.any():
+            return 0
+        lag = np.where(pending, self._t_end - (self._v_time[np.maximum(nxt, 0)] - 1), 0)
+        room = self.options.horizon - int(lag.max())
+        return max(0, min(self.options.batch, room))
+
+    def _extend(self, steps: int) -> None:
+        g = self.grid
+        out = np.empty((steps, self._n), np.int32)
+        conf = self._conf.copy()
+        prio = self._prio.copy()
+        rng = self._rng_state.copy()
+        cancelled = plan_steps(steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v,
+                               conf, prio, rng, self.options.swap, out, self._occ_now,
+                               self._occ_next, self._q_to, self._cand, self._ckey,
+                               self._nxt, self._mark)
+        while True:
+            n_free = append_steps(out, self._t_end, self._v_cell, self._v_robot,
+                                  self._v_time, self._v_next_robot, self._v_next_cell,
+                                  self._q_head, self._q_tail, self._last, self._free_stack,
+                                  self._n_free)
+            if n_free >= 0:
+                break
+            self._grow()
+        self._n_free = n_free
+        self._conf, self._prio, self._rng_state = conf, prio, rng
+        self._t_end += steps
+        self.stats["extensions"] += 1
+        self.stats["steps"] += steps
+        self.stats["rotations_cancelled"] += int(cancelled)
+
+    # ------------------------------------------------------------------------ views
+    def planned_path(self, robot: int) -> NDArray[np.float64]:
+        """Centres [m] of ``robot``'s visits from its current cell to the end of the plan
+        (released or not), for rendering."""
+        g = self._need_grid()
+        out = []
+        v = int(self._cur[robot])
+        while v >= 0:
+            out.append(int(self._v_cell[v]))
+            v = int(self._v_next_robot[v])
+        return g.centres[out]
+
+    @property
+    def plan_end(self) -> NDArray[np.int32]:
+        """Vertex of every robot at the end of the plan."""
+        return self._conf.copy()
