@@ -1,0 +1,432 @@
+"""Compiled kernels of the fleet (private; numba only).
+
+One fleet step is one call of :func:`fleet_step`: the moving agents move, every robot
+integrates its unicycle, contacts (shelf, agent, robot-robot) are resolved, every robot is
+projected on its own reference path and observed (the single-robot observation from
+:func:`mlb_nav_env._kernels.observe`, its lidar then also seeing the other robots as
+discs, plus the nearest robots, the task phase and the hold flag).
+
+Contact model: a robot whose move would overlap a shelf, an agent or another robot does
+not make that move (it stays where it was, at rest) and is stopped for ``FP_PAUSE``
+seconds; the contact is counted. Poses at the start of a step never overlap, so a reverted
+robot never overlaps anything either.
+
+Robot rows reuse the single robot's state slots ``S_*`` of :mod:`mlb_nav_env._kernels`
+and add the ones below.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from mlb_nav_env import _agent_kernels as AK
+from mlb_nav_env import _kernels as K
+
+# Extra slots of a robot's state row (after the single robot's K.N_STATE slots).
+FS_PAUSE = K.N_STATE  # [s] left of the stop after a contact
+FS_ROBOT_HIT = K.N_STATE + 1  # 1 + index of the robot it touched this step, 0 for none
+FS_SHELF_HIT = K.N_STATE + 2  # 1 when it touched a shelf this step
+FS_VX = K.N_STATE + 3  # [m/s] world velocity after the step
+FS_VY = K.N_STATE + 4
+N_FSTATE = K.N_STATE + 5
+
+# Slots of the fleet parameter vector.
+FP_PAUSE = 0  # [s] a robot stops this long after a contact
+FP_NEIGHBOURS = 1  # k nearest robots observed
+FP_NEIGH_RANGE = 2  # [m] relative positions normaliser
+FP_PHASES = 3  # number of task phases (one-hot width)
+N_FPARAMS = 4
+
+# Contact codes (per robot, per step).
+NO_CONTACT = 0
+SHELF = 1
+AGENT = 2
+ROBOT = 3
+
+NEIGHBOUR_WIDTH = 5  # present, dx, dy, dvx, dvy (robot frame)
+_FAR = 1e9  # [m] where a robot's own disc is put while its lidar looks at the others
+
+
+@njit(cache=True, nogil=True)
+def overlapping_pairs(xy, radius, out):  # pragma: no cover - compiled
+    """Write the pairs (i < j) of discs of ``radius`` at ``xy`` (N, 2) that overlap
+    (centre distance < 2 radius) into ``out`` (at least N (N - 1) / 2 rows); returns
+    their count."""
+    n = xy.shape[0]
+    lim = 4.0 * radius * radius
+    m = 0
+    for i in range(n):
+        for j in range(i + 1, n):
+            dx = xy[i, 0] - xy[j, 0]
+            dy = xy[i, 1] - xy[j, 1]
+            if dx * dx + dy * dy < lim:
+                out[m, 0] = i
+                out[m, 1] = j
+                m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
+def _integrate(st, a0, a1, rev, pr):  # pragma: no cover - compiled
+    """The single robot's unicycle over one period: (x, y, theta, v, w) after it."""
+    dt = pr[K.P_DT]
+    v_cmd = 0.5 * (a0 + 1.0) * pr[K.P_VMAX] - rev
+    w_cmd = a1 * pr[K.P_WMAX]
+    dv_max = pr[K.P_ACC] * dt
+    dw_max = pr[K.P_ANG_ACC] * dt
+    v = st[K.S_V] + min(max(v_cmd - st[K.S_V], -dv_max), dv_max)
+    w = st[K.S_W] + min(max(w_cmd - st[K.S_W], -dw_max), dw_max)
+    th = st[K.S_THETA]
+    th1 = th + w * dt
+    if abs(w) > 1e-9:
+        x = st[K.S_X] + v / w * (math.sin(th1) - math.sin(th))
+        y = st[K.S_Y] - v / w * (math.cos(th1) - math.cos(th))
+    else:
+        x = st[K.S_X] + v * dt * math.cos(th)
+        y = st[K.S_Y] + v * dt * math.sin(th)
+    if th1 > math.pi:
+        th1 -= 2.0 * math.pi
+    elif th1 <= -math.pi:
+        th1 += 2.0 * math.pi
+    return x, y, th1, v, w
+
+
+@njit(cache=True, nogil=True)
+def _move_agents(agents, rpts, rpause, st, radius, dt):  # pragma: no cover - compiled
+    """Each agent moves seeing the robot nearest to it (where the robots were)."""
+    n = st.shape[0]
+    for i in range(agents.shape[0]):
+        best = math.inf
+        bx = 1e9
+        by = 1e9
+        for r in range(n):
+            d = math.hypot(st[r, K.S_X] - agents[i, AK.A_X], st[r, K.S_Y] - agents[i, AK.A_Y])
+            if d < best:
+                best = d
+                bx = st[r, K.S_X]
+                by = st[r, K.S_Y]
+        AK.move_agents(agents[i:i + 1], rpts, rpause, bx, by, radius, dt)
+
+
+@njit(cache=True, nogil=True)
+def fleet_observe(st, pr, fp, occ, clearance, pts, arc, off, rays, obs, ranges, agents,
+                  phase, hold):  # pragma: no cover - compiled
+    """Fill every robot's observation row and lidar ranges from the states."""
+    n = st.shape[0]
+    k = int(pr[K.P_K])
+    nr = rays.shape[0]
+    radius = pr[K.P_RADIUS]
+    max_range = pr[K.P_LIDAR_RANGE]
+    kn = int(fp[FP_NEIGHBOURS])
+    nrange = fp[FP_NEIGH_RANGE]
+    vscale = 2.0 * pr[K.P_VMAX]
+    base = 2 * k + nr + 5
+    near_d = np.empty(n)
+    discs = np.zeros((n, AK.N_AGENT))  # the robots as the agents' discs
+    for j in range(n):
+        discs[j, AK.A_X] = st[j, K.S_X]
+        discs[j, AK.A_Y] = st[j, K.S_Y]
+        discs[j, AK.A_SHAPE] = AK.SHAPE_DISC
+        discs[j, AK.A_HALF_LENGTH] = radius
+        discs[j, AK.A_HALF_WIDTH] = radius
+    for i in range(n):
+        p0 = off[i, 0]
+        p1 = off[i, 1]
+        K.observe(st[i], pr, occ, clearance, pts[p0:p1], arc[p0:p1], rays, obs[i], ranges[i],
+                  agents)
+        x = st[i, K.S_X]
+        y = st[i, K.S_Y]
+        c = math.cos(st[i, K.S_THETA])
+        s = math.sin(st[i, K.S_THETA])
+        # The lidar sees the other robots: discs, as the agents' people are.
+        for j in range(n):
+            near_d[j] = math.inf
+            if j != i:
+                near_d[j] = math.hypot(st[j, K.S_X] - x, st[j, K.S_Y] - y)
+        if n > 1:
+            discs[i, AK.A_X] = _FAR  # not itself
+            for q in range(nr):
+                dx = c * rays[q, 0] - s * rays[q, 1]
+                dy = s * rays[q, 0] + c * rays[q, 1]
+                t = AK.ray_to_agents(x, y, dx, dy, discs, ranges[i, q])
+                if t < ranges[i, q]:
+                    ranges[i, q] = t
+                    obs[i, 2 * k + q] = t / max_range
+            discs[i, AK.A_X] = x
+        # The k nearest robots: present, position and velocity relative to this one.
+        vx = st[i, FS_VX]
+        vy = st[i, FS_VY]
+        for q in range(kn):
+            best = -1
+            bd = math.inf
+            for j in range(n):
+                if near_d[j] < bd:
+                    bd = near_d[j]
+                    best = j
+            o = base + q * NEIGHBOUR_WIDTH
+            if best < 0:
+                for u in range(NEIGHBOUR_WIDTH):
+                    obs[i, o + u] = 0.0
+                continue
+            near_d[best] = math.inf
+            obs[i, o] = 1.0
+            K._put_vector(obs[i], o + 1, st[best, K.S_X] - x, st[best, K.S_Y] - y, c, s, nrange)
+            K._put_vector(obs[i], o + 3, st[best, FS_VX] - vx, st[best, FS_VY] - vy, c, s,
+                          vscale)
+        o = base + kn * NEIGHBOUR_WIDTH
+        nph = int(fp[FP_PHASES])
+        for u in range(nph):
+            obs[i, o + u] = 1.0 if phase[i] == u else 0.0
+        obs[i, o + nph] = 1.0 if hold[i] else 0.0
+
+
+@njit(cache=True, nogil=True)
+def fleet_step(st, act, pr, fp, occ, clearance, pts, arc, off, terms, agents, rpts, rpause,
+               contact, old):  # pragma: no cover - compiled
+    """One control period for every robot (motion, contacts, projection, reward terms; the
+    observation is :func:`fleet_observe`'s); returns the number of new robot-robot contacts
+    (pairs) of the step, or -1 - i for a non-finite action of robot i (nothing changed).
+
+    ``act`` (N, 3): speed and turn actions in [-1, 1] (clipped) and a reverse speed [m/s]
+    (the navigation stack backing up, else 0); ``contact`` (N,) gets each robot's contact
+    code; ``old`` (N, 3) is scratch. Terms per robot as the single robot's ``T_*``
+    (``T_GOAL`` stays 0: the env rewards tasks, not arrivals at path ends)."""
+    n = st.shape[0]
+    for i in range(n):
+        if not (math.isfinite(act[i, 0]) and math.isfinite(act[i, 1])):
+            return -1 - i
+    dt = pr[K.P_DT]
+    radius = pr[K.P_RADIUS]
+    res = pr[K.P_RES]
+    ox = pr[K.P_OX]
+    oy = pr[K.P_OY]
+    if agents.shape[0]:
+        _move_agents(agents, rpts, rpause, st, radius, dt)
+    # Every robot moves; a move into a shelf or an agent is not made.
+    for i in range(n):
+        contact[i] = NO_CONTACT
+        st[i, FS_ROBOT_HIT] = 0.0
+        st[i, FS_SHELF_HIT] = 0.0
+        st[i, K.S_AGENT_HIT] = 0.0
+        old[i, 0] = st[i, K.S_X]
+        old[i, 1] = st[i, K.S_Y]
+        old[i, 2] = st[i, K.S_THETA]
+        if st[i, FS_PAUSE] > 0.0:
+            st[i, FS_PAUSE] = max(st[i, FS_PAUSE] - dt, 0.0)
+            st[i, K.S_V] = 0.0
+            st[i, K.S_W] = 0.0
+            continue
+        a0 = min(max(act[i, 0], -1.0), 1.0)
+        a1 = min(max(act[i, 1], -1.0), 1.0)
+        x, y, th, v, w = _integrate(st[i], a0, a1, act[i, 2], pr)
+        if K.collides(x, y, radius, occ, clearance, res, ox, oy):
+            contact[i] = SHELF
+            st[i, FS_SHELF_HIT] = 1.0
+        else:
+            hit = AK.hits_agent(x, y, radius, agents) if agents.shape[0] else -1
+            if hit >= 0:
+                contact[i] = AGENT
+                st[i, K.S_AGENT_HIT] = hit + 1
+        if contact[i] != NO_CONTACT:
+            st[i, K.S_V] = 0.0
+            st[i, K.S_W] = 0.0
+            st[i, FS_PAUSE] = fp[FP_PAUSE]
+            continue
+        st[i, K.S_X] = x
+        st[i, K.S_Y] = y
+        st[i, K.S_THETA] = th
+        st[i, K.S_V] = v
+        st[i, K.S_W] = w
+    # Robot-robot: both moves of an overlapping pair are undone, until none is left.
+    lim = 4.0 * radius * radius
+    pairs = 0
+    changed = True
+    while changed:
+        changed = False
+        for i in range(n):
+            for j in range(i + 1, n):
+                dx = st[i, K.S_X] - st[j, K.S_X]
+                dy = st[i, K.S_Y] - st[j, K.S_Y]
+                if dx * dx + dy * dy >= lim:
+                    continue
+                if st[i, FS_ROBOT_HIT] == 0.0 and st[j, FS_ROBOT_HIT] == 0.0:
+                    pairs += 1
+                for r, other in ((i, j), (j, i)):
+                    if st[r, FS_ROBOT_HIT] == 0.0:
+                        st[r, FS_ROBOT_HIT] = other + 1
+                    contact[r] = ROBOT
+                    if st[r, K.S_X] != old[r, 0] or st[r, K.S_Y] != old[r, 1]:
+                        st[r, K.S_X] = old[r, 0]
+                        st[r, K.S_Y] = old[r, 1]
+                        st[r, K.S_THETA] = old[r, 2]
+                        changed = True
+                    st[r, K.S_V] = 0.0
+                    st[r, K.S_W] = 0.0
+                    st[r, FS_PAUSE] = fp[FP_PAUSE]
+    # Projection on the own path, reward terms.
+    for i in range(n):
+        x = st[i, K.S_X]
+        y = st[i, K.S_Y]
+        st[i, FS_VX] = (x - old[i, 0]) / dt
+        st[i, FS_VY] = (y - old[i, 1]) / dt
+        p0 = off[i, 0]
+        p1 = off[i, 1]
+        ppts = pts[p0:p1]
+        parc = arc[p0:p1]
+        old_arc = st[i, K.S_ARC]
+        seg, s_arc, cross = K.project(x, y, ppts, parc, int(st[i, K.S_SEG]),
+                                      pr[K.P_WINDOW_BACK], pr[K.P_WINDOW_AHEAD])
+        st[i, K.S_SEG] = seg
+        st[i, K.S_ARC] = s_arc
+        st[i, K.S_CROSS] = cross
+        m = p1 - p0
+        goal_dist = math.hypot(ppts[m - 1, 0] - x, ppts[m - 1, 1] - y)
+        st[i, K.S_GOAL_DIST] = goal_dist
+        gain = s_arc - old_arc
+        t = terms[i]
+        t[K.T_PROGRESS] = pr[K.P_W_PROGRESS] * gain
+        t[K.T_CROSS] = -pr[K.P_W_CROSS] * min(abs(cross), pr[K.P_CROSS_SCALE])
+        t[K.T_TIME] = -pr[K.P_W_TIME]
+        t[K.T_GOAL] = 0.0
+        t[K.T_COLLISION] = -pr[K.P_COLLISION_PENALTY] if contact[i] != NO_CONTACT else 0.0
+        t[K.T_TOTAL] = t[K.T_PROGRESS] + t[K.T_CROSS] + t[K.T_TIME] + t[K.T_COLLISION]
+        t[K.T_ARC_GAIN] = gain
+        t[K.T_CROSS_ERROR] = cross
+        t[K.T_GOAL_DIST] = goal_dist
+    return pairs
+
+
+@njit(cache=True, nogil=True)
+def project_all(st, pr, pts, arc, off, which):  # pragma: no cover - compiled
+    """Project the robots with ``which[i]`` on their (new) paths from scratch."""
+    for i in range(st.shape[0]):
+        if not which[i]:
+            continue
+        p0 = off[i, 0]
+        p1 = off[i, 1]
+        seg, s_arc, cross = K.project(st[i, K.S_X], st[i, K.S_Y], pts[p0:p1], arc[p0:p1], 0,
+                                      0.0, math.inf)
+        st[i, K.S_SEG] = seg
+        st[i, K.S_ARC] = s_arc
+        st[i, K.S_CROSS] = cross
+        st[i, K.S_GOAL_DIST] = math.hypot(pts[p1 - 1, 0] - st[i, K.S_X],
+                                          pts[p1 - 1, 1] - st[i, K.S_Y])
+
+
+# Controller parameter slots (the scripted fleet controller).
+CP_MIN_LA = 0
+CP_MAX_LA = 1
+CP_LA_TIME = 2
+CP_ROTATE = 3
+CP_ROT_GAIN = 4
+CP_MIN_TURN_R = 5
+CP_GOAL_GAIN = 6
+CP_MIN_SPEED = 7
+CP_STOP = 8  # [m] stop for what is this close in the way
+CP_SEE_ROBOTS = 9  # 1: stop for robots too (reactive), 0: for agents only
+N_CPARAMS = 10
+
+
+@njit(cache=True, nogil=True)
+def _gap_ahead(x, y, c, s, radius, rng, rays, angle, max_range):  # pragma: no cover
+    """Distance from the robot's front to the nearest lidar hit (ranges ``rng``) in the
+    corridor of its width (+5 cm a side) towards ``angle`` [rad] off the heading."""
+    ca = math.cos(angle)
+    sa = math.sin(angle)
+    best = math.inf
+    for q in range(rays.shape[0]):
+        r = rng[q]
+        if r >= max_range:
+            continue
+        px = r * (ca * rays[q, 0] + sa * rays[q, 1])
+        py = r * (-sa * rays[q, 0] + ca * rays[q, 1])
+        if px > 0.0 and abs(py) < radius + 0.05 and px - radius < best:
+            best = px - radius
+    return best
+
+
+@njit(cache=True, nogil=True)
+def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, out):  # pragma: no cover
+    """Regulated pure pursuit of every robot on its own path (see ``controller``)."""
+    n = st.shape[0]
+    vmax = pr[K.P_VMAX]
+    wmax = pr[K.P_WMAX]
+    radius = pr[K.P_RADIUS]
+    max_range = pr[K.P_LIDAR_RANGE]
+    for i in range(n):
+        p0 = off[i, 0]
+        p1 = off[i, 1]
+        m = p1 - p0
+        gx = pts[p1 - 1, 0]
+        gy = pts[p1 - 1, 1]
+        x = st[i, K.S_X]
+        y = st[i, K.S_Y]
+        th = st[i, K.S_THETA]
+        goal_dist = math.hypot(gx - x, gy - y)
+        if hold[i] or goal_dist <= 0.5 * pr[K.P_GOAL_TOL]:
+            out[i, 0] = -1.0
+            out[i, 1] = 0.0
+            continue
+        v_now = st[i, K.S_V]
+        la = min(max(cp[CP_LA_TIME] * v_now, cp[CP_MIN_LA]), cp[CP_MAX_LA])
+        target = st[i, K.S_ARC] + la
+        length = arc[p1 - 1]
+        if target >= length:
+            qx = gx
+            qy = gy
+        else:
+            j = int(st[i, K.S_SEG])
+            while j < m - 2 and arc[p0 + j + 1] < target:
+                j += 1
+            seg_len = arc[p0 + j + 1] - arc[p0 + j]
+            u = 0.0 if seg_len <= 0.0 else (target - arc[p0 + j]) / seg_len
+            qx = pts[p0 + j, 0] + u * (pts[p0 + j + 1, 0] - pts[p0 + j, 0])
+            qy = pts[p0 + j, 1] + u * (pts[p0 + j + 1, 1] - pts[p0 + j, 1])
+        c = math.cos(th)
+        s = math.sin(th)
+        lx = c * (qx - x) + s * (qy - y)
+        ly = -s * (qx - x) + c * (qy - y)
+        d = max(math.hypot(lx, ly), 1e-6)
+        alpha = math.atan2(ly, lx)
+        ahead = math.inf
+        if cp[CP_STOP] > 0.0:
+            rng = ranges[i] if cp[CP_SEE_ROBOTS] > 0.0 else agent_ranges[i]
+            ahead = min(_gap_ahead(x, y, c, s, radius, rng, rays, 0.0, max_range),
+                        _gap_ahead(x, y, c, s, radius, rng, rays, alpha, max_range))
+        if abs(alpha) > cp[CP_ROTATE] or ahead < cp[CP_STOP]:
+            v = 0.0
+            w = max(-wmax, min(wmax, cp[CP_ROT_GAIN] * alpha))
+            if ahead < cp[CP_STOP] and abs(alpha) <= cp[CP_ROTATE]:
+                w = 0.0
+        else:
+            curv = 2.0 * math.sin(alpha) / d
+            v = vmax
+            if abs(curv) * cp[CP_MIN_TURN_R] > 1.0:
+                v /= abs(curv) * cp[CP_MIN_TURN_R]
+            v = min(v, cp[CP_GOAL_GAIN] * goal_dist)
+            v = max(v, cp[CP_MIN_SPEED])
+            if ahead < math.inf:
+                room = ahead - cp[CP_STOP] - v_now * pr[K.P_DT]
+                v = min(v, math.sqrt(2.0 * pr[K.P_ACC] * max(room, 0.0)))
+            w = v * curv
+            if abs(w) > wmax:
+                w = math.copysign(wmax, w)
+                v = wmax / abs(curv)
+        out[i, 0] = min(max(2.0 * v / vmax - 1.0, -1.0), 1.0)
+        out[i, 1] = min(max(w / wmax, -1.0), 1.0)
+
+
+@njit(cache=True, nogil=True)
+def agent_scan(st, pr, rays, agents, out):  # pragma: no cover - compiled
+    """Lidar ranges that see only the moving agents (for stopping for people)."""
+    max_range = pr[K.P_LIDAR_RANGE]
+    for i in range(st.shape[0]):
+        c = math.cos(st[i, K.S_THETA])
+        s = math.sin(st[i, K.S_THETA])
+        for q in range(rays.shape[0]):
+            dx = c * rays[q, 0] - s * rays[q, 1]
+            dy = s * rays[q, 0] + c * rays[q, 1]
+            out[i, q] = AK.ray_to_agents(st[i, K.S_X], st[i, K.S_Y], dx, dy, agents, max_range)
