@@ -327,7 +327,9 @@ CP_GOAL_GAIN = 6
 CP_MIN_SPEED = 7
 CP_STOP = 8  # [m] stop for what is this close in the way
 CP_SEE_ROBOTS = 9  # 1: stop for robots too (reactive), 0: for agents only
-N_CPARAMS = 10
+CP_ARRIVE = 10  # [m] from the path's end at which the robot stops
+CP_CORNER = 11  # [rad] >0: stop at vertices that turn more than this, then turn on the spot
+N_CPARAMS = 12
 
 
 @njit(cache=True, nogil=True)
@@ -349,6 +351,32 @@ def _gap_ahead(x, y, c, s, radius, rng, rays, angle, max_range):  # pragma: no c
 
 
 @njit(cache=True, nogil=True)
+def _next_corner(pts, arc, p0, p1, seg, s_arc, angle, skip):  # pragma: no cover
+    """Arc length [m] of the first vertex after segment ``seg`` where the path turns by
+    more than ``angle`` [rad] and that lies more than ``skip`` ahead; the path's length if
+    none."""
+    m = p1 - p0
+    cos_lim = math.cos(angle)
+    px = 0.0
+    py = 0.0
+    have = False
+    for j in range(seg, m - 1):
+        ex = pts[p0 + j + 1, 0] - pts[p0 + j, 0]
+        ey = pts[p0 + j + 1, 1] - pts[p0 + j, 1]
+        n = math.hypot(ex, ey)
+        if n < 1e-9:
+            continue
+        ex /= n
+        ey /= n
+        if have and px * ex + py * ey < cos_lim and arc[p0 + j] - s_arc > skip:
+            return arc[p0 + j]
+        px = ex
+        py = ey
+        have = True
+    return arc[p1 - 1]
+
+
+@njit(cache=True, nogil=True)
 def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, out):  # pragma: no cover
     """Regulated pure pursuit of every robot on its own path (see ``controller``)."""
     n = st.shape[0]
@@ -366,14 +394,21 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, out):  #
         y = st[i, K.S_Y]
         th = st[i, K.S_THETA]
         goal_dist = math.hypot(gx - x, gy - y)
-        if hold[i] or goal_dist <= 0.5 * pr[K.P_GOAL_TOL]:
+        # A held robot's released path ends in its cell: it brakes to a stop there.
+        if goal_dist <= cp[CP_ARRIVE]:
             out[i, 0] = -1.0
             out[i, 1] = 0.0
             continue
         v_now = st[i, K.S_V]
         la = min(max(cp[CP_LA_TIME] * v_now, cp[CP_MIN_LA]), cp[CP_MAX_LA])
-        target = st[i, K.S_ARC] + la
+        s_arc = st[i, K.S_ARC]
+        target = s_arc + la
         length = arc[p1 - 1]
+        stop_at = length  # [m] of arc where the robot must be at rest (a corner, the end)
+        if cp[CP_CORNER] > 0.0:
+            stop_at = _next_corner(pts, arc, p0, p1, int(st[i, K.S_SEG]), s_arc,
+                                   cp[CP_CORNER], 2.0 * cp[CP_ARRIVE])
+            target = min(target, stop_at)
         if target >= length:
             qx = gx
             qy = gy
@@ -407,6 +442,8 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, out):  #
             if abs(curv) * cp[CP_MIN_TURN_R] > 1.0:
                 v /= abs(curv) * cp[CP_MIN_TURN_R]
             v = min(v, cp[CP_GOAL_GAIN] * goal_dist)
+            if cp[CP_CORNER] > 0.0:  # brake to be (almost) at rest at the next corner
+                v = min(v, math.sqrt(2.0 * pr[K.P_ACC] * max(stop_at - s_arc, 0.0)))
             v = max(v, cp[CP_MIN_SPEED])
             if ahead < math.inf:
                 room = ahead - cp[CP_STOP] - v_now * pr[K.P_DT]

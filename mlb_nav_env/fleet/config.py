@@ -33,6 +33,11 @@ class CoordinationSpec:
         tracking tolerance must hold).
     rotate_threshold : float
         [rad] heading error above which the scripted controller turns on the spot.
+    arrive : float
+        [m] from its path's end at which the scripted controller stops.
+    corner : float
+        [rad] > 0: the scripted controller brakes to rest at every vertex of its path that
+        turns more than this, and turns on the spot there (it keeps to the polyline).
     description : str
     """
 
@@ -41,6 +46,8 @@ class CoordinationSpec:
     coordinator: str | None = None
     lookahead: tuple[float, float] = (0.6, 1.2)
     rotate_threshold: float = 0.9
+    arrive: float = 0.15
+    corner: float = 0.0
     description: str = ""
 
 
@@ -63,7 +70,8 @@ register_coordination(CoordinationSpec(
     description="the dynamic env's navigation stack per robot: local costmap from the lidar "
                 "(other robots included), replanning, recoveries, stopping for what is ahead"))
 register_coordination(CoordinationSpec(
-    "mapf", coordinator="mapf", lookahead=(0.2, 0.35), rotate_threshold=0.3,
+    "mapf", coordinator="mapf", lookahead=(0.2, 0.35), rotate_threshold=0.3, arrive=0.02,
+    corner=0.2,
     description="lifelong MAPF on a coarse grid executed through an action dependency graph"))
 
 

@@ -64,6 +64,8 @@ class FleetController:
         cp[FK.CP_MIN_SPEED] = self.min_speed
         cp[FK.CP_STOP] = self.stop_distance
         cp[FK.CP_SEE_ROBOTS] = 1.0 if spec.navigated else 0.0
+        cp[FK.CP_ARRIVE] = spec.arrive
+        cp[FK.CP_CORNER] = spec.corner
         self.params = cp
         self._out = np.zeros((env.config.robots, 2))
 

@@ -154,8 +154,12 @@ class FleetEnv(ParallelEnv):
         self.scene = scene
         spec = self.spec_
         self.coordinator = None
+        self._released = None
+        self.directives = None
+        self._arrive = cfg.env.goal_tolerance  # [m] to a task spot that counts as there
         if spec.coordinator is not None:
             self.coordinator = self._make_coordinator(scene, rng)
+            self._arrive = min(self._arrive, float(self.coordinator.tolerance))
         spots = self._spots_of(scene)
         agents = (spawn_agents(scene, cfg.env.dynamic_obstacles, rng)
                   if cfg.env.dynamic_obstacles else Agents.none())
@@ -279,6 +283,7 @@ class FleetEnv(ParallelEnv):
             if self.coordinator is not None:
                 spots = spots.map(self.coordinator.snap)
             self._spots[key] = spots
+            self._scene_refs = getattr(self, "_scene_refs", []) + [scene]  # keep ids valid
         return self._spots[key]
 
     def _count_contacts(self) -> None:
@@ -300,7 +305,7 @@ class FleetEnv(ParallelEnv):
         travel = _IS_TRAVEL[ph]
         if travel.any():
             d = np.hypot(*(w.positions - self.targets).T)
-            for i in np.flatnonzero(travel & (d <= cfg.env.goal_tolerance)):
+            for i in np.flatnonzero(travel & (d <= self._arrive)):
                 ph[i] += 1
                 self.dwell[i] = (cfg.pick_dwell if ph[i] == PICKING else
                                  cfg.drop_dwell if ph[i] == DROPPING else 0.0)
@@ -367,8 +372,7 @@ class FleetEnv(ParallelEnv):
         start = w.positions[i].copy()
         if self.coordinator is not None:
             self.coordinator.set_goal(i, np.asarray(goal, dtype=np.float64).copy())
-            w.set_path(i, start)
-            return
+            return  # it drives what the coordinator releases
         if self.navigators:
             try:
                 path = self.navigators[i].reset(self.scene, self._floor, self._tables, start,
@@ -393,9 +397,10 @@ class FleetEnv(ParallelEnv):
             return np.array([start, goal])
 
     def _stay(self, i: int) -> None:
-        self.world.set_path(i, self.world.positions[i].copy())
-        if self.coordinator is not None:
+        if self.coordinator is not None:  # its released path ends here
             self.coordinator.set_goal(i, None)
+        else:
+            self.world.set_path(i, self.world.positions[i].copy())
 
     # -- coordination -------------------------------------------------------------------
     def _coordinate(self) -> None:
@@ -404,13 +409,16 @@ class FleetEnv(ParallelEnv):
             d = self.coordinator.update(w.positions.copy(), self.time)
             self.directives = d
             w.hold[:] = d.hold
-            last = getattr(self, "_released", None)
+            last = self._released
             for i in range(self.config.robots):
                 pts = np.asarray(d.waypoints[i], dtype=np.float64).reshape(-1, 2)
                 if last is not None and np.array_equal(last[i], pts):
                     continue
-                w.set_path(i, np.vstack([w.positions[i], pts]) if len(pts)
-                           else w.positions[i].copy())
+                # Two or more: the released polyline itself (the first is the centre of
+                # the robot's cell); one: drive to it; none: stay.
+                w.set_path(i, pts if len(pts) > 1 else
+                           np.vstack([w.positions[i], pts]) if len(pts) else
+                           w.positions[i].copy())
             self._released = [np.asarray(p, dtype=np.float64).reshape(-1, 2).copy()
                               for p in d.waypoints]
             return
@@ -434,7 +442,7 @@ class FleetEnv(ParallelEnv):
                                    resolution=scene.resolution, origin=tuple(scene.origin),
                                    robot_radius=cfg.env.robot_radius, costmap=scene.costmap)
         coord = make_coordinator(self.spec_.coordinator, **dict(cfg.coordination_options or {}))
-        coord.reset(self._fleet_map, np.zeros((cfg.robots, 2)) + np.nan, rng)
+        coord.prepare(self._fleet_map)  # the coarse grid, for snapping spawns and spots
         return coord
 
     def _spawn(self, scene: Scene, rng: np.random.Generator, agents: Agents
