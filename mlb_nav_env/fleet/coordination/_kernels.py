@@ -109,33 +109,90 @@ def cancel_rotations(q_from, q_to, occ_now, occ_next, nxt, mark):  # pragma: no 
 
 
 @njit(cache=True, nogil=True)
+def rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, blocks):  # pragma: no cover
+    """For every rotation of the step, the cell its lowest-priority member moves into,
+    written to ``blocks``; returns how many."""
+    n = q_from.shape[0]
+    for a in range(n):
+        nxt[a] = occ_now[q_to[a]] if q_to[a] != q_from[a] else -1
+        mark[a] = 0
+    nb = 0
+    for s in range(n):
+        a = s
+        while a >= 0 and mark[a] == 0:
+            mark[a] = 1
+            a = nxt[a]
+        if a >= 0 and mark[a] == 1:
+            low = a
+            b = nxt[a]
+            while b != a:
+                if prio[b] < prio[low]:
+                    low = b
+                b = nxt[b]
+            blocks[nb] = q_to[low]
+            nb += 1
+        a = s
+        while a >= 0 and mark[a] == 1:
+            mark[a] = 2
+            a = nxt[a]
+    return nb
+
+
+@njit(cache=True, nogil=True)
 def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
-               occ_now, occ_next, q_to, cand, ckey, nxt, mark):  # pragma: no cover
+               occ_now, occ_next, q_to, cand, ckey, nxt, mark, blocks,
+               attempts):  # pragma: no cover - compiled
     """``n_steps`` lifelong PIBT steps from ``conf`` (advanced in place) towards
-    ``goal_v``, rotations cancelled; ``out[k]`` is the configuration after step ``k``.
-    ``prio`` (PIBT's dynamic priorities) is carried over between calls. Returns the
-    number of agents made to wait by the rotation rule."""
+    ``goal_v``, without rotations; ``out[k]`` is the configuration after step ``k``.
+    ``prio`` (PIBT's dynamic priorities) is carried over between calls.
+
+    A step whose PIBT configuration holds a rotation is redone with the cell that the
+    rotation's lowest-priority member moved into closed for that step (up to
+    ``attempts`` times; ``blocks`` (V,) int32 scratch collects the closed cells); what
+    remains is cancelled by :func:`cancel_rotations`. Returns ``(redone, cancelled)``.
+    """
     n = conf.shape[0]
     cancelled = 0
+    redone = 0
     for k in range(n_steps):
         for i in range(n):
             occ_now[conf[i]] = i
-            q_to[i] = -1
-        order = order_of(prio)
-        for kk in range(n):
-            i = order[kk]
-            if q_to[i] < 0:
-                pibt(i, nbr, deg, dist, goal_v, occ_now, occ_next, conf, q_to, cand, ckey,
-                     rng, swap)
+        n_blocks = 0
+        for attempt in range(attempts + 1):
+            for j in range(n_blocks):
+                occ_next[blocks[j]] = n  # closed: no agent may end the step there
+            for i in range(n):
+                q_to[i] = -1
+            order = order_of(prio)
+            for kk in range(n):
+                i = order[kk]
+                if q_to[i] < 0:
+                    pibt(i, nbr, deg, dist, goal_v, occ_now, occ_next, conf, q_to, cand,
+                         ckey, rng, swap)
+            found = rotation_blocks(conf, q_to, occ_now, prio, nxt, mark,
+                                    blocks[n_blocks:])
+            if found == 0 or attempt == attempts or n_blocks + found + n > blocks.shape[0]:
+                break
+            redone += 1
+            for i in range(n):
+                occ_next[q_to[i]] = -1
+            for j in range(n_blocks):
+                occ_next[blocks[j]] = -1
+            n_blocks += found
+        for j in range(n_blocks):
+            if occ_next[blocks[j]] == n:
+                occ_next[blocks[j]] = -1
         cancelled += cancel_rotations(conf, q_to, occ_now, occ_next, nxt, mark)
         for i in range(n):
             occ_now[conf[i]] = -1
             occ_next[q_to[i]] = -1
+        for j in range(n_blocks):
+            occ_next[blocks[j]] = -1
         for i in range(n):
             conf[i] = q_to[i]
             out[k, i] = q_to[i]
         update_priorities(dist, conf, prio, prio)
-    return cancelled
+    return redone, cancelled
 
 
 # ----------------------------------------------------------------- dependency graph pass

@@ -21,7 +21,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from planners.mapf._kernels.pibt import initial_priorities
 
-from ._kernels import append_steps, collect_chains, plan_steps, track_and_release
+from ._kernels import plan_steps
+from .adg import DependencyGraph
 from .coarse_grid import CoarseGrid, build_coarse_grid
 from .errors import CoordinationError
 from .interface import Directives, FleetMap
@@ -52,6 +53,9 @@ class MAPFOptions:
         Distance rows for PIBT (see :mod:`.oracle`).
     swap : bool
         PIBT with LaCAM3's swap operation (for head-on meetings in one-cell aisles).
+    rotation_retries : int
+        Times a PIBT step holding a rotation is redone with a cell of the rotation
+        closed, before the rotation is made to wait.
     """
 
     cell_size: float = 0.8
@@ -62,12 +66,14 @@ class MAPFOptions:
     batch: int = 4
     oracle: str = "bfs"
     swap: bool = True
+    rotation_retries: int = 4
 
     def __post_init__(self) -> None:
-        for name in ("horizon", "batch", "align_steps"):
+        for name in ("horizon", "batch", "align_steps", "rotation_retries"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-                raise CoordinationError(f"{name} must be an int >= 1, got {v!r}")
+            low = 0 if name == "rotation_retries" else 1
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
+                raise CoordinationError(f"{name} must be an int >= {low}, got {v!r}")
         if self.batch > self.horizon:
             raise CoordinationError(f"batch ({self.batch}) must not exceed horizon "
                                     f"({self.horizon})")
@@ -196,21 +202,9 @@ class MAPFCoordinator:
         self._n = n
         self._oracle = DistanceOracle(g, self.options.oracle)
         n_v = g.n_cells
-        cap = 4 * n * (self.options.horizon + self.options.batch + 2) + n
-        self._alloc(cap)
-        self._q_head = np.full(n_v, -1, np.int32)
-        self._q_tail = np.full(n_v, -1, np.int32)
-        slots = self._free_stack[self._n_free - n:self._n_free][::-1].copy()
-        self._n_free -= n
-        self._v_cell[slots] = start
-        self._v_robot[slots] = np.arange(n)
-        self._v_time[slots] = 0
-        self._q_head[start] = slots
-        self._q_tail[start] = slots
-        self._cur = slots.astype(np.int32)
-        self._rel = self._cur.copy()
-        self._last = self._cur.copy()
-        self._t_end = 0
+        o = self.options
+        self.adg = DependencyGraph(g.centres, start, g.tolerance,
+                                   capacity=4 * n * (o.horizon + o.batch + 2))
         self._conf = start.copy()
         self._goal_v = start.copy()
         self._has_goal = np.zeros(n, dtype=bool)
@@ -220,7 +214,7 @@ class MAPFCoordinator:
         self._prio = np.empty(n, dtype=np.float64)
         initial_priorities(self._dist, self._conf, self._prio)
         self._rng_state = np.array([int(rng.integers(1, 2**63 - 1))], dtype=np.uint64)
-        # scratch
+        # scratch of the planning kernel
         self._occ_now = np.full(n_v, -1, np.int32)
         self._occ_next = np.full(n_v, -1, np.int32)
         self._q_to = np.full(n, -1, np.int32)
@@ -228,42 +222,12 @@ class MAPFCoordinator:
         self._ckey = np.empty((n, 5), np.float64)
         self._nxt = np.empty(n, np.int32)
         self._mark = np.empty(n, np.int8)
-        self._off_track = np.zeros(n, dtype=np.bool_)
-        self._waiting = np.full(n, -1, np.int64)
+        self._blocks = np.empty(n_v + n, np.int32)
         self._waypoints: list[NDArray[np.float64]] | None = None
-        self._seen = (None, None)
-        self.stats = {"extensions": 0, "steps": 0, "rotations_cancelled": 0,
+        self._seen: tuple[bytes, bytes] | None = None
+        self.stats = {"extensions": 0, "steps": 0, "rotations_redone": 0,
+                      "rotations_cancelled": 0,
                       "off_track_ticks": 0, "planning_ms_total": 0.0}
-
-    def _alloc(self, cap: int) -> None:
-        self._cap = cap
-        self._v_cell = np.full(cap, -1, np.int32)
-        self._v_robot = np.full(cap, -1, np.int32)
-        self._v_time = np.zeros(cap, np.int64)
-        self._v_next_robot = np.full(cap, -1, np.int32)
-        self._v_next_cell = np.full(cap, -1, np.int32)
-        self._free_stack = np.arange(cap - 1, -1, -1, dtype=np.int32)
-        self._n_free = cap
-        self._chain = np.empty(cap, np.int32)
-
-    def _grow(self) -> None:
-        old = self._cap
-        new = 2 * old
-        for name in ("_v_cell", "_v_robot", "_v_next_robot", "_v_next_cell"):
-            a = getattr(self, name)
-            b = np.full(new, -1, a.dtype)
-            b[:old] = a
-            setattr(self, name, b)
-        t = np.zeros(new, np.int64)
-        t[:old] = self._v_time
-        self._v_time = t
-        stack = np.empty(new, np.int32)
-        stack[:self._n_free] = self._free_stack[:self._n_free]
-        stack[self._n_free:self._n_free + (new - old)] = np.arange(new - 1, old - 1, -1)
-        self._free_stack = stack
-        self._n_free += new - old
-        self._cap = new
-        self._chain = np.empty(new, np.int32)
 
     # ---------------------------------------------------------------------- set_goal
     def set_goal(self, robot: int, goal: ArrayLike | None) -> None:
@@ -316,84 +280,62 @@ class MAPFCoordinator:
             Malformed positions, or called before ``reset``.
         """
         g = self._need_grid()
+        if self._n == 0:
+            raise CoordinationError("call reset(fleet_map, positions, rng) first")
         pos = np.asarray(positions, dtype=np.float64)
         if pos.shape != (self._n, 2) or not np.isfinite(pos).all():
             raise CoordinationError(f"positions must be a finite ({self._n}, 2) array, got "
                                     f"shape {pos.shape}")
-        self._track(pos)
+        adg = self.adg
+        adg.track(pos)
         ms = 0.0
         steps = self._steps_wanted()
         if steps:
             t0 = time.perf_counter()
             self._extend(steps)
-            self._track(pos)
+            adg.track(pos)
             ms = (time.perf_counter() - t0) * 1e3
             self.stats["planning_ms_total"] += ms
-        self.stats["off_track_ticks"] += int(self._off_track.sum())
-        seen = (self._cur.tobytes(), self._rel.tobytes())
+        self.stats["off_track_ticks"] += int(adg.off_track.sum())
+        seen = (adg.cur.tobytes(), adg.rel.tobytes())
         if self._waypoints is None or seen != self._seen:
-            cells, ends = collect_chains(self._cur, self._rel, self._v_next_robot,
-                                         self._v_cell, self._chain)
-            pts = g.centres[cells[:ends[-1]]]
-            self._waypoints = np.split(pts, ends[:-1])
+            cells, ends = adg.released()
+            self._waypoints = np.split(g.centres[cells], ends[:-1])
             self._seen = seen
-        hold = self._cur == self._rel
-        return Directives(list(self._waypoints), hold, self._waiting.copy(), ms)
-
-    def _track(self, pos: NDArray[np.float64]) -> None:
-        g = self.grid
-        self._n_free = track_and_release(
-            pos, g.tolerance, g.centres, self._v_cell, self._v_robot, self._v_next_robot,
-            self._v_next_cell, self._q_head, self._q_tail, self._cur, self._rel,
-            self._free_stack, self._n_free, self._chain, self._off_track, self._waiting)
+        return Directives(list(self._waypoints), adg.cur == adg.rel,
+                          adg.waiting_for.copy(), ms)
 
     def _steps_wanted(self) -> int:
-        nxt = self._v_next_robot[self._cur]
-        pending = nxt >= 0
-        nxt2 = np.where(pending, self._v_next_robot[np.maximum(nxt, 0)], -1)
-        starving = (nxt2 < 0) & (self._conf != self._goal_v)
+        """Coarse steps to plan now: ``batch`` when a robot has at most one planned move
+        left and its plan does not end on its goal, fewer if the plan would run more
+        than ``horizon`` steps ahead of the slowest robot."""
+        one, two, next_t = self.adg.pending()
+        starving = ~two & (self._conf != self._goal_v)
         if not starving.any():
             return 0
-        lag = np.where(pending, self._t_end - (self._v_time[np.maximum(nxt, 0)] - 1), 0)
+        lag = np.where(one, self.adg.t_end - (next_t - 1), 0)
         room = self.options.horizon - int(lag.max())
         return max(0, min(self.options.batch, room))
 
     def _extend(self, steps: int) -> None:
         g = self.grid
         out = np.empty((steps, self._n), np.int32)
-        conf = self._conf.copy()
-        prio = self._prio.copy()
-        rng = self._rng_state.copy()
-        cancelled = plan_steps(steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v,
-                               conf, prio, rng, self.options.swap, out, self._occ_now,
-                               self._occ_next, self._q_to, self._cand, self._ckey,
-                               self._nxt, self._mark)
-        while True:
-            n_free = append_steps(out, self._t_end, self._v_cell, self._v_robot,
-                                  self._v_time, self._v_next_robot, self._v_next_cell,
-                                  self._q_head, self._q_tail, self._last, self._free_stack,
-                                  self._n_free)
-            if n_free >= 0:
-                break
-            self._grow()
-        self._n_free = n_free
-        self._conf, self._prio, self._rng_state = conf, prio, rng
-        self._t_end += steps
+        redone, cancelled = plan_steps(
+            steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v, self._conf,
+            self._prio, self._rng_state, self.options.swap, out, self._occ_now,
+            self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
+            self._blocks, self.options.rotation_retries)
+        self.adg.append(out)
         self.stats["extensions"] += 1
         self.stats["steps"] += steps
+        self.stats["rotations_redone"] += int(redone)
         self.stats["rotations_cancelled"] += int(cancelled)
 
     # ------------------------------------------------------------------------ views
     def planned_path(self, robot: int) -> NDArray[np.float64]:
         """Centres [m] of ``robot``'s visits from its current cell to the end of the plan
         (released or not), for rendering."""
-        g = self._need_grid()
-        out = []
-        v = int(self._cur[robot])
-        while v >= 0:
-            out.append(int(self._v_cell[v]))
-            v = int(self._v_next_robot[v])
-        return g.centres[out]
+        return self._need_grid().centres[self.adg.chain(int(robot))]
 
     @property
     def plan_end(self) -> NDArray[np.int32]:
