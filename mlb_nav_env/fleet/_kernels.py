@@ -47,7 +47,6 @@ AGENT = 2
 ROBOT = 3
 
 NEIGHBOUR_WIDTH = 5  # present, dx, dy, dvx, dvy (robot frame)
-_FAR = 1e9  # [m] where a robot's own disc is put while its lidar looks at the others
 
 
 @njit(cache=True, nogil=True)
@@ -125,10 +124,8 @@ def fleet_observe(st, pr, fp, occ, clearance, pts, arc, off, rays, obs, ranges, 
     vscale = 2.0 * pr[K.P_VMAX]
     base = 2 * k + nr + 5
     near_d = np.empty(n)
-    discs = np.zeros((n, AK.N_AGENT))  # the robots as the agents' discs
+    discs = np.zeros((n, AK.N_AGENT))  # the robots in lidar range, as the agents' discs
     for j in range(n):
-        discs[j, AK.A_X] = st[j, K.S_X]
-        discs[j, AK.A_Y] = st[j, K.S_Y]
         discs[j, AK.A_SHAPE] = AK.SHAPE_DISC
         discs[j, AK.A_HALF_LENGTH] = radius
         discs[j, AK.A_HALF_WIDTH] = radius
@@ -141,21 +138,27 @@ def fleet_observe(st, pr, fp, occ, clearance, pts, arc, off, rays, obs, ranges, 
         y = st[i, K.S_Y]
         c = math.cos(st[i, K.S_THETA])
         s = math.sin(st[i, K.S_THETA])
-        # The lidar sees the other robots: discs, as the agents' people are.
+        # The lidar sees the other robots within its range: discs, as the agents' people.
+        m = 0
         for j in range(n):
             near_d[j] = math.inf
-            if j != i:
-                near_d[j] = math.hypot(st[j, K.S_X] - x, st[j, K.S_Y] - y)
-        if n > 1:
-            discs[i, AK.A_X] = _FAR  # not itself
+            if j == i:
+                continue
+            d = math.hypot(st[j, K.S_X] - x, st[j, K.S_Y] - y)
+            near_d[j] = d
+            if d - radius < max_range:
+                discs[m, AK.A_X] = st[j, K.S_X]
+                discs[m, AK.A_Y] = st[j, K.S_Y]
+                m += 1
+        if m:
+            seen = discs[:m]
             for q in range(nr):
                 dx = c * rays[q, 0] - s * rays[q, 1]
                 dy = s * rays[q, 0] + c * rays[q, 1]
-                t = AK.ray_to_agents(x, y, dx, dy, discs, ranges[i, q])
+                t = AK.ray_to_agents(x, y, dx, dy, seen, ranges[i, q])
                 if t < ranges[i, q]:
                     ranges[i, q] = t
                     obs[i, 2 * k + q] = t / max_range
-            discs[i, AK.A_X] = x
         # The k nearest robots: present, position and velocity relative to this one.
         vx = st[i, FS_VX]
         vy = st[i, FS_VY]

@@ -238,7 +238,8 @@ class FleetEnv(ParallelEnv):
         self._coordinate()
         self.stats.planning_ms.append((time.perf_counter() - t0) * 1e3)
         w.observe()
-        self.stats.update(self.time, w.positions, _IS_TRAVEL[w.phase])
+        self.stats.update(self.time, w.positions, _IS_TRAVEL[w.phase],
+                          None if self.directives is None else self.directives.waiting_for)
         trunc = self._steps >= cfg.steps
         agents = self.agents
         all_obs = w.obs.copy()
@@ -283,7 +284,7 @@ class FleetEnv(ParallelEnv):
             if self.coordinator is not None:
                 spots = spots.map(self.coordinator.snap)
             self._spots[key] = spots
-            self._scene_refs = getattr(self, "_scene_refs", []) + [scene]  # keep ids valid
+            self._scene_refs = [*getattr(self, "_scene_refs", []), scene]  # ids stay valid
         return self._spots[key]
 
     def _count_contacts(self) -> None:
@@ -410,17 +411,16 @@ class FleetEnv(ParallelEnv):
             self.directives = d
             w.hold[:] = d.hold
             last = self._released
-            for i in range(self.config.robots):
-                pts = np.asarray(d.waypoints[i], dtype=np.float64).reshape(-1, 2)
-                if last is not None and np.array_equal(last[i], pts):
+            for i, pts in enumerate(d.waypoints):
+                if last is not None and (last[i] is pts or np.array_equal(last[i], pts)):
                     continue
+                pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
                 # Two or more: the released polyline itself (the first is the centre of
                 # the robot's cell); one: drive to it; none: stay.
                 w.set_path(i, pts if len(pts) > 1 else
                            np.vstack([w.positions[i], pts]) if len(pts) else
                            w.positions[i].copy())
-            self._released = [np.asarray(p, dtype=np.float64).reshape(-1, 2).copy()
-                              for p in d.waypoints]
+            self._released = list(d.waypoints)  # the coordinator never edits them
             return
         if not self.navigators:
             return
