@@ -282,7 +282,8 @@ def track_and_release(pos, tol, centres, v_cell, v_robot, v_next_robot, v_next_c
             if q_head[c] == nx:
                 rel[i] = nx
             else:
-                waiting_for[i] = v_robot[q_head[c]]
+                w = v_robot[q_head[c]]
+                waiting_for[i] = w if w != i else -1  # i: its own earlier visit there
                 break
     return n_free
 

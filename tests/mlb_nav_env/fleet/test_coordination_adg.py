@@ -1,0 +1,228 @@
+"""The action dependency graph against a slow reference on hand-made and planned plans,
+and the planning kernel's steps (valid MAPF steps, never a rotation)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from mlb_nav_env.fleet.coordination._kernels import (
+    cancel_rotations,
+    plan_steps,
+    rotation_blocks,
+)
+from mlb_nav_env.fleet.coordination.adg import DependencyGraph
+from planners import mapf
+from planners.mapf.problem import Graph
+
+TOL = 0.2
+
+
+def line_graph(n_cells: int) -> np.ndarray:
+    """Centres [m] of cells 0 .. n-1 in a row, 1 m apart."""
+    return np.stack([np.arange(n_cells, dtype=float), np.zeros(n_cells)], axis=1)
+
+
+def visits_of(configs: np.ndarray) -> list[list[tuple[int, int]]]:
+    """Each robot's visits ``(cell, entry time)`` of a (T, N) plan."""
+    out = []
+    for i in range(configs.shape[1]):
+        v = [(int(configs[0, i]), 0)]
+        for t in range(1, configs.shape[0]):
+            if configs[t, i] != configs[t - 1, i]:
+                v.append((int(configs[t, i]), t))
+        out.append(v)
+    return out
+
+
+def reference_released(visits, done) -> list[int]:
+    """Robot i may take visit k + 1 once every visit of that cell planned before it (by
+    anyone, itself included) is done, and visits 1 .. k are released."""
+    rel = []
+    for i, vis in enumerate(visits):
+        k = done[i]
+        while k + 1 < len(vis):
+            c, t = vis[k + 1]
+            if not all(done[j] > m for j, vj in enumerate(visits)
+                       for m, (c2, t2) in enumerate(vj) if c2 == c and t2 < t):
+                break
+            k += 1
+        rel.append(k)
+    return rel
+
+
+def check_against_reference(centres, configs, rng, chunks=3):
+    """Drive the graph with robots that jump to random released centres; compare every
+    robot's released cells with the reference and check that no cell is held twice."""
+    n = configs.shape[1]
+    visits = visits_of(configs)
+    adg = DependencyGraph(centres, configs[0].astype(np.int32), TOL, capacity=4)
+    cuts = np.sort(rng.choice(np.arange(1, configs.shape[0]), size=chunks - 1,
+                              replace=False)) if configs.shape[0] > chunks else []
+    parts = np.split(configs[1:], np.asarray(cuts, int) - 1)
+    appended_t = 0
+    pos = centres[configs[0]].copy()
+    done = [0] * n
+    for _ in range(2000):
+        if parts and (appended_t == 0 or rng.random() < 0.1):
+            part = parts.pop(0)
+            adg.append(part)
+            appended_t += len(part)
+        adg.track(pos)
+        known = [[v for v in vis if v[1] <= appended_t] for vis in visits]
+        ref = reference_released(known, done)
+        held = []
+        for i in range(n):
+            want = [c for c, _ in known[i][done[i]:ref[i] + 1]]
+            assert adg.chain(i, released_only=True) == want, (i, done, ref)
+            held += want
+        assert len(held) == len(set(held)), "a cell is held by two robots"
+        if not parts and all(done[i] == len(visits[i]) - 1 for i in range(n)):
+            return True
+        i = int(rng.integers(n))
+        if ref[i] > done[i]:
+            done[i] = int(rng.integers(done[i] + 1, ref[i] + 1))
+            pos[i] = centres[visits[i][done[i]][0]]
+    return False
+
+
+def test_follower_waits_until_the_leader_reached_the_next_centre():
+    c = line_graph(4)
+    # robot 0: 1 -> 2 -> 3; robot 1 follows: 0 -> 1 -> 2, one step behind
+    configs = np.array([[1, 0], [2, 1], [3, 2]])
+    adg = DependencyGraph(c, configs[0].astype(np.int32), TOL)
+    adg.append(configs[1:])
+    pos = c[configs[0]].copy()
+    adg.track(pos)
+    assert adg.chain(0, True) == [1, 2, 3] and adg.chain(1, True) == [0]
+    assert adg.waiting_for.tolist() == [-1, 0]
+    pos[0] = (1.7, 0.1)  # more than TOL before cell 2's centre: cell 1 not left yet
+    adg.track(pos)
+    assert adg.chain(1, True) == [0]
+    pos[0] = (1.85, -0.05)  # within TOL of cell 2's centre: cell 1 is free
+    adg.track(pos)
+    assert adg.chain(0, True) == [2, 3] and adg.chain(1, True) == [0, 1]
+    pos[0] = (2.6, 0.1)  # on segment 2-3, off both centres: still holds 2
+    adg.track(pos)
+    assert adg.chain(1, True) == [0, 1]
+    pos[0] = (3.0, 0.0)
+    adg.track(pos)
+    assert adg.chain(1, True) == [0, 1, 2]
+
+
+def test_planned_order_holds_whatever_arrives_first():
+    # a crossing: cell 4 is the centre of a plus; robot 0 goes 3 -> 4 -> 5 at t 1, 2,
+    # robot 1 goes 1 -> 4 -> 7 at t 3, 4 (after robot 0)
+    c = np.array([[x, y] for y in range(3) for x in range(3)], float)
+    configs = np.array([[3, 1], [4, 1], [5, 1], [5, 1], [5, 4], [5, 7]])
+    adg = DependencyGraph(c, configs[0].astype(np.int32), TOL)
+    adg.append(configs[1:])
+    pos = c[configs[0]].copy()
+    adg.track(pos)
+    assert adg.chain(1, True) == [1] and adg.waiting_for[1] == 0
+    for _ in range(5):  # robot 0 delayed: robot 1 keeps waiting
+        adg.track(pos)
+        assert adg.chain(1, True) == [1]
+    pos[0] = c[4]
+    adg.track(pos)
+    assert adg.chain(1, True) == [1]  # robot 0 is *in* the crossing
+    pos[0] = c[5]
+    adg.track(pos)
+    assert adg.chain(1, True) == [1, 4, 7]
+
+
+def test_off_track_robot_keeps_its_cells():
+    c = line_graph(3)
+    adg = DependencyGraph(c, np.array([0, 2], np.int32), TOL)
+    adg.append(np.array([[1, 2]]))
+    adg.track(np.array([[0.5, 0.5], [2.0, 0.0]]))
+    assert adg.off_track.tolist() == [True, False]
+    assert adg.chain(0, True) == [0, 1]
+
+
+def pibt_plan(grid: np.ndarray, n: int, steps: int, seed: int) -> np.ndarray:
+    """A lifelong plan by the coordinator's kernel, goals redrawn when reached."""
+    g = Graph.from_grid(grid)
+    rng = np.random.default_rng(seed)
+    conf = rng.choice(g.n_vertices, n, replace=False).astype(np.int32)
+    goal = rng.integers(g.n_vertices, size=n).astype(np.int32)
+    from planners.mapf._kernels.bfs import bfs_tables
+
+    dist = np.empty((n, g.n_vertices), np.int32)
+    bfs_tables(g.nbr, g.deg, goal, dist)
+    prio = rng.random(n)
+    state = np.array([seed + 1], np.uint64)
+    n_v = g.n_vertices
+    scratch = (np.full(n_v, -1, np.int32), np.full(n_v, -1, np.int32),
+               np.full(n, -1, np.int32), np.empty((n, 5), np.int32),
+               np.empty((n, 5), np.float64), np.empty(n, np.int32), np.empty(n, np.int8),
+               np.empty(n_v + n, np.int32))
+    configs = [conf.copy()]
+    for _ in range(steps):
+        out = np.empty((1, n), np.int32)
+        plan_steps(1, g.nbr, g.deg, dist, goal, conf, prio, state, True, out, *scratch, 4)
+        configs.append(out[0].copy())
+        at = conf == goal
+        if at.any():
+            goal[at] = rng.integers(g.n_vertices, size=int(at.sum()))
+            bfs_tables(g.nbr, g.deg, goal, dist)
+    return g, np.array(configs)
+
+
+def has_rotation(prev: np.ndarray, nxt: np.ndarray) -> bool:
+    occ = {int(c): i for i, c in enumerate(prev)}
+    for s in range(len(prev)):
+        a, seen = s, set()
+        while a is not None and a not in seen:
+            seen.add(a)
+            a = occ.get(int(nxt[a])) if nxt[a] != prev[a] else None
+        if a is not None and a == s:
+            return True
+    return False
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_planned_steps_are_valid_and_never_rotate(seed):
+    grid = np.zeros((5, 6), bool)
+    grid[2, 1:5] = True  # a ring around a wall: rotations tempt PIBT
+    g, configs = pibt_plan(grid, 6 + seed % 5, 60, seed)
+    paths = g.cells[configs.T]  # (N, T, 2)
+    mapf.validate(grid, paths[:, 0], paths[:, -1], paths)
+    for t in range(1, configs.shape[0]):
+        assert not has_rotation(configs[t - 1], configs[t])
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_dependency_graph_matches_the_reference_and_finishes(seed):
+    grid = np.zeros((4, 5), bool)
+    grid[1, 1] = grid[2, 3] = True
+    rng = np.random.default_rng(seed)
+    g, configs = pibt_plan(grid, 3 + seed % 5, 25, seed)
+    centres = g.cells[:, ::-1].astype(float)  # 1 m cells
+    assert check_against_reference(centres, configs, rng)
+
+
+def test_rotation_kernels_on_a_square():
+    # 2 x 2 cells 0 1 / 2 3; agents 0..3 rotate 0->1->3->2->0; agent 4 waits on cell 4
+    q_from = np.array([0, 1, 3, 2, 4], np.int32)
+    q_to = np.array([1, 3, 2, 0, 4], np.int32)
+    occ_now = np.full(6, -1, np.int32)
+    occ_now[q_from] = np.arange(5)
+    prio = np.array([0.5, 0.1, 0.9, 0.7, 0.3])
+    nxt, mark, blocks = np.empty(5, np.int32), np.empty(5, np.int8), np.empty(8, np.int32)
+    assert rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, blocks) == 1
+    assert blocks[0] == 3  # agent 1 (lowest priority of the cycle) moves into cell 3
+    occ_next = np.full(6, -1, np.int32)
+    occ_next[q_to] = np.arange(5)
+    assert cancel_rotations(q_from, q_to, occ_now, occ_next, nxt, mark) == 4
+    assert np.array_equal(q_to, q_from)
+    assert occ_next[:5].tolist() == [0, 1, 3, 2, 4]
+    # a chain into a free cell is left alone, and its follower too
+    q_from = np.array([0, 1], np.int32)
+    q_to = np.array([1, 2], np.int32)
+    occ_now = np.full(3, -1, np.int32)
+    occ_now[q_from] = [0, 1]
+    occ_next = np.full(3, -1, np.int32)
+    occ_next[q_to] = [0, 1]
+    assert cancel_rotations(q_from, q_to, occ_now, occ_next, nxt[:2], mark[:2]) == 0
+    assert q_to.tolist() == [1, 2]

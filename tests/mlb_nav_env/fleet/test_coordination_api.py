@@ -1,0 +1,171 @@
+"""The ``Coordinator`` API of ``"mapf"``: directives, registry, seeding, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from kinematic_sim import KinematicSim
+
+from mlb_nav_env.fleet.coordination import (
+    COORDINATORS,
+    CoordinationError,
+    Coordinator,
+    CoordinatorSpec,
+    Directives,
+    FleetMap,
+    MAPFCoordinator,
+    make_coordinator,
+    register_coordinator,
+)
+
+
+def two_rooms() -> FleetMap:
+    """A 6 m x 4 m room and, walled off, a 2 m x 4 m one (0.05 m cells)."""
+    b = np.zeros((80, 170), bool)
+    b[[0, -1], :] = True
+    b[:, [0, -1]] = True
+    b[:, 120:125] = True
+    return FleetMap(b, 0.05, (0.0, 0.0), 0.3)
+
+
+@pytest.fixture
+def ready():
+    fm = two_rooms()
+    c = make_coordinator("mapf")
+    g = c.prepare(fm)
+    starts = g.centres[[0, 5, 10]]
+    c.reset(fm, starts, np.random.default_rng(0))
+    return c, fm, starts
+
+
+def test_directives_form_and_cheap_idle_ticks(ready):
+    c, _fm, starts = ready
+    assert isinstance(c, Coordinator) and c.name == "mapf"
+    d = c.update(starts, 0.0)
+    assert isinstance(d, Directives)
+    assert d.hold.dtype == np.bool_ and d.hold.shape == (3,) and d.hold.all()
+    assert d.waiting_for.dtype == np.int64 and (d.waiting_for == -1).all()
+    assert d.planning_ms == 0.0  # no goal: nothing planned
+    for i, w in enumerate(d.waypoints):
+        assert w.dtype == np.float64 and w.shape == (1, 2)
+        assert np.array_equal(w[0], starts[i])
+    c.set_goal(0, c.grid.centres[20])
+    d = c.update(starts, 0.1)
+    assert d.planning_ms > 0 and not d.hold[0]
+    assert len(d.waypoints[0]) >= 2
+    steps = np.diff(d.waypoints[0], axis=0)
+    assert np.allclose(np.hypot(steps[:, 0], steps[:, 1]), c.grid.size)
+    # one batch (4 coarse steps) planned, each a step closer to the goal (BFS distance)
+    path = c.planned_path(0)
+    assert len(path) == c.options.batch + 1
+    row = c._oracle.row(20)
+    d_goal = [row[c.grid.vertex_of(p)] for p in path]
+    assert np.all(np.diff(d_goal) == -1)
+
+
+def test_a_robot_reaches_its_goal_and_parks(ready):
+    c, _fm, starts = ready
+    goal = c.grid.centres[23]
+    c.set_goal(1, goal)
+    pos = starts.copy()
+    for _ in range(200):
+        d = c.update(pos, 0.0)
+        w = d.waypoints[1]
+        pos[1] = w[1] if len(w) > 1 else w[0]
+        if np.array_equal(pos[1], goal):
+            break
+    assert np.array_equal(pos[1], goal)
+    c.set_goal(1, None)
+    d = c.update(pos, 0.0)
+    assert d.hold[1] and np.array_equal(d.waypoints[1][0], goal)
+
+
+def test_seeding_gives_the_same_episode():
+    fm = two_rooms()
+
+    def run(seed):
+        c = make_coordinator("mapf")
+        sim = KinematicSim(c, fm, 6, seed)
+        trace = []
+        orig = c.update
+
+        def update(p, t):
+            d = orig(p, t)
+            trace.append(np.concatenate(d.waypoints).round(9).tobytes())
+            return d
+
+        c.update = update
+        rep = sim.run(20.0)
+        return trace, rep.completions.tolist()
+
+    a, b, other = run(3), run(3), run(4)
+    assert a == b
+    assert a != other
+
+
+def test_registry():
+    assert "mapf" in COORDINATORS
+    assert isinstance(make_coordinator("mapf", cell_size=0.9, horizon=8), MAPFCoordinator)
+    with pytest.raises(CoordinationError, match=r"unknown coordinator .nope.; known: .*mapf"):
+        make_coordinator("nope")
+    with pytest.raises(CoordinationError, match="bad option"):
+        make_coordinator("mapf", cell_sise=0.9)
+    for bad, match in [({"horizon": 0}, "horizon"), ({"batch": 20}, "batch"),
+                       ({"oracle": "astar"}, "oracle"), ({"rotation_retries": -1},
+                                                          "rotation_retries")]:
+        with pytest.raises(CoordinationError, match=match):
+            make_coordinator("mapf", **bad)
+    spec = register_coordinator(CoordinatorSpec("mapf_wide", lambda **o: MAPFCoordinator(
+        cell_size=1.0, **o), "mapf on 1 m cells"))
+    try:
+        assert make_coordinator("mapf_wide").options.cell_size == 1.0
+    finally:
+        COORDINATORS.pop(spec.name)
+    with pytest.raises(CoordinationError, match="CoordinatorSpec"):
+        register_coordinator("mapf")
+
+
+def test_bad_reset_input():
+    fm = two_rooms()
+    c = make_coordinator("mapf")
+    with pytest.raises(CoordinationError, match="reset"):
+        c.update(np.zeros((1, 2)), 0.0)
+    with pytest.raises(CoordinationError, match="reset"):
+        c.snap((1.0, 1.0))
+    g = c.prepare(fm)
+    rng = np.random.default_rng(0)
+    with pytest.raises(CoordinationError, match="reset"):
+        c.set_goal(0, g.centres[0])
+    with pytest.raises(CoordinationError, match="off the coarse graph"):
+        c.reset(fm, [[6.6, 2.0]], rng)  # the small room is not in the graph
+    with pytest.raises(CoordinationError, match="off the coarse graph"):
+        c.reset(fm, [[-1.0, 2.0]], rng)
+    with pytest.raises(CoordinationError, match="from the centre"):
+        c.reset(fm, [g.centres[0] + (0.2, 0.0)], rng)
+    with pytest.raises(CoordinationError, match=r"robots \[0, 2\] are in one coarse cell"):
+        c.reset(fm, [g.centres[0], g.centres[1], g.centres[0] + 0.05], rng)
+    with pytest.raises(CoordinationError, match="shape"):
+        c.reset(fm, np.zeros((2, 3)), rng)
+    with pytest.raises(CoordinationError, match="shape"):
+        c.reset(fm, [[np.nan, 1.0]], rng)
+    with pytest.raises(CoordinationError, match="Generator"):
+        c.reset(fm, [g.centres[0]], 0)
+    with pytest.raises(CoordinationError, match="FleetMap"):
+        c.reset(fm.blocked, [g.centres[0]], rng)
+
+
+def test_bad_goals_and_positions(ready):
+    c, _fm, starts = ready
+    with pytest.raises(CoordinationError, match="off the coarse graph"):
+        c.set_goal(0, (7.0, 2.0))  # in the walled-off room: unreachable
+    with pytest.raises(CoordinationError, match="robot must be an int"):
+        c.set_goal(3, c.grid.centres[1])
+    with pytest.raises(CoordinationError, match="robot must be an int"):
+        c.set_goal(True, c.grid.centres[1])
+    with pytest.raises(CoordinationError, match="position"):
+        c.set_goal(0, (1.0, 2.0, 3.0))
+    with pytest.raises(CoordinationError, match=r"\(3, 2\)"):
+        c.update(starts[:2], 0.0)
+    assert c.cell_of((7.0, 2.0)) is None
+    assert c.cell_of(starts[0]) == tuple(c.grid.graph.cells[0])
+    assert np.array_equal(c.snap((7.0, 2.0)), c.snap(c.snap((7.0, 2.0))))
