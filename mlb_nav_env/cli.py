@@ -2,7 +2,7 @@
 
 Each subcommand is a pair of functions: ``_add_<name>(subparsers)`` declares its parser and
 sets ``func``; ``_cmd_<name>(args) -> int`` runs it. To add a subcommand (demo, bench,
-eval, train, view, record, mapf), write that pair and list the ``_add_`` function in
+eval, train, view, record, mapf, fleet), write that pair and list the ``_add_`` function in
 ``_SUBCOMMANDS``. Heavy imports happen inside the ``_cmd_`` functions, so ``--help`` is fast.
 
 Examples
@@ -16,7 +16,7 @@ import argparse
 import sys
 from collections.abc import Callable, Sequence
 
-from .jobs import bench, demo, evaluate, mapf, record, train
+from .jobs import bench, demo, evaluate, fleet, mapf, record, train
 from .jobs._common import float_arg, int_arg
 from .viewer import command as view
 
@@ -82,6 +82,7 @@ _SUBCOMMANDS: list[Callable[[argparse._SubParsersAction], None]] = [
     record._add_record,
     view._add_view,
     mapf._add_mapf,
+    fleet._add_fleet,
 ]
 
 

@@ -85,8 +85,9 @@ class FleetEnv(ParallelEnv):
         adds people and forklifts; pallets are not supported).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"name": "mlb_fleet_v0", "render_modes": ["rgb_array"],
-                                          "render_fps": 10, "is_parallelizable": True}
+    metadata: ClassVar[dict[str, Any]] = {
+        "name": "mlb_fleet_v0", "render_modes": ["human", "rgb_array"], "render_fps": 10,
+        "is_parallelizable": True}
 
     def __init__(self, render_mode: str | None = None, config: FleetConfig | None = None,
                  **kwargs: Any) -> None:
@@ -116,6 +117,7 @@ class FleetEnv(ParallelEnv):
         self._rng: np.random.Generator | None = None
         self._spots: dict[int, TaskSpots] = {}
         self._renderer: Any = None
+        self._window: Any = None
         self._steps = 0
         self.stats = FleetStats(cfg.robots, cfg.env.dt)
         self.directives: Any = None
@@ -266,10 +268,21 @@ class FleetEnv(ParallelEnv):
             from .render import FleetRenderer
 
             self._renderer = FleetRenderer(self.config.env.render_size)
-        return self._renderer.frame(self)
+        frame = self._renderer.frame(self)
+        if self.render_mode == "human":
+            if self._window is None:
+                from ..rendering.window import Window
+
+                self._window = Window(self.config.env.render_size, "mlb-nav fleet")
+            self._window.show(frame)
+            return None
+        return frame
 
     def close(self) -> None:
         self._renderer = None
+        if self._window is not None:
+            self._window.close()
+            self._window = None
 
     def state(self) -> NDArray[np.float64]:
         """The global state: every robot's (x, y, heading, speed, phase)."""

@@ -3,8 +3,9 @@ quick settings, then one scripted episode of ``MLBWarehouse-v0`` and one of
 ``MLBWarehouseDynamic-v0`` (moving agents, unknown pallets, replanning).
 
 Writes ``<out>/planners.png`` (every planner's path over the warehouse, the thesis's
-figure, on Test 1), ``<out>/episode.gif``, ``<out>/dynamic.gif`` and ``<out>/demo.md``
-(the table).
+figure, on Test 1), ``<out>/episode.gif``, ``<out>/dynamic.gif``, ``<out>/fleet.gif``
+(a minute of a 12-robot fleet under ``"mapf"`` coordination) and ``<out>/demo.md`` (the
+table).
 """
 
 from __future__ import annotations
@@ -18,6 +19,9 @@ __all__ = ["DemoResult", "run_demo"]
 
 #: The reset seed of the demo's dynamic episode (10 agents, pallets found on the way).
 DYNAMIC_SEED = 3
+#: The demo's fleet episode (out/fleet.gif): robots and simulated minutes.
+FLEET_ROBOTS = 12
+FLEET_MINUTES = 1.0
 
 
 @dataclass(frozen=True)
@@ -32,6 +36,8 @@ class DemoResult:
     table_md: Path
     dynamic: Any = None
     dynamic_gif: Path | None = None
+    fleet: Any = None
+    fleet_gif: Path | None = None
 
 
 def run_demo(out: str | Path = "out", *, repeats: int = 3, layout: str = "thesis",
@@ -62,7 +68,11 @@ def run_demo(out: str | Path = "out", *, repeats: int = 3, layout: str = "thesis
     dyn_gif, dyn = record_episode(folder / "dynamic.gif", layout=layout, query=None,
                                   seed=DYNAMIC_SEED, frame_every=3, env_id=DYNAMIC_ENV_ID,
                                   env_kwargs={"map_knowledge": "partial"})
-    return DemoResult(report, ep, table, png, gif, md, dyn, dyn_gif)
+    from .fleet import run_fleet
+
+    fleet = run_fleet(folder, robots=FLEET_ROBOTS, minutes=FLEET_MINUTES, coordination="mapf",
+                      layout=layout)
+    return DemoResult(report, ep, table, png, gif, md, dyn, dyn_gif, fleet.episode, fleet.gif)
 
 
 # -- mlb-nav demo --------------------------------------------------------------------------
@@ -96,6 +106,9 @@ def _cmd_demo(args: argparse.Namespace) -> int:
     d = r.dynamic
     print(f"dynamic episode (10 agents, partial map, replanning): {outcome(d)} after "
           f"{d.steps} steps")
-    for path in (r.table_md, r.planners_png, r.episode_gif, r.dynamic_gif):
+    f = r.fleet
+    print(f"fleet episode ({f.robots} robots, mapf, {f.seconds / 60:.0f} min): {f.tasks} "
+          f"tasks, {f.robot_pairs} robot-robot contacts, {f.deadlocks} deadlocks")
+    for path in (r.table_md, r.planners_png, r.episode_gif, r.dynamic_gif, r.fleet_gif):
         print(f"wrote {path}")
     return 0

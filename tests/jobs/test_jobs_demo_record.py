@@ -14,6 +14,8 @@ def test_demo(tmp_path, capsys):
     assert Image.open(tmp_path / "planners.png").size[0] == 1000
     gif = Image.open(tmp_path / "episode.gif")
     assert gif.n_frames > 50
+    assert "fleet episode (12 robots, mapf" in out
+    assert Image.open(tmp_path / "fleet.gif").n_frames > 100
 
 
 def test_record_scripted(tmp_path, capsys):
