@@ -92,6 +92,7 @@ class FleetConfig:
     time_limit: float = 600.0  # [s] simulated; the episode truncates then
     neighbours: int = 4  # k nearest robots in each observation
     neighbour_range: float = 10.0  # [m] normaliser of their relative positions
+    drop_slots: int = 3  # drop spots per pick station or dock (beside each other)
     pick_dwell: float = 4.0  # [s] at the pick spot
     drop_dwell: float = 4.0  # [s] at the drop spot
     assignment: str = "greedy"  # "greedy" (nearest first) | "hungarian"
@@ -130,6 +131,7 @@ class FleetConfig:
             raise ValueError(f"battery_low must be < 1, got {self.battery_low!r}")
         object.__setattr__(self, "neighbours", _count("neighbours", self.neighbours, 0))
         object.__setattr__(self, "candidates", _count("candidates", self.candidates, 1))
+        object.__setattr__(self, "drop_slots", _count("drop_slots", self.drop_slots, 1))
         if self.open_tasks is not None:
             object.__setattr__(self, "open_tasks", _count("open_tasks", self.open_tasks, 1))
         if self.assignment not in ASSIGNERS:

@@ -293,7 +293,8 @@ class FleetEnv(ParallelEnv):
     def _spots_of(self, scene: Scene) -> TaskSpots:
         key = id(scene)
         if key not in self._spots:
-            spots = task_spots(scene.costmap, scene.layout)
+            spots = task_spots(scene.costmap, scene.layout,
+                               drop_slots=self.config.drop_slots)
             if self.coordinator is not None:
                 spots = spots.map(self.coordinator.snap)
             self._spots[key] = spots

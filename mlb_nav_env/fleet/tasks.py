@@ -28,6 +28,8 @@ ASSIGNERS = ("greedy", "hungarian")
 _FACE_GAP = 0.65  # [m] from a rack's face to a pick spot's centre
 _FACE_STEP = 3.0  # [m] between pick spots along a face
 _MIN_SPOTS = 4
+_SLOT = 0.8  # [m] between the drop slots of one station or dock
+_SLOTS = ((0.0, 0.0), (-_SLOT, 0.0), (_SLOT, 0.0), (0.0, -_SLOT), (0.0, _SLOT))
 
 
 @dataclass(frozen=True)
@@ -117,12 +119,14 @@ def _cell_centre(costmap: planners.Costmap, xy: NDArray[np.float64]) -> NDArray[
 
 
 def task_spots(costmap: planners.Costmap, layout: warehouses.Layout | None = None,
-               seed: int | np.random.Generator | None = 0) -> TaskSpots:
+               seed: int | np.random.Generator | None = 0, *, drop_slots: int = 1
+               ) -> TaskSpots:
     """The pick, drop and charger spots of a map.
 
     Picks lie in front of the long faces of the layout's large shelves (racks) and object
-    areas, every 3 m, 0.65 m off the face; drops are its pick stations and docks; chargers
-    its chargers. Every spot is moved to the nearest passable cell centre (within 1.5 m)
+    areas, every 3 m, 0.65 m off the face; drops are its pick stations and docks (with
+    ``drop_slots`` > 1, also up to that many passable slots 0.8 m beside each, along x
+    first); chargers its chargers. Every spot is moved to the nearest passable cell centre (within 1.5 m)
     or dropped. Without a layout (or with too few spots), picks and drops are drawn from
     the passable cells with ``seed``.
 
@@ -165,8 +169,17 @@ def task_spots(costmap: planners.Costmap, layout: warehouses.Layout | None = Non
         for place in layout.places:
             if place.kind is warehouses.PlaceKind.CHARGER:
                 keep(chargers, place.xy)
-            else:
-                keep(drops, place.xy)
+                continue
+            # A station or dock takes several robots: its spot and slots beside it.
+            got = 0
+            for dx, dy in _SLOTS:
+                if got == drop_slots:
+                    break
+                p = np.array([place.x + dx, place.y + dy])
+                if dx == dy == 0.0 or _passable(costmap, p):
+                    before = len(drops)
+                    keep(drops, (float(p[0]), float(p[1])))
+                    got += len(drops) > before
     rng = np.random.default_rng(seed)
     free = np.argwhere(costmap.costs == 0)
     if len(free) == 0:

@@ -1,0 +1,169 @@
+"""Fleet benchmark: the thesis warehouse at N = 1, 5, 10, 20, 40 robots under each
+coordination mode, and the ``random`` layouts at N = 20; seeded 10-minute episodes with
+the scripted controller.
+
+Run ``python -m benchmarks.fleet`` (the spec: 20 episodes per row; hours on 2 cores) or
+with ``--episodes K`` for fewer, ``--robots``/``--modes`` for a part, ``--minutes`` for
+shorter episodes. Episode ``k`` of a row uses seed ``1000 + k``. Each row reports tasks
+per robot-hour and in total, robot-robot contacts (pairs) and robot-shelf contacts,
+deadlocks (:class:`mlb_nav_env.fleet.metrics.FleetStats`), the planning and coordination
+time per tick (median and 95th percentile over every tick of the row) and env speed
+(robot-steps per second of wall time, all robots counted, scripted controller and
+coordination included, resets excluded). ``--out FILE`` appends one JSON line per episode
+as it goes and skips the episodes already in it (resume); ``--report FILE`` prints the
+tables of a saved run. The targets are checked at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from benchmarks._report import check, markdown
+
+ROBOTS = (1, 5, 10, 20, 40)
+MODES = ("mapf", "reactive", "none")
+SEED0 = 1000
+
+
+def _episode(layout: str, robots: int, mode: str, seed: int, minutes: float,
+             people: int) -> dict:
+    from mlb_nav_env import fleet
+    from mlb_nav_env.fleet.episodes import run_fleet_episode
+
+    env = fleet.parallel_env(robots=robots, coordination=mode, layout=layout,
+                             time_limit=minutes * 60.0, dynamic_obstacles=people)
+    e = run_fleet_episode(env, seed)
+    return {"layout": layout, "robots": robots, "mode": mode, "seed": seed,
+            "minutes": minutes, "people": people, "tasks": e.tasks,
+            "robot_pairs": e.robot_pairs, "shelf": e.collisions_shelf,
+            "agent": e.collisions_agent, "deadlocks": e.deadlocks, "seconds": e.seconds,
+            "wall": e.wall, "steps": e.steps, "planning_ms": env.stats.planning_ms}
+
+
+def _key(r: dict) -> tuple:
+    return (r["layout"], r["robots"], r["mode"], r["seed"], r["minutes"], r["people"])
+
+
+def _rows(results: list[dict]) -> list[dict]:
+    groups: dict[tuple, list[dict]] = {}
+    for r in results:
+        groups.setdefault((r["layout"], r["people"], r["mode"], r["robots"], r["minutes"]),
+                          []).append(r)
+    out = []
+    for (layout, people, mode, robots, minutes), rs in sorted(groups.items()):
+        ms = np.concatenate([np.asarray(r["planning_ms"]) for r in rs])
+        hours = sum(r["seconds"] for r in rs) * robots / 3600.0
+        tasks = sum(r["tasks"] for r in rs)
+        out.append({
+            "layout": layout + (f" +{people} people" if people else ""), "mode": mode,
+            "robots": robots, "minutes": minutes, "episodes": len(rs), "tasks": tasks,
+            "tasks_per_episode": tasks / len(rs), "per_robot_hour": tasks / hours,
+            "robot_pairs": sum(r["robot_pairs"] for r in rs),
+            "shelf": sum(r["shelf"] for r in rs), "agent": sum(r["agent"] for r in rs),
+            "deadlocks": sum(r["deadlocks"] for r in rs),
+            "worst_collisions": max(r["robot_pairs"] + r["shelf"] for r in rs),
+            "worst_deadlocks": max(r["deadlocks"] for r in rs),
+            "plan_median": float(np.median(ms)), "plan_p95": float(np.percentile(ms, 95)),
+            "speed": sum(r["steps"] for r in rs) * robots / sum(r["wall"] for r in rs),
+        })
+    return out
+
+
+def report(results: list[dict]) -> str:
+    """The table and the target checks of ``results`` (one dict per episode)."""
+    rows = _rows(results)
+    table = markdown(
+        ["layout", "coordination", "N", "episodes", "tasks / episode", "tasks / robot-h",
+         "robot-robot", "robot-shelf", "robot-agent", "deadlocks", "plan ms median",
+         "plan ms p95", "robot-steps / s"],
+        [[r["layout"], r["mode"], str(r["robots"]), str(r["episodes"]),
+          f"{r['tasks_per_episode']:.1f}", f"{r['per_robot_hour']:.1f}",
+          str(r["robot_pairs"]), str(r["shelf"]), str(r["agent"]), str(r["deadlocks"]),
+          f"{r['plan_median']:.2f}", f"{r['plan_p95']:.2f}", f"{r['speed']:,.0f}"]
+         for r in rows])
+    lines = [table, "", "Targets (scripted controller):"]
+    thesis = {(r["mode"], r["robots"]): r for r in rows if r["layout"] == "thesis"}
+    mapf = [r for (m, n), r in thesis.items() if m == "mapf" and n <= 40]
+    if mapf:
+        bad = [r["robots"] for r in mapf if r["worst_collisions"] or r["worst_deadlocks"]]
+        lines.append(check("mapf: zero collisions and zero deadlocks in every episode, "
+                           "N <= 40", not bad,
+                           f"N = {', '.join(str(r['robots']) for r in mapf)}"
+                           + (f"; failing at N = {bad}" if bad else "")))
+    one, twenty = thesis.get(("mapf", 1)), thesis.get(("mapf", 20))
+    if one and twenty:
+        ratio = (twenty["tasks_per_episode"] / one["tasks_per_episode"]
+                 if one["tasks_per_episode"] else float("inf"))
+        lines.append(check("throughput at N = 20 >= 12x N = 1 (mapf)", ratio >= 12.0,
+                           f"{ratio:.1f}x ({twenty['tasks_per_episode']:.1f} vs "
+                           f"{one['tasks_per_episode']:.1f} tasks per episode)"))
+    forty = thesis.get(("mapf", 40))
+    if forty:
+        lines.append(check("planning at N = 40: median <= 10 ms, p95 <= 50 ms (mapf)",
+                           forty["plan_median"] <= 10 and forty["plan_p95"] <= 50,
+                           f"median {forty['plan_median']:.2f} ms, p95 "
+                           f"{forty['plan_p95']:.2f} ms"))
+    if twenty:
+        lines.append(check(">= 40,000 robot-steps/s at N = 20 (mapf, coordination included)",
+                           twenty["speed"] >= 40_000, f"{twenty['speed']:,.0f}"))
+    return "\n".join(lines)
+
+
+def _load(path: Path | None) -> list[dict]:
+    if path is None or not path.exists():
+        return []
+    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--episodes", type=int, default=20, help="episodes per row (default 20)")
+    ap.add_argument("--robots", type=int, nargs="+", default=list(ROBOTS))
+    ap.add_argument("--modes", nargs="+", default=list(MODES), choices=MODES)
+    ap.add_argument("--minutes", type=float, default=10.0, help="simulated minutes")
+    ap.add_argument("--random-robots", type=int, default=20,
+                    help="N of the random-layout rows (0: none)")
+    ap.add_argument("--people", type=int, default=0,
+                    help="moving people and forklifts in extra thesis mapf rows at N = 10")
+    ap.add_argument("--out", type=Path, help="append one JSON line per episode (resume)")
+    ap.add_argument("--report", type=Path, help="print the tables of a saved run and stop")
+    args = ap.parse_args(argv)
+    if args.report is not None:
+        print(report(_load(args.report)))
+        return 0
+    if args.episodes < 1 or args.minutes <= 0 or any(n < 1 for n in args.robots):
+        ap.error("--episodes, --minutes and --robots must be positive")
+    jobs = [("thesis", n, m, 0) for m in args.modes for n in args.robots]
+    if args.random_robots:
+        jobs += [("random", args.random_robots, m, 0) for m in args.modes]
+    if args.people:
+        jobs.append(("thesis", 10, "mapf", args.people))
+    todo = [(lay, n, m, SEED0 + k, args.minutes, p) for lay, n, m, p in jobs
+            for k in range(args.episodes)]
+    results = _load(args.out)
+    done = {_key(r) for r in results}
+    todo = [j for j in todo if j not in done]
+    results = [r for r in results if _key(r) in
+               {(lay, n, m, SEED0 + k, args.minutes, p) for lay, n, m, p in jobs
+                for k in range(args.episodes)}]
+    with tqdm(todo, desc="fleet episodes", unit="ep", file=sys.stderr) as bar:
+        for job in bar:
+            bar.set_postfix_str(f"{job[0]} N={job[1]} {job[2]} seed {job[3]}")
+            r = _episode(*job)
+            results.append(r)
+            if args.out is not None:
+                with args.out.open("a") as f:
+                    f.write(json.dumps(r) + "\n")
+    print(f"python -m benchmarks.fleet --episodes {args.episodes} --minutes {args.minutes:g}")
+    print(report(results))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
