@@ -126,9 +126,9 @@ def task_spots(costmap: planners.Costmap, layout: warehouses.Layout | None = Non
     Picks lie in front of the long faces of the layout's large shelves (racks) and object
     areas, every 3 m, 0.65 m off the face; drops are its pick stations and docks (with
     ``drop_slots`` > 1, also up to that many passable slots 0.8 m beside each, along x
-    first); chargers its chargers. Every spot is moved to the nearest passable cell centre (within 1.5 m)
-    or dropped. Without a layout (or with too few spots), picks and drops are drawn from
-    the passable cells with ``seed``.
+    first); chargers its chargers. Every spot is moved to the nearest passable cell centre
+    (within 1.5 m) or dropped. Without a layout (or with too few spots), picks and drops
+    are drawn from the passable cells with ``seed``.
 
     Examples
     --------
