@@ -139,11 +139,17 @@ class DependencyGraph:
             v = int(self.v_next_robot[v])
         return out
 
-    def pending(self) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.int64]]:
-        """``(one, two, next_time)``: robots with at least one / two planned visits after
-        their current one, and the planned time of the next one (0 where none)."""
+    def pending(self, upto: int = 2) -> tuple[NDArray[np.bool_], NDArray[np.int64],
+                                             NDArray[np.int64]]:
+        """``(any, count, next_time)``: robots with a planned visit after their current
+        one, how many there are (counted up to ``upto``), and the planned time of the
+        next one (0 where none)."""
         nxt = self.v_next_robot[self.cur]
         one = nxt >= 0
         safe = np.maximum(nxt, 0)
-        two = one & (self.v_next_robot[safe] >= 0)
-        return one, two, np.where(one, self.v_time[safe], 0)
+        count = one.astype(np.int64)
+        v = np.where(one, nxt, -1)
+        for _ in range(upto - 1):
+            v = np.where(v >= 0, self.v_next_robot[np.maximum(v, 0)], -1)
+            count += v >= 0
+        return one, count, np.where(one, self.v_time[safe], 0)

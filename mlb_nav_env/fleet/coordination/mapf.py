@@ -49,6 +49,9 @@ class MAPFOptions:
         Coarse steps the plan may run ahead of the slowest robot.
     batch : int
         Coarse steps planned per extension.
+    min_pending : int
+        The plan is extended when a robot has fewer planned moves left than this and its
+        plan does not end on its goal (more: longer released polylines, less braking).
     oracle : {"bfs", "landmarks"}
         Distance rows for PIBT (see :mod:`.oracle`).
     swap : bool
@@ -64,12 +67,13 @@ class MAPFOptions:
     align_steps: int = 4
     horizon: int = 12
     batch: int = 4
+    min_pending: int = 2
     oracle: str = "bfs"
     swap: bool = True
     rotation_retries: int = 4
 
     def __post_init__(self) -> None:
-        for name in ("horizon", "batch", "align_steps", "rotation_retries"):
+        for name in ("horizon", "batch", "min_pending", "align_steps", "rotation_retries"):
             v = getattr(self, name)
             low = 0 if name == "rotation_retries" else 1
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
@@ -206,8 +210,14 @@ class MAPFCoordinator:
         self.adg = DependencyGraph(g.centres, start, g.tolerance,
                                    capacity=4 * n * (o.horizon + o.batch + 2))
         self._conf = start.copy()
-        self._goal_v = start.copy()
-        self._has_goal = np.zeros(n, dtype=bool)
+        self._goal_v = start.copy()  # the goals PIBT plans for (see _assign_goals)
+        self._req = np.full(n, -1, dtype=np.int64)  # the goal asked for, -1: park
+        self._park = start.astype(np.int64)  # where a parked robot rests
+        self._req_order = np.zeros(n, dtype=np.int64)
+        self._n_requests = 0
+        self._goals_dirty = False
+        self._owner: dict[int, int] = {}
+        self._goal_owner = np.full(n, -1, dtype=np.int64)
         self._dist = np.empty((n, n_v), dtype=np.int32)
         for i in range(n):
             self._dist[i] = self._oracle.row(int(start[i]))
@@ -248,25 +258,76 @@ class MAPFCoordinator:
             raise CoordinationError(f"robot must be an int in [0, {self._n}), got {robot!r}")
         i = int(robot)
         if goal is None:
-            v = int(self._conf[i])
-            self._has_goal[i] = False
+            if self._req[i] < 0:
+                return
+            self._req[i] = -1
+            self._park[i] = int(self._conf[i])
         else:
             v = g.vertex_of(goal)
             if v < 0:
                 raise CoordinationError(
                     f"robot {i}: goal {tuple(np.asarray(goal, float).round(3).tolist())} is "
                     f"off the coarse graph (place task spots at snap(position))")
-            self._has_goal[i] = True
-        if v == self._goal_v[i]:
-            return
-        row = self._oracle.row(v)
-        if row[self._conf[i]] < 0:
-            raise CoordinationError(f"robot {i}: goal cell {tuple(g.graph.cells[v].tolist())}"
-                                    f" cannot be reached from its cell")
-        self._goal_v[i] = v
-        self._dist[i] = row
-        # a new task starts at the bottom of PIBT's priorities' integer part
-        self._prio[i] = self._prio[i] - np.floor(self._prio[i])
+            if v == self._req[i]:
+                return
+            if self._oracle.row(v)[self._conf[i]] < 0:
+                raise CoordinationError(f"robot {i}: goal cell "
+                                        f"{tuple(g.graph.cells[v].tolist())} cannot be "
+                                        f"reached from its cell")
+            self._req[i] = v
+            # a new task starts at the bottom of PIBT's priorities' integer part
+            self._prio[i] = self._prio[i] - np.floor(self._prio[i])
+        self._n_requests += 1
+        self._req_order[i] = self._n_requests
+        self._goals_dirty = True
+
+    def _assign_goals(self) -> None:
+        """The goals PIBT plans for. A goal cell asked for by several robots has one
+        owner: it stays the owner while it asks for that cell; a new owner is the asker
+        whose plan ends nearest to it. A parked robot keeps its cell unless it is someone's
+        goal. The others wait at the nearest cells nobody else has, in the order they
+        asked. (Two robots with one goal would otherwise push each other off it in turn
+        for ever: PIBT drops the priority of a robot on its goal.)"""
+        n = self._n
+        taken = np.zeros(self.grid.n_cells, dtype=bool)
+        eff = np.full(n, -1, dtype=np.int64)
+        order = np.argsort(self._req_order, kind="stable").tolist()
+        askers: dict[int, list[int]] = {}
+        for i in order:
+            if self._req[i] >= 0:
+                askers.setdefault(int(self._req[i]), []).append(i)
+        owners: dict[int, int] = {}
+        for v, who in askers.items():
+            o = self._owner.get(v, -1)
+            if o not in who:
+                row = self._oracle.row(v)
+                o = min(who, key=lambda i: (int(row[self._conf[i]]), who.index(i)))
+            owners[v] = o
+            taken[v] = True
+            eff[o] = v
+        self._owner = owners
+        waiting = [(i, int(self._req[i])) for i in order
+                   if self._req[i] >= 0 and owners[int(self._req[i])] != i]
+        for i in order:
+            if self._req[i] < 0:
+                v = int(self._park[i])
+                if taken[v]:
+                    waiting.append((i, v))
+                else:
+                    taken[v] = True
+                    eff[i] = v
+        for i, v in waiting:
+            row = self._oracle.row(v)
+            cand = np.flatnonzero((row >= 0) & ~taken)
+            w = int(cand[np.lexsort((cand, row[cand]))[0]])
+            taken[w] = True
+            eff[i] = w
+        for i in np.flatnonzero(eff != self._goal_v).tolist():
+            self._goal_v[i] = eff[i]
+            self._dist[i] = self._oracle.row(int(eff[i]))
+        self._goal_owner = np.array([owners.get(int(v), -1) if v >= 0 else -1
+                                     for v in self._req], dtype=np.int64)
+        self._goals_dirty = False
 
     # ------------------------------------------------------------------------ update
     def update(self, positions: ArrayLike, t: float) -> Directives:
@@ -289,11 +350,15 @@ class MAPFCoordinator:
         adg = self.adg
         adg.track(pos)
         ms = 0.0
+        t0 = time.perf_counter()
+        planned = self._goals_dirty
+        if planned:
+            self._assign_goals()
         steps = self._steps_wanted()
         if steps:
-            t0 = time.perf_counter()
             self._extend(steps)
             adg.track(pos)
+        if planned or steps:
             ms = (time.perf_counter() - t0) * 1e3
             self.stats["planning_ms_total"] += ms
         self.stats["off_track_ticks"] += int(adg.off_track.sum())
@@ -302,15 +367,20 @@ class MAPFCoordinator:
             cells, ends = adg.released()
             self._waypoints = np.split(g.centres[cells], ends[:-1])
             self._seen = seen
-        return Directives(list(self._waypoints), adg.cur == adg.rel,
-                          adg.waiting_for.copy(), ms)
+        hold = adg.cur == adg.rel
+        waiting = adg.waiting_for.copy()
+        # a robot resting beside a goal another robot owns waits for that robot
+        beside = hold & (waiting < 0) & (self._goal_owner >= 0) & \
+            (self._goal_owner != np.arange(self._n))
+        waiting[beside] = self._goal_owner[beside]
+        return Directives(list(self._waypoints), hold, waiting, ms)
 
     def _steps_wanted(self) -> int:
-        """Coarse steps to plan now: ``batch`` when a robot has at most one planned move
-        left and its plan does not end on its goal, fewer if the plan would run more
-        than ``horizon`` steps ahead of the slowest robot."""
-        one, two, next_t = self.adg.pending()
-        starving = ~two & (self._conf != self._goal_v)
+        """Coarse steps to plan now: ``batch`` when a robot has fewer than
+        ``min_pending`` planned moves left and its plan does not end on its goal, fewer
+        if the plan would run more than ``horizon`` steps ahead of the slowest robot."""
+        one, left, next_t = self.adg.pending(self.options.min_pending)
+        starving = (left < self.options.min_pending) & (self._conf != self._goal_v)
         if not starving.any():
             return 0
         lag = np.where(one, self.adg.t_end - (next_t - 1), 0)

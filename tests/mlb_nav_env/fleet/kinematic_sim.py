@@ -5,9 +5,10 @@ releases: each tick a robot moves along its released polyline at a random speed,
 its move with probability ``drop``, stands still for a few seconds now and then
 (``stall_rate``), and keeps a random lateral offset below the coordinator's tracking
 tolerance. Discs are checked against each other and the fine obstacle grid at every
-substep; a robot that has a goal and does not progress for ``deadlock_s`` of simulated
-time while nothing holds it up is a deadlock. Reaching a goal (the goal cell's centre
-within the tolerance) completes a task; the robot dwells, then draws a new goal cell.
+substep. A robot that does not progress for ``deadlock_s`` of simulated time while it
+waits for nobody, or for a robot stuck as long, is a deadlock. Reaching a goal (the
+goal cell's centre within the tolerance) completes a task; the robot dwells, then draws
+a new goal cell.
 """
 
 from __future__ import annotations
@@ -130,8 +131,9 @@ def _obstacle_hits(pos, radius, blocked, res, ox, oy):  # pragma: no cover - com
 class SimReport:
     """What a run found. ``overlaps``: substeps with two discs overlapping;
     ``obstacle_hits``: robot-substeps touching an obstacle; ``deadlocks``: robots that
-    had a goal and made no progress for ``deadlock_s`` without being held by a robot that
-    itself progressed; ``completions``: goals reached per robot."""
+    made no progress for ``deadlock_s`` while waiting for nobody or for a robot stuck as
+    long; ``longest_stall_s``: the longest time a robot made no progress (its own
+    stalls aside); ``completions``: goals reached per robot."""
 
     overlaps: int = 0
     obstacle_hits: int = 0
@@ -203,6 +205,7 @@ class KinematicSim:
         last_progress = np.zeros(self.n)
         last_wp = [None] * self.n
         worst = np.zeros(self.n)
+        dead = np.zeros(self.n, dtype=bool)
         r = fm.robot_radius
         for _ in range(round(seconds / self.dt)):
             d = self.c.update(self.pos.copy(), self.t)
@@ -250,7 +253,12 @@ class KinematicSim:
             # a robot stalled only by its own (harness) stall is not a deadlock
             stall[self.stall_until > self.t - self.deadlock_s] = 0.0
             np.maximum(worst, stall, out=worst)
+            # deadlocked: stuck for deadlock_s and waiting for nobody, or for a robot
+            # that is stuck too (waiting behind a robot that moves is only a wait)
+            stuck = stall >= self.deadlock_s
+            wf = d.waiting_for
+            dead |= stuck & ((wf < 0) | stuck[np.maximum(wf, 0)])
         rep.longest_stall_s = float(worst.max())
-        rep.deadlocks = int((worst >= self.deadlock_s).sum())
+        rep.deadlocks = int(dead.sum())
         rep.off_track_ticks = int(self.c.stats["off_track_ticks"])
         return rep

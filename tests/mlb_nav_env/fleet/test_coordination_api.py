@@ -169,3 +169,32 @@ def test_bad_goals_and_positions(ready):
     assert c.cell_of((7.0, 2.0)) is None
     assert c.cell_of(starts[0]) == tuple(c.grid.graph.cells[0])
     assert np.array_equal(c.snap((7.0, 2.0)), c.snap(c.snap((7.0, 2.0))))
+
+
+def test_a_shared_goal_goes_to_the_nearer_robot_and_the_other_waits_beside_it(ready):
+    c, _fm, starts = ready
+    g = c.grid
+    goal = g.centres[12]
+    row = c._oracle.row(12)
+    d0, d2 = (row[g.vertex_of(starts[i])] for i in (0, 2))
+    assert d0 != d2
+    first, second = (0, 2) if d0 < d2 else (2, 0)
+    c.set_goal(second, goal)  # asked first, but farther
+    c.set_goal(first, goal)
+    pos = starts.copy()
+
+    def drive(ticks):
+        for _ in range(ticks):
+            d = c.update(pos, 0.0)
+            for i, w in enumerate(d.waypoints):
+                pos[i] = w[1] if len(w) > 1 else w[0]
+        return d
+
+    d = drive(60)
+    assert np.array_equal(pos[first], goal)  # the owner is on the goal and stays
+    assert row[g.vertex_of(pos[second])] == 1  # the other waits on a neighbour of it
+    assert d.hold[second] and d.waiting_for[second] == first
+    c.set_goal(first, None)  # the owner is done (parks): the goal passes on
+    drive(60)
+    assert np.array_equal(pos[second], goal)
+    assert not np.array_equal(pos[first], goal)
