@@ -59,88 +59,73 @@ def coarse_free(blocked, res, ox, oy, cx0, cy0, size, radius, out):  # pragma: n
 
 # ------------------------------------------------------------------------------ planning
 @njit(cache=True, nogil=True)
-def cancel_rotations(q_from, q_to, occ_now, occ_next, nxt, mark):  # pragma: no cover
-    """Make every agent of a rotation (a cycle of agents each moving into the cell the
-    next one leaves in the same step) wait, and then every agent moving into the cell of
-    an agent that waits. ``occ_now`` / ``occ_next`` (cell -> agent, -1 free) describe the
-    step and are kept consistent. ``nxt`` (N,) int32 and ``mark`` (N,) int8 are scratch.
-    Returns the number of agents made to wait.
-
-    Each agent moves into at most one occupied cell and at most one agent moves into
-    each cell, so "moves into the cell of" is a functional graph of paths and cycles.
-    """
+def find_rotations(q_from, q_to, occ_now, nxt, mark, heads):  # pragma: no cover
+    """The rotations of a step: cycles of agents that each move into the cell the next
+    one leaves. Each agent moves into at most one occupied cell and at most one agent
+    moves into each cell, so "moves into the cell of" (``nxt[a]``, -1: a free cell or
+    waiting) is a functional graph of paths and cycles. One member of every cycle is
+    written to ``heads``; returns how many cycles. ``nxt`` (N,) int32 and ``mark`` (N,)
+    int8 are scratch (``nxt`` stays valid for walking the cycles)."""
     n = q_from.shape[0]
     for a in range(n):
         nxt[a] = occ_now[q_to[a]] if q_to[a] != q_from[a] else -1
         mark[a] = 0  # 0 unvisited, 1 on the current walk, 2 done
-    changed = 0
+    found = 0
     for s in range(n):
         a = s
         while a >= 0 and mark[a] == 0:
             mark[a] = 1
             a = nxt[a]
         if a >= 0 and mark[a] == 1:  # the walk closed a cycle through a
-            b = a
-            while True:
-                q_to[b] = q_from[b]
-                changed += 1
-                b = nxt[b]
-                if b == a:
-                    break
+            heads[found] = a
+            found += 1
         a = s
         while a >= 0 and mark[a] == 1:
             mark[a] = 2
             a = nxt[a]
-    if changed == 0:
-        return 0
-    again = True
-    while again:
-        again = False
-        for a in range(n):
-            b = nxt[a]
-            if q_to[a] != q_from[a] and b >= 0 and q_to[b] == q_from[b]:
-                q_to[a] = q_from[a]
-                changed += 1
-                again = True
-    for a in range(n):
-        if q_to[a] == q_from[a]:
-            occ_next[q_from[a]] = a
+    return found
+
+
+@njit(cache=True, nogil=True)
+def cancel_rotations(q_from, q_to, occ_now, occ_next, nxt, mark, heads):  # pragma: no cover
+    """Make every agent of a rotation wait; ``occ_next`` (cell -> agent) is kept
+    consistent. No other agent moves into a member's cell (its predecessor in the cycle
+    does), so nobody else has to wait. Returns the number of agents made to wait."""
+    changed = 0
+    for k in range(find_rotations(q_from, q_to, occ_now, nxt, mark, heads)):
+        a = heads[k]
+        b = a
+        while True:
+            nb = nxt[b]
+            q_to[b] = q_from[b]
+            occ_next[q_from[b]] = b
+            changed += 1
+            b = nb
+            if b == a:
+                break
     return changed
 
 
 @njit(cache=True, nogil=True)
-def rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, blocks):  # pragma: no cover
+def rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, heads, blocks):  # pragma: no cover
     """For every rotation of the step, the cell its lowest-priority member moves into,
     written to ``blocks``; returns how many."""
-    n = q_from.shape[0]
-    for a in range(n):
-        nxt[a] = occ_now[q_to[a]] if q_to[a] != q_from[a] else -1
-        mark[a] = 0
-    nb = 0
-    for s in range(n):
-        a = s
-        while a >= 0 and mark[a] == 0:
-            mark[a] = 1
-            a = nxt[a]
-        if a >= 0 and mark[a] == 1:
-            low = a
-            b = nxt[a]
-            while b != a:
-                if prio[b] < prio[low]:
-                    low = b
-                b = nxt[b]
-            blocks[nb] = q_to[low]
-            nb += 1
-        a = s
-        while a >= 0 and mark[a] == 1:
-            mark[a] = 2
-            a = nxt[a]
-    return nb
+    found = find_rotations(q_from, q_to, occ_now, nxt, mark, heads)
+    for k in range(found):
+        a = heads[k]
+        low = a
+        b = nxt[a]
+        while b != a:
+            if prio[b] < prio[low]:
+                low = b
+            b = nxt[b]
+        blocks[k] = q_to[low]
+    return found
 
 
 @njit(cache=True, nogil=True)
 def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
-               occ_now, occ_next, q_to, cand, ckey, nxt, mark, blocks,
+               occ_now, occ_next, q_to, cand, ckey, nxt, mark, heads, blocks,
                attempts):  # pragma: no cover - compiled
     """``n_steps`` lifelong PIBT steps from ``conf`` (advanced in place) towards
     ``goal_v``, without rotations; ``out[k]`` is the configuration after step ``k``.
@@ -149,7 +134,8 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
     A step whose PIBT configuration holds a rotation is redone with the cell that the
     rotation's lowest-priority member moved into closed for that step (up to
     ``attempts`` times; ``blocks`` (V,) int32 scratch collects the closed cells); what
-    remains is cancelled by :func:`cancel_rotations`. Returns ``(redone, cancelled)``.
+    remains is cancelled by :func:`cancel_rotations`. ``heads`` (N,) int32 is scratch.
+    Returns ``(redone, cancelled)``.
     """
     n = conf.shape[0]
     cancelled = 0
@@ -169,7 +155,7 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                 if q_to[i] < 0:
                     pibt(i, nbr, deg, dist, goal_v, occ_now, occ_next, conf, q_to, cand,
                          ckey, rng, swap)
-            found = rotation_blocks(conf, q_to, occ_now, prio, nxt, mark,
+            found = rotation_blocks(conf, q_to, occ_now, prio, nxt, mark, heads,
                                     blocks[n_blocks:])
             if found == 0 or attempt == attempts or n_blocks + found + n > blocks.shape[0]:
                 break
@@ -182,7 +168,7 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
         for j in range(n_blocks):
             if occ_next[blocks[j]] == n:
                 occ_next[blocks[j]] = -1
-        cancelled += cancel_rotations(conf, q_to, occ_now, occ_next, nxt, mark)
+        cancelled += cancel_rotations(conf, q_to, occ_now, occ_next, nxt, mark, heads)
         for i in range(n):
             occ_now[conf[i]] = -1
             occ_next[q_to[i]] = -1

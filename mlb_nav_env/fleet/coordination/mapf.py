@@ -232,6 +232,7 @@ class MAPFCoordinator:
         self._ckey = np.empty((n, 5), np.float64)
         self._nxt = np.empty(n, np.int32)
         self._mark = np.empty(n, np.int8)
+        self._heads = np.empty(n, np.int32)
         self._blocks = np.empty(n_v + n, np.int32)
         self._waypoints: list[NDArray[np.float64]] | None = None
         self._seen: tuple[bytes, bytes] | None = None
@@ -394,7 +395,7 @@ class MAPFCoordinator:
             steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v, self._conf,
             self._prio, self._rng_state, self.options.swap, out, self._occ_now,
             self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
-            self._blocks, self.options.rotation_retries)
+            self._heads, self._blocks, self.options.rotation_retries)
         self.adg.append(out)
         self.stats["extensions"] += 1
         self.stats["steps"] += steps

@@ -156,7 +156,7 @@ def pibt_plan(grid: np.ndarray, n: int, steps: int, seed: int) -> np.ndarray:
     scratch = (np.full(n_v, -1, np.int32), np.full(n_v, -1, np.int32),
                np.full(n, -1, np.int32), np.empty((n, 5), np.int32),
                np.empty((n, 5), np.float64), np.empty(n, np.int32), np.empty(n, np.int8),
-               np.empty(n_v + n, np.int32))
+               np.empty(n, np.int32), np.empty(n_v + n, np.int32))
     configs = [conf.copy()]
     for _ in range(steps):
         out = np.empty((1, n), np.int32)
@@ -209,12 +209,13 @@ def test_rotation_kernels_on_a_square():
     occ_now = np.full(6, -1, np.int32)
     occ_now[q_from] = np.arange(5)
     prio = np.array([0.5, 0.1, 0.9, 0.7, 0.3])
-    nxt, mark, blocks = np.empty(5, np.int32), np.empty(5, np.int8), np.empty(8, np.int32)
-    assert rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, blocks) == 1
+    nxt, mark, heads = np.empty(5, np.int32), np.empty(5, np.int8), np.empty(5, np.int32)
+    blocks = np.empty(8, np.int32)
+    assert rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, heads, blocks) == 1
     assert blocks[0] == 3  # agent 1 (lowest priority of the cycle) moves into cell 3
     occ_next = np.full(6, -1, np.int32)
     occ_next[q_to] = np.arange(5)
-    assert cancel_rotations(q_from, q_to, occ_now, occ_next, nxt, mark) == 4
+    assert cancel_rotations(q_from, q_to, occ_now, occ_next, nxt, mark, heads) == 4
     assert np.array_equal(q_to, q_from)
     assert occ_next[:5].tolist() == [0, 1, 3, 2, 4]
     # a chain into a free cell is left alone, and its follower too
@@ -224,5 +225,6 @@ def test_rotation_kernels_on_a_square():
     occ_now[q_from] = [0, 1]
     occ_next = np.full(3, -1, np.int32)
     occ_next[q_to] = [0, 1]
-    assert cancel_rotations(q_from, q_to, occ_now, occ_next, nxt[:2], mark[:2]) == 0
+    assert cancel_rotations(q_from, q_to, occ_now, occ_next, nxt[:2], mark[:2],
+                            heads[:2]) == 0
     assert q_to.tolist() == [1, 2]
