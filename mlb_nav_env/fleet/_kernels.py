@@ -303,20 +303,30 @@ def fleet_step(st, act, pr, fp, occ, clearance, pts, arc, off, terms, agents, rp
 
 
 @njit(cache=True, nogil=True)
-def project_all(st, pr, pts, arc, off, which):  # pragma: no cover - compiled
-    """Project the robots with ``which[i]`` on their (new) paths from scratch."""
-    for i in range(st.shape[0]):
-        if not which[i]:
-            continue
-        p0 = off[i, 0]
-        p1 = off[i, 1]
-        seg, s_arc, cross = K.project(st[i, K.S_X], st[i, K.S_Y], pts[p0:p1], arc[p0:p1], 0,
-                                      0.0, math.inf)
-        st[i, K.S_SEG] = seg
-        st[i, K.S_ARC] = s_arc
-        st[i, K.S_CROSS] = cross
-        st[i, K.S_GOAL_DIST] = math.hypot(pts[p1 - 1, 0] - st[i, K.S_X],
-                                          pts[p1 - 1, 1] - st[i, K.S_Y])
+def write_path(st, pr, pts, arc, off, i, points):  # pragma: no cover - compiled
+    """Put ``points`` (M >= 1, 2) in robot ``i``'s slot (it fits), with their arc length,
+    and project the robot on them from scratch (one point is a path that stays there)."""
+    p0 = off[i, 0]
+    m = points.shape[0]
+    for k in range(m):
+        pts[p0 + k, 0] = points[k, 0]
+        pts[p0 + k, 1] = points[k, 1]
+    if m == 1:
+        pts[p0 + 1, 0] = points[0, 0]
+        pts[p0 + 1, 1] = points[0, 1]
+        m = 2
+    arc[p0] = 0.0
+    for k in range(1, m):
+        arc[p0 + k] = arc[p0 + k - 1] + math.hypot(pts[p0 + k, 0] - pts[p0 + k - 1, 0],
+                                                   pts[p0 + k, 1] - pts[p0 + k - 1, 1])
+    off[i, 1] = p0 + m
+    seg, s_arc, cross = K.project(st[i, K.S_X], st[i, K.S_Y], pts[p0:p0 + m], arc[p0:p0 + m],
+                                  0, 0.0, math.inf)
+    st[i, K.S_SEG] = seg
+    st[i, K.S_ARC] = s_arc
+    st[i, K.S_CROSS] = cross
+    st[i, K.S_GOAL_DIST] = math.hypot(pts[p0 + m - 1, 0] - st[i, K.S_X],
+                                      pts[p0 + m - 1, 1] - st[i, K.S_Y])
 
 
 # Controller parameter slots (the scripted fleet controller).

@@ -72,8 +72,6 @@ class FleetController:
     def array(self) -> NDArray[np.float64]:
         """The actions (N, 2) of every robot, in robot order (a reused array)."""
         w = self.env.world
-        if w._changed.any():
-            w._pack()
         FK.pursue(w.state, w.params, self.params, w.pts, w.arc, w.off, w.hold, w.ranges,
                   w.agent_ranges, w.rays, self._out)
         return self._out

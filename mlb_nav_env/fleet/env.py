@@ -426,7 +426,8 @@ class FleetEnv(ParallelEnv):
             w.hold[:] = d.hold
             last = self._released
             for i, pts in enumerate(d.waypoints):
-                if last is not None and (last[i] is pts or np.array_equal(last[i], pts)):
+                if last is not None and (last[i] is pts or (
+                        last[i].shape == pts.shape and last[i].tobytes() == pts.tobytes())):
                     continue
                 pts = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
                 # Two or more: the released polyline itself (the first is the centre of

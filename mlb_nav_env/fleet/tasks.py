@@ -28,6 +28,7 @@ ASSIGNERS = ("greedy", "hungarian")
 _FACE_GAP = 0.65  # [m] from a rack's face to a pick spot's centre
 _FACE_STEP = 3.0  # [m] between pick spots along a face
 _MIN_SPOTS = 4
+_INLINE_PAIRS = 16
 _SLOT = 0.8  # [m] between the drop slots of one station or dock
 _SLOTS = ((0.0, 0.0), (-_SLOT, 0.0), (_SLOT, 0.0), (0.0, -_SLOT), (0.0, _SLOT))
 
@@ -292,8 +293,10 @@ def pick_costs(costmap: planners.Costmap, robots: NDArray[np.float64],
     k = len(picks) if candidates is None else min(int(candidates), len(picks))
     near = np.argsort(d, axis=1, kind="stable")[:, :k]
     pairs = [(r, int(t)) for r in range(len(robots)) for t in near[r]]
+    # Inline for a few pairs (one robot turning idle): starting threads costs more.
     results = planners.plan_many(costmap, np.array([robots[r] for r, _ in pairs]),
-                                 np.array([picks[t] for _, t in pairs]), frame="world")
+                                 np.array([picks[t] for _, t in pairs]), frame="world",
+                                 threads=None if len(pairs) > _INLINE_PAIRS else 1)
     plans = {}
     for (r, t), res in zip(pairs, results, strict=False):
         if isinstance(res, planners.PlanResult):

@@ -16,7 +16,6 @@ from mlb_nav_env import _kernels as K
 
 from ..agents import Agents
 from ..observation import ObservationLayout
-from ..reference import polyline
 from ..scenes import Scene
 from ..world import World, ray_directions
 from . import _kernels as FK
@@ -80,9 +79,6 @@ class FleetWorld:
         self.phase = np.zeros(n, dtype=np.int64)
         self.hold = np.zeros(n, dtype=np.bool_)
         self._old = np.zeros((n, 3))
-        self._changed = np.zeros(n, dtype=np.bool_)
-        self._one = np.zeros(n, dtype=np.bool_)
-        self.paths: list[tuple[NDArray[np.float64], NDArray[np.float64]]] = []
         #: Every robot's path in one buffer: robot i's points are pts[off[i, 0]:off[i, 1]]
         #: (a slot of ``_cap[i]`` rows, reallocated when a longer path comes).
         self.pts = np.zeros((2 * n, 2))
@@ -111,9 +107,14 @@ class FleetWorld:
         st[:, K.S_THETA] = np.remainder(np.asarray(headings) + math.pi, 2 * math.pi) - math.pi
         self.phase[:] = 0
         self.hold[:] = False
-        self.paths = [polyline(positions[i]) for i in range(self.n)]
-        self._changed[:] = True
-        self._pack()
+        self._cap = np.full(self.n, 16, dtype=np.int64)
+        self.off = np.zeros((self.n, 2), dtype=np.int64)
+        self.off[:, 0] = np.arange(self.n) * 16
+        self.off[:, 1] = self.off[:, 0]
+        self.pts = np.zeros((16 * self.n, 2))
+        self.arc = np.zeros(16 * self.n)
+        for i in range(self.n):
+            self.set_path(i, positions[i])
         self.observe()
 
     @property
@@ -130,46 +131,40 @@ class FleetWorld:
         return self.state[:, K.S_V]
 
     def set_path(self, i: int, points: NDArray[np.float64]) -> None:
-        """Robot ``i`` follows the polyline ``points`` (M, 2) [m] from now on."""
-        p, a = polyline(points)
-        self.paths[i] = (p, a)
-        m = len(p)
-        if m <= self._cap[i]:  # in place, projected now
-            s0 = self.off[i, 0]
-            self.pts[s0:s0 + m] = p
-            self.arc[s0:s0 + m] = a
-            self.off[i, 1] = s0 + m
-            self._one[:] = False
-            self._one[i] = True
-            FK.project_all(self.state, self.params, self.pts, self.arc, self.off, self._one)
-        else:
-            self._changed[i] = True
+        """Robot ``i`` follows the polyline ``points`` (M, 2) [m] from now on (one point:
+        stay there); it is projected on it at once."""
+        p = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 2)
+        if max(len(p), 2) > self._cap[i]:  # a new layout with room for it
+            self._pack(grow=(i, max(len(p), 2)))
+        FK.write_path(self.state, self.params, self.pts, self.arc, self.off, i, p)
 
     def path(self, i: int) -> NDArray[np.float64]:
-        """Robot ``i``'s current path points (M, 2)."""
-        return self.paths[i][0]
+        """Robot ``i``'s current path points (M, 2) (a view)."""
+        return self.pts[self.off[i, 0]:self.off[i, 1]]
 
-    def _pack(self) -> None:
-        lens = np.array([len(p) for p, _ in self.paths], dtype=np.int64)
-        self._cap = np.maximum(2 * lens, 16)
+    def _pack(self, grow: tuple[int, int] | None = None) -> None:
+        """Lay the path slots out anew (robot ``grow[0]`` needs ``grow[1]`` rows)."""
+        lens = self.off[:, 1] - self.off[:, 0]
+        need = lens.copy()
+        if grow is not None:
+            need[grow[0]] = grow[1]
+        cap = np.maximum(2 * need, 16)
         starts = np.zeros(self.n, dtype=np.int64)
-        np.cumsum(self._cap[:-1], out=starts[1:])
+        np.cumsum(cap[:-1], out=starts[1:])
+        pts = np.zeros((int(cap.sum()), 2))
+        arc = np.zeros(int(cap.sum()))
+        for i in range(self.n):
+            a, b = self.off[i]
+            pts[starts[i]:starts[i] + b - a] = self.pts[a:b]
+            arc[starts[i]:starts[i] + b - a] = self.arc[a:b]
+        self.pts, self.arc, self._cap = pts, arc, cap
         self.off = np.ascontiguousarray(np.column_stack([starts, starts + lens]))
-        self.pts = np.zeros((int(self._cap.sum()), 2))
-        self.arc = np.zeros(int(self._cap.sum()))
-        for i, (p, a) in enumerate(self.paths):
-            self.pts[starts[i]:starts[i] + len(p)] = p
-            self.arc[starts[i]:starts[i] + len(p)] = a
-        FK.project_all(self.state, self.params, self.pts, self.arc, self.off, self._changed)
-        self._changed[:] = False
 
     def step(self, actions: NDArray[np.float64]) -> int:
         """Move every robot by its action row (speed, turn in [-1, 1]; an optional third
         column: a reverse speed [m/s]); returns the number of new robot-robot contacts.
 
         Raises ValueError for a non-finite action."""
-        if self._changed.any():
-            self._pack()
         a = self.action
         a[:, 2] = 0.0
         a[:, : actions.shape[1]] = actions
@@ -186,8 +181,6 @@ class FleetWorld:
 
     def observe(self) -> None:
         """Fill :attr:`obs` and the lidar :attr:`ranges` (after paths changed)."""
-        if self._changed.any():
-            self._pack()
         a = self.agents
         FK.fleet_observe(self.state, self.params, self.fparams, self.occupancy, self.clearance,
                          self.pts, self.arc, self.off, self.rays, self.obs, self.ranges,
