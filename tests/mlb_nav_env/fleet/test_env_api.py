@@ -125,3 +125,19 @@ def test_bad_actions(make_fleet):
         env.step({"robot_0": np.zeros(3), "robot_1": np.zeros(2)})
     with pytest.raises(ValueError, match="finite"):
         env.step({"robot_0": np.array([np.nan, 0.0]), "robot_1": np.zeros(2)})
+
+
+def test_chargers_drain_and_charge(make_fleet):
+    env = make_fleet(robots=1, chargers=True, battery_drain=1 / 20.0, battery_low=0.5,
+                     charge_rate=0.5, time_limit=150.0)
+    _, _, infos = _episode(env, 1, env.config.steps)
+    assert sum(i["charges"] for i in infos.values()) >= 1
+    spots = env.stream.spots
+    assert len(spots.chargers) == 4
+
+
+def test_hungarian_assignment_runs(make_fleet):
+    env = make_fleet(robots=4, assignment="hungarian")
+    _, infos = env.reset(seed=2)
+    assert all(i["phase"] == "to_pick" for i in infos.values())
+    assert len({i["task"] for i in infos.values()}) == 4
