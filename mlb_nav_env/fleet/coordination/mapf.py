@@ -59,18 +59,24 @@ class MAPFOptions:
     rotation_retries : int
         Times a PIBT step holding a rotation is redone with a cell of the rotation
         closed, before the rotation is made to wait.
+    straight : bool
+        Break PIBT's ties between equally short moves towards L-shaped paths (few
+        turns, each of which costs a differential-drive robot a turn on the spot)
+        instead of at random. Off by default: with it, delayed robots in the property
+        test waited over 30 s on some seeds (see docs/fleet_coordination.md).
     """
 
     cell_size: float = 0.8
     margin: float = 0.0
     offset: tuple[float, float] | None = None
     align_steps: int = 4
-    horizon: int = 12
-    batch: int = 4
-    min_pending: int = 2
+    horizon: int = 16
+    batch: int = 8
+    min_pending: int = 4
     oracle: str = "bfs"
     swap: bool = True
     rotation_retries: int = 4
+    straight: bool = False
 
     def __post_init__(self) -> None:
         for name in ("horizon", "batch", "min_pending", "align_steps", "rotation_retries"):
@@ -87,6 +93,8 @@ class MAPFOptions:
 
 
 _GRID_CACHE: dict[tuple, CoarseGrid] = {}
+#: Distance scale of PIBT's rows with ``straight`` (the tie-break term stays below it).
+_STRAIGHT = 64
 
 
 def _grid_for(fm: FleetMap, o: MAPFOptions) -> CoarseGrid:
@@ -220,7 +228,7 @@ class MAPFCoordinator:
         self._goal_owner = np.full(n, -1, dtype=np.int64)
         self._dist = np.empty((n, n_v), dtype=np.int32)
         for i in range(n):
-            self._dist[i] = self._oracle.row(int(start[i]))
+            self._dist[i] = self._key_row(int(start[i]))
         self._prio = np.empty(n, dtype=np.float64)
         initial_priorities(self._dist, self._conf, self._prio)
         self._rng_state = np.array([int(rng.integers(1, 2**63 - 1))], dtype=np.uint64)
@@ -282,6 +290,19 @@ class MAPFCoordinator:
         self._req_order[i] = self._n_requests
         self._goals_dirty = True
 
+    def _key_row(self, goal: int) -> NDArray[np.int32]:
+        """PIBT's row for ``goal``: the distance, and with ``straight`` the distance
+        times ``_STRAIGHT`` plus the row offset to the goal (capped), so that of two
+        moves that both get one step closer PIBT takes the one that closes the row gap
+        first: L-shaped paths with few turns instead of staircases (the grid graph is
+        bipartite, so neighbours never tie on distance and nothing else changes)."""
+        row = self._oracle.row(goal)
+        if not self.options.straight:
+            return row
+        cells = self.grid.graph.cells
+        dy = np.minimum(np.abs(cells[:, 0] - cells[goal, 0]), _STRAIGHT - 1)
+        return np.where(row >= 0, row * _STRAIGHT + dy, -1).astype(np.int32)
+
     def _assign_goals(self) -> None:
         """The goals PIBT plans for. A goal cell asked for by several robots has one
         owner: it stays the owner while it asks for that cell; a new owner is the asker
@@ -325,7 +346,7 @@ class MAPFCoordinator:
             eff[i] = w
         for i in np.flatnonzero(eff != self._goal_v).tolist():
             self._goal_v[i] = eff[i]
-            self._dist[i] = self._oracle.row(int(eff[i]))
+            self._dist[i] = self._key_row(int(eff[i]))
         self._goal_owner = np.array([owners.get(int(v), -1) if v >= 0 else -1
                                      for v in self._req], dtype=np.int64)
         self._goals_dirty = False

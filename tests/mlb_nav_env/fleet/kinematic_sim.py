@@ -5,7 +5,7 @@ releases: each tick a robot moves along its released polyline at a random speed,
 its move with probability ``drop``, stands still for a few seconds now and then
 (``stall_rate``), and keeps a random lateral offset below the coordinator's tracking
 tolerance. Discs are checked against each other and the fine obstacle grid at every
-substep. A robot that does not progress for ``deadlock_s`` of simulated time while it
+substep. A robot held for ``deadlock_s`` of simulated time without progress while it
 waits for nobody, or for a robot stuck as long, is a deadlock. Reaching a goal (the
 goal cell's centre within the tolerance) completes a task; the robot dwells, then draws
 a new goal cell.
@@ -130,8 +130,8 @@ def _obstacle_hits(pos, radius, blocked, res, ox, oy):  # pragma: no cover - com
 @dataclass
 class SimReport:
     """What a run found. ``overlaps``: substeps with two discs overlapping;
-    ``obstacle_hits``: robot-substeps touching an obstacle; ``deadlocks``: robots that
-    made no progress for ``deadlock_s`` while waiting for nobody or for a robot stuck as
+    ``obstacle_hits``: robot-substeps touching an obstacle; ``deadlocks``: robots held
+    without progress for ``deadlock_s`` while waiting for nobody or for a robot stuck as
     long; ``longest_stall_s``: the longest time a robot made no progress (its own
     stalls aside); ``completions``: goals reached per robot."""
 
@@ -253,11 +253,12 @@ class KinematicSim:
             # a robot stalled only by its own (harness) stall is not a deadlock
             stall[self.stall_until > self.t - self.deadlock_s] = 0.0
             np.maximum(worst, stall, out=worst)
-            # deadlocked: stuck for deadlock_s and waiting for nobody, or for a robot
-            # that is stuck too (waiting behind a robot that moves is only a wait)
+            # deadlocked: stuck for deadlock_s, held, and waiting for nobody or for a
+            # robot that is stuck too (waiting behind a robot that moves is only a wait;
+            # a robot released this tick has not had the time to move yet)
             stuck = stall >= self.deadlock_s
             wf = d.waiting_for
-            dead |= stuck & ((wf < 0) | stuck[np.maximum(wf, 0)])
+            dead |= stuck & d.hold & ((wf < 0) | stuck[np.maximum(wf, 0)])
         rep.longest_stall_s = float(worst.max())
         rep.deadlocks = int(dead.sum())
         rep.off_track_ticks = int(self.c.stats["off_track_ticks"])

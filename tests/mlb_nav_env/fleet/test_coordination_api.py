@@ -55,11 +55,11 @@ def test_directives_form_and_cheap_idle_ticks(ready):
     assert len(d.waypoints[0]) >= 2
     steps = np.diff(d.waypoints[0], axis=0)
     assert np.allclose(np.hypot(steps[:, 0], steps[:, 1]), c.grid.size)
-    # one batch (4 coarse steps) planned, each a step closer to the goal (BFS distance)
+    # one batch of coarse steps planned, each a step closer to the goal (BFS distance)
     path = c.planned_path(0)
-    assert len(path) == c.options.batch + 1
     row = c._oracle.row(20)
     d_goal = [row[c.grid.vertex_of(p)] for p in path]
+    assert len(path) == min(c.options.batch, d_goal[0]) + 1
     assert np.all(np.diff(d_goal) == -1)
 
 
