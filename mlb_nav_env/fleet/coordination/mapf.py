@@ -225,6 +225,7 @@ class MAPFCoordinator:
         self._n_requests = 0
         self._goals_dirty = False
         self._owner: dict[int, int] = {}
+        self._nearest: dict[int, NDArray[np.intp]] = {}
         self._goal_owner = np.full(n, -1, dtype=np.int64)
         self._dist = np.empty((n, n_v), dtype=np.int32)
         for i in range(n):
@@ -339,9 +340,13 @@ class MAPFCoordinator:
                     taken[v] = True
                     eff[i] = v
         for i, v in waiting:
-            row = self._oracle.row(v)
-            cand = np.flatnonzero((row >= 0) & ~taken)
-            w = int(cand[np.lexsort((cand, row[cand]))[0]])
+            near = self._nearest.get(v)
+            if near is None:  # the cells by distance from v (ties: lower id)
+                row = self._oracle.row(v)
+                near = np.flatnonzero(row >= 0)
+                near = near[np.argsort(row[near], kind="stable")]
+                self._nearest[v] = near
+            w = int(near[np.argmin(taken[near])])
             taken[w] = True
             eff[i] = w
         for i in np.flatnonzero(eff != self._goal_v).tolist():
