@@ -61,3 +61,29 @@ def test_long_episode_keeps_completing_tasks():
         per_robot += rep.completions
     assert min(counts) >= 8, counts
     assert (per_robot >= 1).all(), per_robot
+
+
+class NoDependencyGraph:
+    """The ``"mapf"`` plan driven without the dependency graph: every robot may drive
+    its whole planned path at once. The harness must catch what that does."""
+
+    def __init__(self) -> None:
+        self.inner = make_coordinator("mapf")
+
+    def __getattr__(self, name):
+        return getattr(self.inner, name)
+
+    def update(self, positions, t):
+        d = self.inner.update(positions, t)
+        paths = [self.inner.planned_path(i) for i in range(len(positions))]
+        return type(d)(paths, np.zeros(len(positions), bool), d.waiting_for, d.planning_ms)
+
+
+def test_the_harness_catches_robots_that_ignore_the_dependency_graph():
+    caught = 0
+    for seed in range(5):
+        fm = small_map(seed)
+        sim = KinematicSim(NoDependencyGraph(), fm, 16, seed, drop=0.3)
+        rep = sim.run(30.0)
+        caught += rep.overlaps > 0
+    assert caught >= 4
