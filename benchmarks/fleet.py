@@ -11,7 +11,9 @@ time per tick (median and 95th percentile over every tick of the row) and env sp
 (robot-steps per second of wall time, all robots counted, scripted controller and
 coordination included, resets excluded). ``--out FILE`` appends one JSON line per episode
 as it goes and skips the episodes already in it (resume); ``--report FILE`` prints the
-tables of a saved run. The targets are checked at the end.
+tables of a saved run; ``--speed`` measures robot-steps/s at N = 20 (mapf) against
+CartPole-v1 in the same process (a loaded machine shows in the ratio). The targets are
+checked at the end.
 """
 
 from __future__ import annotations
@@ -19,6 +21,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -115,6 +118,39 @@ def report(results: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def speed(robots: int = 20, mode: str = "mapf", steps: int = 1500, rounds: int = 3,
+          seed: int = SEED0) -> str:
+    """Robot-steps/s of the fleet (scripted controller, coordination included, after 600
+    warm-up steps) against ``CartPole-v1`` steps/s measured round by round in the same
+    process, so that a loaded machine shows as a ratio."""
+    import gymnasium as gym
+
+    from benchmarks.env import steps_per_second
+    from mlb_nav_env import fleet
+
+    cart = gym.make("CartPole-v1")
+    cart_actions = np.random.default_rng(0).integers(0, 2, 20_000)
+    env = fleet.parallel_env(robots=robots, coordination=mode)
+    ctrl = None
+    cart_sps, fleet_sps = [], []
+    for r in tqdm(range(rounds), desc="speed rounds", file=sys.stderr):
+        cart_sps.append(steps_per_second(cart, cart_actions, r))
+        env.reset(seed=seed + r)
+        ctrl = fleet.FleetController(env)
+        for _ in range(600):
+            env.step_array(ctrl.array())
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            env.step_array(ctrl.array())
+        fleet_sps.append(robots * steps / (time.perf_counter() - t0))
+    c, f = float(np.median(cart_sps)), float(np.median(fleet_sps))
+    return markdown(["measure", "median of rounds"], [
+        ["CartPole-v1 steps/s", f"{c:,.0f}"],
+        [f"fleet robot-steps/s, thesis, N = {robots}, {mode}", f"{f:,.0f}"],
+        ["fleet robot-steps / CartPole-v1 steps", f"{f / c:.3f}"],
+    ])
+
+
 def _load(path: Path | None) -> list[dict]:
     if path is None or not path.exists():
         return []
@@ -133,7 +169,12 @@ def main(argv: list[str] | None = None) -> int:
                     help="moving people and forklifts in extra thesis mapf rows at N = 10")
     ap.add_argument("--out", type=Path, help="append one JSON line per episode (resume)")
     ap.add_argument("--report", type=Path, help="print the tables of a saved run and stop")
+    ap.add_argument("--speed", action="store_true",
+                    help="only the speed at N = 20 (mapf) against CartPole-v1, and stop")
     args = ap.parse_args(argv)
+    if args.speed:
+        print(speed())
+        return 0
     if args.report is not None:
         print(report(_load(args.report)))
         return 0
