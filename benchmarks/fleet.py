@@ -35,13 +35,16 @@ SEED0 = 1000
 
 
 def _episode(layout: str, robots: int, mode: str, seed: int, minutes: float,
-             people: int) -> dict:
+             people: int, drop_slots: int | None = None) -> dict:
     from mlb_nav_env import fleet
     from mlb_nav_env.fleet.episodes import run_fleet_episode
 
+    extra = {} if drop_slots is None else {"drop_slots": drop_slots}
     env = fleet.parallel_env(robots=robots, coordination=mode, layout=layout,
-                             time_limit=minutes * 60.0, dynamic_obstacles=people)
+                             time_limit=minutes * 60.0, dynamic_obstacles=people, **extra)
     e = run_fleet_episode(env, seed)
+    if drop_slots is not None:
+        layout = f"{layout} ({drop_slots} drop slots)"
     return {"layout": layout, "robots": robots, "mode": mode, "seed": seed,
             "minutes": minutes, "people": people, "tasks": e.tasks,
             "robot_pairs": e.robot_pairs, "shelf": e.collisions_shelf,
@@ -167,6 +170,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="N of the random-layout rows (0: none)")
     ap.add_argument("--people", type=int, default=0,
                     help="moving people and forklifts in extra thesis mapf rows at N = 10")
+    ap.add_argument("--drop-slots", type=int, default=None,
+                    help="drop spots per station or dock (default: the env's, 3)")
     ap.add_argument("--out", type=Path, help="append one JSON line per episode (resume)")
     ap.add_argument("--report", type=Path, help="print the tables of a saved run and stop")
     ap.add_argument("--speed", action="store_true",
@@ -185,18 +190,19 @@ def main(argv: list[str] | None = None) -> int:
         jobs += [("random", args.random_robots, m, 0) for m in args.modes]
     if args.people:
         jobs.append(("thesis", 10, "mapf", args.people))
+    def label(lay: str) -> str:
+        return lay if args.drop_slots is None else f"{lay} ({args.drop_slots} drop slots)"
+
     todo = [(lay, n, m, SEED0 + k, args.minutes, p) for lay, n, m, p in jobs
             for k in range(args.episodes)]
-    results = _load(args.out)
+    wanted = {(label(lay), n, m, s, mi, p) for lay, n, m, s, mi, p in todo}
+    results = [r for r in _load(args.out) if _key(r) in wanted]
     done = {_key(r) for r in results}
-    todo = [j for j in todo if j not in done]
-    results = [r for r in results if _key(r) in
-               {(lay, n, m, SEED0 + k, args.minutes, p) for lay, n, m, p in jobs
-                for k in range(args.episodes)}]
+    todo = [j for j in todo if (label(j[0]), *j[1:]) not in done]
     with tqdm(todo, desc="fleet episodes", unit="ep", file=sys.stderr) as bar:
         for job in bar:
             bar.set_postfix_str(f"{job[0]} N={job[1]} {job[2]} seed {job[3]}")
-            r = _episode(*job)
+            r = _episode(*job, drop_slots=args.drop_slots)
             results.append(r)
             if args.out is not None:
                 with args.out.open("a") as f:
