@@ -1,0 +1,440 @@
+"""The ``"mapf"`` coordinator: lifelong PIBT on the coarse grid, executed through an
+action dependency graph (Hönig et al., 2019) by asynchronous robots.
+
+The plan is a growing sequence of coarse configurations (one per coarse step). Every
+move of a robot into a cell is a *visit*; each cell keeps its visits in planned order (a
+queue) and each robot its own visits in order (a chain). A robot's next visit is
+*released* when it is the head of its cell's queue (every visit planned through that
+cell before it is done); a visit is *done* when the robot has reached the next one. The
+robot drives along the centres of its released visits. See ``docs/fleet_coordination.md``
+for the safety and liveness argument.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from planners.mapf._kernels.pibt import initial_priorities
+
+from ._kernels import plan_steps
+from .adg import DependencyGraph
+from .coarse_grid import CoarseGrid, build_coarse_grid
+from .errors import CoordinationError
+from .interface import Directives, FleetMap
+from .oracle import ORACLES, DistanceOracle
+
+__all__ = ["MAPFCoordinator", "MAPFOptions"]
+
+
+@dataclass(frozen=True)
+class MAPFOptions:
+    """Options of the ``"mapf"`` coordinator.
+
+    Attributes
+    ----------
+    cell_size : float
+        Coarse cell side [m]; the tracking tolerance is ``(cell_size - 2 robot_radius -
+        margin) / 2`` (0.1 m for 0.8 m cells and a 0.3 m robot).
+    margin : float
+        Extra gap [m] kept between discs and between a disc and an obstacle.
+    offset : tuple of float, optional
+        Shift [m] of the coarse grid; None tries ``align_steps ** 2`` and keeps the best.
+    align_steps : int
+    horizon : int
+        Coarse steps the plan may run ahead of the slowest robot.
+    batch : int
+        Coarse steps planned per extension.
+    min_pending : int
+        The plan is extended when a robot has fewer planned moves left than this and its
+        plan does not end on its goal (more: longer released polylines, less braking).
+    oracle : {"bfs", "landmarks"}
+        Distance rows for PIBT (see :mod:`.oracle`).
+    swap : bool
+        PIBT with LaCAM3's swap operation (for head-on meetings in one-cell aisles).
+    rotation_retries : int
+        Times a PIBT step holding a rotation is redone with a cell of the rotation
+        closed, before the rotation is made to wait.
+    straight : bool
+        Break PIBT's ties between equally short moves towards L-shaped paths (few
+        turns, each of which costs a differential-drive robot a turn on the spot)
+        instead of at random. Off by default: with it, delayed robots in the property
+        test waited over 30 s on some seeds (see docs/fleet_coordination.md).
+    """
+
+    cell_size: float = 0.8
+    margin: float = 0.0
+    offset: tuple[float, float] | None = None
+    align_steps: int = 4
+    horizon: int = 16
+    batch: int = 8
+    min_pending: int = 4
+    oracle: str = "bfs"
+    swap: bool = True
+    rotation_retries: int = 4
+    straight: bool = False
+
+    def __post_init__(self) -> None:
+        for name in ("horizon", "batch", "min_pending", "align_steps", "rotation_retries"):
+            v = getattr(self, name)
+            low = 0 if name == "rotation_retries" else 1
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
+                raise CoordinationError(f"{name} must be an int >= {low}, got {v!r}")
+        if self.batch > self.horizon:
+            raise CoordinationError(f"batch ({self.batch}) must not exceed horizon "
+                                    f"({self.horizon})")
+        if self.oracle not in ORACLES:
+            raise CoordinationError(f"unknown oracle {self.oracle!r}; choose one of "
+                                    f"{', '.join(ORACLES)}")
+
+
+_GRID_CACHE: dict[tuple, CoarseGrid] = {}
+#: Distance scale of PIBT's rows with ``straight`` (the tie-break term stays below it).
+_STRAIGHT = 64
+
+
+def _grid_for(fm: FleetMap, o: MAPFOptions) -> CoarseGrid:
+    key = (hashlib.sha1(np.packbits(fm.blocked).tobytes()).hexdigest(), fm.blocked.shape,
+           float(fm.resolution), tuple(map(float, fm.origin)), float(fm.robot_radius),
+           o.cell_size, o.margin, o.offset, o.align_steps)
+    g = _GRID_CACHE.get(key)
+    if g is None:
+        if len(_GRID_CACHE) > 16:
+            _GRID_CACHE.clear()
+        g = build_coarse_grid(fm, o.cell_size, margin=o.margin, offset=o.offset,
+                              align_steps=o.align_steps)
+        _GRID_CACHE[key] = g
+    return g
+
+
+class MAPFCoordinator:
+    """Lifelong MAPF coordination of a fleet on a coarse grid (``make_coordinator("mapf",
+    **options)``; options: :class:`MAPFOptions`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> blocked = np.zeros((64, 64), bool); blocked[[0, -1], :] = blocked[:, [0, -1]] = True
+    >>> fm = FleetMap(blocked, 0.05, (0.0, 0.0), 0.3)
+    >>> c = MAPFCoordinator(offset=(0.0, 0.0))
+    >>> grid = c.prepare(fm)              # the coarse grid: 2 x 2 free cells of 0.8 m here
+    >>> starts = np.array([c.snap((1.0, 1.0)), c.snap((2.2, 2.2))])
+    >>> c.reset(fm, starts, np.random.default_rng(0))
+    >>> c.set_goal(0, np.array([2.0, 1.2]))
+    >>> d = c.update(starts, 0.0)
+    >>> d.waypoints[0].round(2).tolist(), bool(d.hold[1])
+    ([[1.2, 1.2], [2.0, 1.2]], True)
+    """
+
+    name = "mapf"
+
+    def __init__(self, **options: object) -> None:
+        try:
+            self.options = MAPFOptions(**options)  # type: ignore[arg-type]
+        except TypeError as e:
+            raise CoordinationError(f"bad option for the 'mapf' coordinator: {e}") from None
+        self.grid: CoarseGrid | None = None
+        self._n = 0
+
+    # ------------------------------------------------------------------ small helpers
+    def _need_grid(self) -> CoarseGrid:
+        if self.grid is None:
+            raise CoordinationError("call reset(fleet_map, positions, rng) first")
+        return self.grid
+
+    def cell_of(self, position: ArrayLike) -> tuple[int, int] | None:
+        """The coarse cell ``(row, col)`` holding world ``position`` [m], None off the
+        coarse graph."""
+        return self._need_grid().cell_of(position)
+
+    def snap(self, position: ArrayLike) -> NDArray[np.float64]:
+        """The nearest free coarse-cell centre [m] (for spawns, task spots, parking)."""
+        return self._need_grid().snap(position)
+
+    @property
+    def tolerance(self) -> float:
+        """The tracking tolerance [m] each robot's centre must keep to its polyline."""
+        return self._need_grid().tolerance
+
+    def prepare(self, fleet_map: FleetMap) -> CoarseGrid:
+        """Build (or fetch from the cache) the coarse grid of ``fleet_map`` before a
+        reset, so that ``snap`` and ``cell_of`` work for placing spawns."""
+        if not isinstance(fleet_map, FleetMap):
+            raise CoordinationError(f"fleet_map must be a FleetMap, got "
+                                    f"{type(fleet_map).__name__}")
+        self.grid = _grid_for(fleet_map, self.options)
+        return self.grid
+
+    # ------------------------------------------------------------------------- reset
+    def reset(self, fleet_map: FleetMap, positions: ArrayLike,
+              rng: np.random.Generator) -> None:
+        """Start an episode: robots at ``positions`` (N, 2) [m], each within the
+        tolerance of a distinct free coarse-cell centre (place them with ``snap``).
+
+        Raises
+        ------
+        CoordinationError
+            A robot off the coarse graph or too far from its cell centre, two robots in
+            one cell, malformed positions, ``rng`` not a Generator.
+        """
+        if not isinstance(rng, np.random.Generator):
+            raise CoordinationError(f"rng must be a numpy Generator, got "
+                                    f"{type(rng).__name__}")
+        g = self.prepare(fleet_map)
+        pos = np.asarray(positions, dtype=np.float64)
+        if pos.ndim != 2 or pos.shape[1] != 2 or pos.shape[0] < 1 or \
+                not np.isfinite(pos).all():
+            raise CoordinationError(f"positions must be a finite (N, 2) array of world "
+                                    f"(x, y) [m] with N >= 1, got shape {pos.shape}")
+        n = pos.shape[0]
+        start = np.empty(n, dtype=np.int32)
+        for i in range(n):
+            v = g.vertex_of(pos[i])
+            if v < 0:
+                raise CoordinationError(
+                    f"robot {i} at {tuple(pos[i].round(3).tolist())} is off the coarse "
+                    f"graph (spawn it at snap(position))")
+            d = float(np.hypot(*(pos[i] - g.centres[v])))
+            if d > g.tolerance:
+                raise CoordinationError(
+                    f"robot {i} is {d:.3f} m from the centre of its coarse cell "
+                    f"{tuple(g.graph.cells[v].tolist())}, more than the tracking tolerance "
+                    f"{g.tolerance:.3f} m (spawn it at snap(position))")
+            start[i] = v
+        uniq, counts = np.unique(start, return_counts=True)
+        if (counts > 1).any():
+            v = uniq[np.argmax(counts > 1)]
+            who = np.nonzero(start == v)[0].tolist()
+            raise CoordinationError(f"robots {who} are in one coarse cell "
+                                    f"{tuple(g.graph.cells[v].tolist())}")
+        self._n = n
+        self._oracle = DistanceOracle(g, self.options.oracle)
+        n_v = g.n_cells
+        o = self.options
+        self.adg = DependencyGraph(g.centres, start, g.tolerance,
+                                   capacity=4 * n * (o.horizon + o.batch + 2))
+        self._conf = start.copy()
+        self._goal_v = start.copy()  # the goals PIBT plans for (see _assign_goals)
+        self._req = np.full(n, -1, dtype=np.int64)  # the goal asked for, -1: park
+        self._park = start.astype(np.int64)  # where a parked robot rests
+        self._req_order = np.zeros(n, dtype=np.int64)
+        self._n_requests = 0
+        self._goals_dirty = False
+        self._owner: dict[int, int] = {}
+        self._nearest: dict[int, NDArray[np.intp]] = {}
+        self._goal_owner = np.full(n, -1, dtype=np.int64)
+        self._dist = np.empty((n, n_v), dtype=np.int32)
+        for i in range(n):
+            self._dist[i] = self._key_row(int(start[i]))
+        self._prio = np.empty(n, dtype=np.float64)
+        initial_priorities(self._dist, self._conf, self._prio)
+        self._rng_state = np.array([int(rng.integers(1, 2**63 - 1))], dtype=np.uint64)
+        # scratch of the planning kernel
+        self._occ_now = np.full(n_v, -1, np.int32)
+        self._occ_next = np.full(n_v, -1, np.int32)
+        self._q_to = np.full(n, -1, np.int32)
+        self._cand = np.empty((n, 5), np.int32)
+        self._ckey = np.empty((n, 5), np.float64)
+        self._nxt = np.empty(n, np.int32)
+        self._mark = np.empty(n, np.int8)
+        self._heads = np.empty(n, np.int32)
+        self._blocks = np.empty(n_v + n, np.int32)
+        self._waypoints: list[NDArray[np.float64]] | None = None
+        self._seen: tuple[bytes, bytes] | None = None
+        self.stats = {"extensions": 0, "steps": 0, "rotations_redone": 0,
+                      "rotations_cancelled": 0,
+                      "off_track_ticks": 0, "planning_ms_total": 0.0}
+
+    # ---------------------------------------------------------------------- set_goal
+    def set_goal(self, robot: int, goal: ArrayLike | None) -> None:
+        """Give ``robot`` a new goal: world ``(x, y)`` [m] inside a free coarse cell (its
+        centre: ``snap``), or None to park where its plan ends. Used from the next
+        extension of the plan on.
+
+        Raises
+        ------
+        CoordinationError
+            A bad robot index, a goal off the coarse graph or unreachable.
+        """
+        g = self._need_grid()
+        if self._n == 0:
+            raise CoordinationError("call reset(fleet_map, positions, rng) first")
+        if isinstance(robot, bool) or not isinstance(robot, (int, np.integer)) or \
+                not 0 <= robot < self._n:
+            raise CoordinationError(f"robot must be an int in [0, {self._n}), got {robot!r}")
+        i = int(robot)
+        if goal is None:
+            if self._req[i] < 0:
+                return
+            self._req[i] = -1
+            self._park[i] = int(self._conf[i])
+        else:
+            v = g.vertex_of(goal)
+            if v < 0:
+                raise CoordinationError(
+                    f"robot {i}: goal {tuple(np.asarray(goal, float).round(3).tolist())} is "
+                    f"off the coarse graph (place task spots at snap(position))")
+            if v == self._req[i]:
+                return
+            if self._oracle.row(v)[self._conf[i]] < 0:
+                raise CoordinationError(f"robot {i}: goal cell "
+                                        f"{tuple(g.graph.cells[v].tolist())} cannot be "
+                                        f"reached from its cell")
+            self._req[i] = v
+            # a new task starts at the bottom of PIBT's priorities' integer part
+            self._prio[i] = self._prio[i] - np.floor(self._prio[i])
+        self._n_requests += 1
+        self._req_order[i] = self._n_requests
+        self._goals_dirty = True
+
+    def _key_row(self, goal: int) -> NDArray[np.int32]:
+        """PIBT's row for ``goal``: the distance, and with ``straight`` the distance
+        times ``_STRAIGHT`` plus the row offset to the goal (capped), so that of two
+        moves that both get one step closer PIBT takes the one that closes the row gap
+        first: L-shaped paths with few turns instead of staircases (the grid graph is
+        bipartite, so neighbours never tie on distance and nothing else changes)."""
+        row = self._oracle.row(goal)
+        if not self.options.straight:
+            return row
+        cells = self.grid.graph.cells
+        dy = np.minimum(np.abs(cells[:, 0] - cells[goal, 0]), _STRAIGHT - 1)
+        return np.where(row >= 0, row * _STRAIGHT + dy, -1).astype(np.int32)
+
+    def _assign_goals(self) -> None:
+        """The goals PIBT plans for. A goal cell asked for by several robots has one
+        owner: it stays the owner while it asks for that cell; a new owner is the asker
+        whose plan ends nearest to it. A parked robot keeps its cell unless it is someone's
+        goal. The others wait at the nearest cells nobody else has, in the order they
+        asked. (Two robots with one goal would otherwise push each other off it in turn
+        for ever: PIBT drops the priority of a robot on its goal.)"""
+        n = self._n
+        taken = np.zeros(self.grid.n_cells, dtype=bool)
+        eff = np.full(n, -1, dtype=np.int64)
+        order = np.argsort(self._req_order, kind="stable").tolist()
+        askers: dict[int, list[int]] = {}
+        for i in order:
+            if self._req[i] >= 0:
+                askers.setdefault(int(self._req[i]), []).append(i)
+        owners: dict[int, int] = {}
+        for v, who in askers.items():
+            o = self._owner.get(v, -1)
+            if o not in who:
+                row = self._oracle.row(v)
+                o = min(who, key=lambda i: (int(row[self._conf[i]]), who.index(i)))
+            owners[v] = o
+            taken[v] = True
+            eff[o] = v
+        self._owner = owners
+        waiting = [(i, int(self._req[i])) for i in order
+                   if self._req[i] >= 0 and owners[int(self._req[i])] != i]
+        for i in order:
+            if self._req[i] < 0:
+                v = int(self._park[i])
+                if taken[v]:
+                    waiting.append((i, v))
+                else:
+                    taken[v] = True
+                    eff[i] = v
+        for i, v in waiting:
+            near = self._nearest.get(v)
+            if near is None:  # the cells by distance from v (ties: lower id)
+                row = self._oracle.row(v)
+                near = np.flatnonzero(row >= 0)
+                near = near[np.argsort(row[near], kind="stable")]
+                self._nearest[v] = near
+            w = int(near[np.argmin(taken[near])])
+            taken[w] = True
+            eff[i] = w
+        for i in np.flatnonzero(eff != self._goal_v).tolist():
+            self._goal_v[i] = eff[i]
+            self._dist[i] = self._key_row(int(eff[i]))
+        self._goal_owner = np.array([owners.get(int(v), -1) if v >= 0 else -1
+                                     for v in self._req], dtype=np.int64)
+        self._goals_dirty = False
+
+    # ------------------------------------------------------------------------ update
+    def update(self, positions: ArrayLike, t: float) -> Directives:
+        """One env tick: read the robots' positions (N, 2) [m], mark the visits they
+        completed, release what the dependency graph allows, extend the plan when a robot
+        runs out of it, and say what each robot may do now.
+
+        Raises
+        ------
+        CoordinationError
+            Malformed positions, or called before ``reset``.
+        """
+        g = self._need_grid()
+        if self._n == 0:
+            raise CoordinationError("call reset(fleet_map, positions, rng) first")
+        pos = np.asarray(positions, dtype=np.float64)
+        if pos.shape != (self._n, 2) or not np.isfinite(pos).all():
+            raise CoordinationError(f"positions must be a finite ({self._n}, 2) array, got "
+                                    f"shape {pos.shape}")
+        adg = self.adg
+        adg.track(pos)
+        ms = 0.0
+        t0 = time.perf_counter()
+        planned = self._goals_dirty
+        if planned:
+            self._assign_goals()
+        steps = self._steps_wanted()
+        if steps:
+            self._extend(steps)
+            adg.track(pos)
+        if planned or steps:
+            ms = (time.perf_counter() - t0) * 1e3
+            self.stats["planning_ms_total"] += ms
+        self.stats["off_track_ticks"] += int(adg.off_track.sum())
+        seen = (adg.cur.tobytes(), adg.rel.tobytes())
+        if self._waypoints is None or seen != self._seen:
+            cells, ends = adg.released()
+            self._waypoints = np.split(g.centres[cells], ends[:-1])
+            self._seen = seen
+        hold = adg.cur == adg.rel
+        waiting = adg.waiting_for.copy()
+        # a robot resting beside a goal another robot owns waits for that robot
+        beside = hold & (waiting < 0) & (self._goal_owner >= 0) & \
+            (self._goal_owner != np.arange(self._n))
+        waiting[beside] = self._goal_owner[beside]
+        return Directives(list(self._waypoints), hold, waiting, ms)
+
+    def _steps_wanted(self) -> int:
+        """Coarse steps to plan now: ``batch`` when a robot has fewer than
+        ``min_pending`` planned moves left and its plan does not end on its goal, fewer
+        if the plan would run more than ``horizon`` steps ahead of the slowest robot."""
+        one, left, next_t = self.adg.pending(self.options.min_pending)
+        starving = (left < self.options.min_pending) & (self._conf != self._goal_v)
+        if not starving.any():
+            return 0
+        lag = np.where(one, self.adg.t_end - (next_t - 1), 0)
+        room = self.options.horizon - int(lag.max())
+        return max(0, min(self.options.batch, room))
+
+    def _extend(self, steps: int) -> None:
+        g = self.grid
+        out = np.empty((steps, self._n), np.int32)
+        redone, cancelled = plan_steps(
+            steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v, self._conf,
+            self._prio, self._rng_state, self.options.swap, out, self._occ_now,
+            self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
+            self._heads, self._blocks, self.options.rotation_retries)
+        self.adg.append(out)
+        self.stats["extensions"] += 1
+        self.stats["steps"] += steps
+        self.stats["rotations_redone"] += int(redone)
+        self.stats["rotations_cancelled"] += int(cancelled)
+
+    # ------------------------------------------------------------------------ views
+    def planned_path(self, robot: int) -> NDArray[np.float64]:
+        """Centres [m] of ``robot``'s visits from its current cell to the end of the plan
+        (released or not), for rendering."""
+        return self._need_grid().centres[self.adg.chain(int(robot))]
+
+    @property
+    def plan_end(self) -> NDArray[np.int32]:
+        """Vertex of every robot at the end of the plan."""
+        return self._conf.copy()
