@@ -85,12 +85,17 @@ class ObservationLayout:
 
     def dict_space(self) -> spaces.Dict:
         """``Dict`` with the parts above, each a 1-D ``Box`` (``waypoints`` is x0, y0, x1, ...,
-        shape (2K,), which Stable-Baselines3's ``MultiInputPolicy`` takes as it is)."""
+        shape (2K,), which Stable-Baselines3's ``MultiInputPolicy`` takes as it is).
+
+        The keys keep the flat layout's order (waypoints, lidar, velocity, goal,
+        cross_track), not the alphabetical one a plain ``dict`` would get: so
+        ``gymnasium.wrappers.FlattenObservation`` gives exactly the flat observation, and
+        a policy trained on ``observation="flat"`` takes it."""
         low, high = self._bounds()
-        parts = {}
+        parts = []  # a sequence of pairs keeps its order in every gymnasium 1.x
         for name in ("waypoints", "lidar", "velocity", "goal", "cross_track"):
             sl = getattr(self, name)
-            parts[name] = spaces.Box(low[sl], high[sl], dtype=np.float32)
+            parts.append((name, spaces.Box(low[sl], high[sl], dtype=np.float32)))
         return spaces.Dict(parts)
 
     def space(self, mode: ObservationMode) -> spaces.Space:

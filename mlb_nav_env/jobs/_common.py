@@ -216,3 +216,101 @@ def check_seed(seed: int, what: str = "--seed") -> int:
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"{what} must be an integer >= 0, got {_short(seed)}")
     return seed
+
+
+# -- optional packages and a policy's env ---------------------------------------------------
+
+
+def require(module: str, what: str, extra: str = "rl") -> None:
+    """Fail at once (not after the set-up) when ``what`` needs a package that is missing."""
+    import importlib.util
+
+    if importlib.util.find_spec(module) is None:
+        raise ValueError(f"{what} needs the {module!r} package: pip install "
+                         f"'mlb-nav-env[{extra}]' (or pip install {module})")
+
+
+def policy_side_file(path: Path) -> Path | None:
+    """The file that says which env a model was trained on, or None: its card
+    ``<stem>.json`` (with an ``env`` entry, as in ``policies/``) or the
+    ``<name>_train.json`` of the ``mlb-nav train`` run that wrote it (``<name>.zip``,
+    ``<name>_last.zip`` or ``<name>_checkpoints/<name>_<steps>_steps.zip``)."""
+    import json
+    import re
+
+    path = Path(path)
+    card = path.with_suffix(".json")
+    if card.is_file():
+        try:
+            if "env" in json.loads(card.read_text()):
+                return card
+        except (ValueError, OSError):
+            pass
+    stem = path.stem
+    candidates = [path.parent / f"{stem}_train.json"]
+    if stem.endswith("_last"):
+        candidates.append(path.parent / f"{stem[:-5]}_train.json")
+    m = re.fullmatch(r"(.+)_checkpoints", path.parent.name)
+    if m:
+        candidates.append(path.parent.parent / f"{m.group(1)}_train.json")
+    return next((c for c in candidates if c.is_file()), None)
+
+
+def policy_env_kwargs(path: str | os.PathLike[str]) -> tuple[dict[str, Any], Path | None]:
+    """The ``gym.make(ENV_ID, ...)`` arguments a model was trained with (the dynamic env's
+    defaults spelled out when it was ``MLBWarehouseDynamic-v0``) and the file they come
+    from; ``({}, None)`` when there is no side file."""
+    import json
+
+    side = policy_side_file(Path(path))
+    if side is None:
+        return {}, None
+    env = json.loads(side.read_text()).get("env", {})
+    kwargs = dict(env.get("kwargs", {}))
+    if "Dynamic" in str(env.get("id", "")):
+        from .. import DYNAMIC_DEFAULTS
+
+        kwargs = {**DYNAMIC_DEFAULTS, **kwargs}
+    return kwargs, side
+
+
+def check_policy_env(model: Any, env: Any, path: str | os.PathLike[str],
+                     env_kwargs: dict[str, Any], side: Path | None) -> None:
+    """One-line ``ValueError`` when ``model`` (an SB3 model) cannot take ``env``'s
+    observations, naming both shapes, the env arguments and the trained ones."""
+    want = tuple(model.observation_space.shape or ())
+    got = tuple(env.observation_space.shape or ())
+    if want == got:
+        return
+    shown = ", ".join(f"{k}={v!r}" for k, v in sorted(env_kwargs.items())) or "defaults"
+    origin = (f"it was trained with {_policy_kwargs_text(side)} ({side.name})" if side
+              else "no side file says what it was trained with")
+    raise ValueError(f"policy {Path(path).name} takes observations of shape {want} but "
+                     f"the env ({shown}) gives {got}; {origin}")
+
+
+def _policy_kwargs_text(side: Path) -> str:
+    import json
+
+    env = json.loads(side.read_text()).get("env", {})
+    kw = ", ".join(f"{k}={v!r}" for k, v in sorted(env.get("kwargs", {}).items()))
+    return f"{env.get('id', '?')}({kw})"
+
+
+def resolve_policy_env(path: str | os.PathLike[str], given: dict[str, Any],
+                       default_layout: str) -> dict[str, Any]:
+    """The env arguments to run the policy at ``path`` with: those it was trained with
+    (from its card or ``_train.json``), overridden by ``given``; checked against the
+    policy's observation shape (a one-line ``ValueError`` on a mismatch)."""
+    import gymnasium as gym
+
+    trained, side = policy_env_kwargs(path)
+    kwargs = {**trained, **given}
+    kwargs.setdefault("layout", default_layout)
+    policy = load_policy(path, kwargs)
+    env = gym.make(ENV_ID, **kwargs)
+    try:
+        check_policy_env(policy.model, env, path, kwargs, side)
+    finally:
+        env.close()
+    return kwargs

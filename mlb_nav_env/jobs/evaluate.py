@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ._backends import add_backend_args, run_tasks
 from ._common import ENV_ID, int_arg, parse_kv
 
 __all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners"]
@@ -226,14 +227,17 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
                       seed: int = DEFAULT_SEED, workers: int = 1,
                       policy: str | None = None, scripted: bool = True,
                       env_kwargs: dict[str, Any] | None = None,
-                      progress: bool = False) -> EvalReport:
+                      progress: bool = False, backend: str = "local",
+                      address: str | None = None) -> EvalReport:
     """Run ``episodes`` seeded episodes (seeds ``seed .. seed + episodes - 1``) per agent.
 
     Agents: the scripted controller with each of ``planners`` (when ``scripted``), and the
     SB3 ``policy`` (on the first planner's reference paths) when given. With
     ``workers > 1`` the episodes run in ``spawn`` worker processes, which re-import the
     main module: call it from a file under ``if __name__ == "__main__":`` (not from
-    ``python -`` or an interactive session).
+    ``python -`` or an interactive session). ``backend="ray"`` runs the same batches as
+    Ray tasks (on the cluster at ``address``, or a local Ray with ``workers`` CPUs); the
+    records are the same, seed by seed (only the planning times are wall clock).
 
     Examples
     --------
@@ -274,17 +278,10 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
                disable=not progress, leave=False)
     results: list[EpisodeRecord] = []
     try:
-        if workers == 1:
-            for t in tasks:
-                results += _run_task(t)
-                bar.update(len(t.seeds))
-        else:
-            import multiprocessing as mp
-
-            with mp.get_context("spawn").Pool(min(workers, len(tasks))) as pool:
-                for part in pool.imap_unordered(_run_task, tasks):
-                    results += part
-                    bar.update(len(part))
+        for part in run_tasks(_run_task, tasks, backend=backend, workers=workers,
+                              address=address):
+            results += part
+            bar.update(len(part))
     finally:
         bar.close()
     order = {a: i for i, (a, _, _) in enumerate(agents)}
@@ -371,9 +368,12 @@ def _add_eval(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=int_arg(1), default=50)
     p.add_argument("--seed", type=int_arg(0), default=DEFAULT_SEED,
                    help=f"seed of the first episode (default {DEFAULT_SEED})")
-    p.add_argument("--layout", default="random")
+    p.add_argument("--layout", default=None,
+                   help="the env's layout (default: random, or the --policy's own)")
     p.add_argument("--policy", default=None,
-                   help="an SB3 model (.zip) to evaluate instead, on the first planner's paths")
+                   help=("an SB3 model (.zip) to evaluate instead, on the first planner's "
+                         "paths, in the env it was trained in (read from its card or "
+                         "_train.json; --layout and --env-arg override)"))
     p.add_argument("--with-scripted", action="store_true",
                    help="with --policy, also run the scripted controller on the same episodes")
     p.add_argument("--env-arg", action="append", default=[], metavar="NAME=VALUE",
@@ -381,22 +381,28 @@ def _add_eval(sub: argparse._SubParsersAction) -> None:
                          "dynamic env: dynamic_obstacles=10 pallets=4 replanning=true "
                          "map_knowledge=partial (planners may then include dstar_lite)"))
     p.add_argument("--workers", type=int_arg(1, 1024), default=os.cpu_count() or 1)
+    add_backend_args(p)
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_eval)
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
-    from ._common import check_env_kwargs, prepare_out
+    from ._common import check_env_kwargs, prepare_out, resolve_policy_env
 
-    env_kwargs = {"layout": args.layout, **parse_kv(args.env_arg)}
+    env_kwargs = {**({"layout": args.layout} if args.layout else {}),
+                  **parse_kv(args.env_arg)}
     prepare_out(args.out)  # before any episode runs
-    check_env_kwargs(env_kwargs)
     if args.policy is not None and not Path(args.policy).is_file():
         raise ValueError(f"--policy {args.policy!r}: no such file")
+    check_env_kwargs({"layout": "random", **env_kwargs})
+    if args.policy is not None:
+        env_kwargs = resolve_policy_env(args.policy, env_kwargs, "random")
+    env_kwargs.setdefault("layout", "random")
     report = evaluate_planners(args.planners, episodes=args.episodes, seed=args.seed,
                                workers=args.workers, policy=args.policy,
                                scripted=args.policy is None or args.with_scripted,
-                               env_kwargs=env_kwargs, progress=True)
+                               env_kwargs=env_kwargs, progress=True,
+                               backend=args.backend, address=args.address)
     print(markdown_table(report))
     last = args.seed + args.episodes - 1
     print(f"\n{args.episodes} episodes per agent on {env_kwargs['layout']!r}, "

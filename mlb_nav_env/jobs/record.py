@@ -1,5 +1,5 @@
-"""``mlb-nav record``: a GIF (or a single PNG) of one episode, driven by a trained SB3
-policy or by the scripted pure-pursuit controller."""
+"""``mlb-nav record``: a GIF, an MP4 (or a single PNG) of one episode, driven by a trained
+SB3 policy or by the scripted pure-pursuit controller."""
 
 from __future__ import annotations
 
@@ -8,18 +8,22 @@ from pathlib import Path
 from typing import Any
 
 from ._common import (
-    DYNAMIC_ENV_ID,
     ENV_ID,
+    check_policy_env,
     headless,
     int_arg,
     load_policy,
     out_dir,
     plain_name,
+    policy_env_kwargs,
     prepare_out,
+    require,
+    resolve_policy_env,
 )
 
 __all__ = ["record_episode"]
 
+FORMATS = (".gif", ".mp4", ".png")
 MAX_FRAME_SIDE = 4096  # [px] of --size: a 4096 x 4096 RGB frame is 50 MB
 
 
@@ -28,9 +32,10 @@ def record_episode(path: str | Path, *, policy_path: str | None = None, layout: 
                    render_size: tuple[int, int] = (750, 450),
                    env_kwargs: dict[str, Any] | None = None,
                    env_id: str = ENV_ID) -> tuple[Path, Any]:
-    """Run one episode with frames and write them to ``path`` (``.gif``, or ``.png`` for
-    the last frame). The scripted controller drives unless ``policy_path`` names an SB3
-    model. ``env_id``: ``MLBWarehouse-v0`` or ``MLBWarehouseDynamic-v0``. Returns the path
+    """Run one episode with frames and write them to ``path`` (``.gif``, ``.mp4`` (H.264,
+    through imageio-ffmpeg) or ``.png`` for the last frame). The scripted controller drives
+    unless ``policy_path`` names an SB3 model (checked against the env's observation
+    shape). ``env_id``: ``MLBWarehouse-v0`` or ``MLBWarehouseDynamic-v0``. Returns the path
     and the :class:`mlb_nav_env.Episode`.
 
     Examples
@@ -48,14 +53,21 @@ def record_episode(path: str | Path, *, policy_path: str | None = None, layout: 
                                  and 16 <= v <= MAX_FRAME_SIDE for v in size):
         raise ValueError(f"render_size must be 2 integers in [16, {MAX_FRAME_SIDE}] px, "
                          f"got {render_size!r}")
-    if Path(path).suffix.lower() not in (".gif", ".png"):
-        raise ValueError(f"the output must end in .gif or .png, got {str(path)!r}")
+    suffix = Path(path).suffix.lower()
+    if suffix not in FORMATS:
+        raise ValueError(f"the output must end in {', '.join(FORMATS)}, got {str(path)!r}")
+    if suffix == ".mp4":
+        require("imageio_ffmpeg", "an .mp4 recording")
     headless()
     kwargs = {"layout": layout, **(env_kwargs or {})}
     env = gym.make(env_id, render_mode="rgb_array", render_size=tuple(render_size), **kwargs)
     try:
-        policy = (load_policy(policy_path, kwargs) if policy_path
-                  else mlb_nav_env.PurePursuit.for_env(env))
+        if policy_path:
+            policy = load_policy(policy_path, kwargs)
+            check_policy_env(policy.model, env, policy_path, kwargs,
+                             policy_env_kwargs(policy_path)[1])
+        else:
+            policy = mlb_nav_env.PurePursuit.for_env(env)
         ep = mlb_nav_env.rollout(env, policy, seed=seed,
                                  options={"query": query} if query else None, record=True,
                                  frame_every=frame_every)
@@ -63,9 +75,36 @@ def record_episode(path: str | Path, *, policy_path: str | None = None, layout: 
         env.close()
     path = Path(path)
     out_dir(path.parent)
-    frames = ep.frames if path.suffix.lower() == ".gif" else ep.frames[-1:]
     fps = env.metadata["render_fps"] / frame_every
+    if suffix == ".mp4":
+        return _save_mp4(ep.frames, path, fps), ep
+    frames = ep.frames if suffix == ".gif" else ep.frames[-1:]
     return mlb_nav_env.save_frames(frames, path, fps=fps), ep
+
+
+def _save_mp4(frames: list[Any], path: Path, fps: float) -> Path:
+    """Write RGB frames as an H.264 MP4 (sides rounded up to even pixels, which the
+    codec needs)."""
+    import imageio_ffmpeg
+    import numpy as np
+
+    if not frames:
+        raise ValueError("no frames to write")
+    h, w = frames[0].shape[:2]
+    eh, ew = h + h % 2, w + w % 2
+    writer = imageio_ffmpeg.write_frames(str(path), (ew, eh), fps=fps, codec="libx264",
+                                         pix_fmt_out="yuv420p", macro_block_size=1,
+                                         ffmpeg_log_level="error")
+    writer.send(None)  # start the encoder
+    try:
+        for f in frames:
+            f = np.ascontiguousarray(f[..., :3], dtype=np.uint8)
+            if (eh, ew) != (h, w):
+                f = np.pad(f, ((0, eh - h), (0, ew - w), (0, 0)), mode="edge")
+            writer.send(f)
+    finally:
+        writer.close()
+    return path
 
 
 def outcome(ep: Any) -> str:
@@ -78,13 +117,15 @@ def outcome(ep: Any) -> str:
 
 def _add_record(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
-        "record", help="write a GIF of one episode (a trained policy or the scripted one)",
+        "record", help="write a GIF or MP4 of one episode (a trained policy or the scripted one)",
         description=("Drive one episode of MLBWarehouse-v0 (MLBWarehouseDynamic-v0 with "
-                     "--dynamic) and write it as an animated GIF."))
+                     "--dynamic) and write it as an animated GIF or an MP4. A --policy runs "
+                     "in the env it was trained in (its card or _train.json)."))
     who = p.add_mutually_exclusive_group(required=True)
     who.add_argument("--policy", help="an SB3 model (.zip) from mlb-nav train")
     who.add_argument("--scripted", action="store_true", help="the pure-pursuit controller")
-    p.add_argument("--layout", default="thesis")
+    p.add_argument("--layout", default=None,
+                   help="the env's layout (default: thesis, or the --policy's own)")
     p.add_argument("--query", default="long",
                    help="a named query of the layout (long, medium, short; 'none' samples "
                         "a trip with --seed)")
@@ -101,26 +142,39 @@ def _add_record(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--size", type=int_arg(16, MAX_FRAME_SIDE), nargs=2, default=[750, 450],
                    metavar=("W", "H"), help=f"frame size [px], 16..{MAX_FRAME_SIDE} each")
     p.add_argument("--out", default="out")
-    p.add_argument("--name", default="episode.gif", help="file name under --out (.gif or .png)")
+    p.add_argument("--format", choices=("gif", "mp4"), default=None,
+                   help="the video format (default: from --name, else gif)")
+    p.add_argument("--name", default=None,
+                   help="file name under --out (.gif, .mp4 or .png; default episode.<format>)")
     p.set_defaults(func=_cmd_record)
 
 
 def _cmd_record(args: argparse.Namespace) -> int:
-    plain_name(args.name, suffixes=(".gif", ".png"))
+    from .. import DYNAMIC_DEFAULTS
+
+    name = args.name or f"episode.{args.format or 'gif'}"
+    plain_name(name, suffixes=FORMATS)
+    if args.format and args.name and Path(name).suffix.lower() != f".{args.format}":
+        raise ValueError(f"--format {args.format} but --name {name!r} ends in "
+                         f"{Path(name).suffix!r}")
     prepare_out(args.out)
     if args.policy is not None and not Path(args.policy).is_file():
         raise ValueError(f"--policy {args.policy!r}: no such file")
     query = None if args.query.lower() == "none" else args.query
     if args.agents is not None and (not args.dynamic or args.agents < 0):
         raise ValueError(f"--agents needs --dynamic and a number >= 0, got {args.agents}")
-    dyn_kwargs: dict[str, Any] = {"map_knowledge": args.knowledge}
-    if args.agents is not None:
-        dyn_kwargs["dynamic_obstacles"] = args.agents
-    dynamic = {"env_id": DYNAMIC_ENV_ID, "env_kwargs": dyn_kwargs} if args.dynamic else {}
-    path, ep = record_episode(Path(args.out) / args.name, policy_path=args.policy,
-                              layout=args.layout, query=query, seed=args.seed,
+    given: dict[str, Any] = {"layout": args.layout} if args.layout else {}
+    if args.dynamic:
+        given.update({**DYNAMIC_DEFAULTS, "map_knowledge": args.knowledge})
+        if args.agents is not None:
+            given["dynamic_obstacles"] = args.agents
+    kwargs = (resolve_policy_env(args.policy, given, "thesis") if args.policy
+              else {"layout": "thesis", **given})
+    layout = kwargs.pop("layout")
+    path, ep = record_episode(Path(args.out) / name, policy_path=args.policy,
+                              layout=layout, query=query, seed=args.seed,
                               frame_every=args.frame_every, render_size=tuple(args.size),
-                              **dynamic)
+                              env_kwargs=kwargs)
     who = args.policy or "scripted pure pursuit"
     print(f"{who} on {ep.layout}: {outcome(ep)} after {ep.steps} steps "
           f"({ep.steps * 0.1:.1f} s), path {ep.path_length:.1f} m, return {ep.episode_return:.2f}")

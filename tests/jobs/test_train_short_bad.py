@@ -22,8 +22,11 @@ def test_a_run_shorter_than_eval_freq_succeeds_with_an_empty_curve(tmp_path, cap
     assert code == 0
     printed = capsys.readouterr().out
     assert "no evaluation ran" in printed
-    assert sorted(p.name for p in out.iterdir()) == ["ppo.zip", "ppo_curve.png",
-                                                      "ppo_train.json"]
+    # no checkpoint folder (no checkpoint was due) and no evaluations.npz
+    assert sorted(p.name for p in out.iterdir()) == ["monitor", "ppo.zip", "ppo_curve.png",
+                                                      "ppo_last.zip", "ppo_train.json"]
+    assert sorted(p.name for p in (out / "monitor").iterdir()) == ["0.monitor.csv",
+                                                                   "eval.monitor.csv"]
     log = json.loads((out / "ppo_train.json").read_text())
     assert log["timesteps"] == [] and log["success_rate"] == []
     assert (out / "ppo.zip").stat().st_size > 10_000  # the last model, not the stale file

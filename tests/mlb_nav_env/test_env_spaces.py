@@ -83,3 +83,39 @@ def test_waypoints_follow_the_reference_path():
     want = np.stack([np.interp(arc, path.arc, path.points[:, 0]),
                      np.interp(arc, path.arc, path.points[:, 1])], 1)
     np.testing.assert_allclose(world, want, atol=1e-5)
+
+
+def test_flatten_observation_of_the_dict_gives_the_flat_observation_in_order():
+    """FlattenObservation on observation="dict" is the flat Box, value for value (the keys
+    keep the flat order), so a policy trained on the flat env takes it (issue 17)."""
+    import gymnasium as gym
+    from gymnasium.wrappers import FlattenObservation
+
+    flat = gym.make("MLBWarehouse-v0", layout="open")
+    wrapped = FlattenObservation(gym.make("MLBWarehouse-v0", layout="open", observation="dict"))
+    assert list(wrapped.env.observation_space.spaces) == [
+        "waypoints", "lidar", "velocity", "goal", "cross_track"]
+    assert wrapped.observation_space == flat.observation_space
+    a, _ = flat.reset(seed=3)
+    b, _ = wrapped.reset(seed=3)
+    np.testing.assert_array_equal(a, b)
+    for _ in range(5):
+        action = flat.action_space.sample()
+        a, *_ = flat.step(action)
+        b, *_ = wrapped.step(action)
+        np.testing.assert_array_equal(a, b)
+
+
+def test_the_plain_ids_pickle_through_gym_make():
+    """pickle.dumps(gym.make("MLBWarehouse-v0")) (Ray, AsyncVectorEnv) and the copy steps
+    like the original."""
+    import pickle
+
+    import gymnasium as gym
+
+    env = gym.make("MLBWarehouse-v0")
+    copy = pickle.loads(pickle.dumps(env))
+    a, _ = env.reset(seed=5)
+    b, _ = copy.reset(seed=5)
+    np.testing.assert_array_equal(a, b)
+    assert copy.spec.id == "MLBWarehouse-v0"
