@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing as mp
 import os
 import time
 from dataclasses import asdict, dataclass, field
@@ -34,6 +33,7 @@ import numpy as np
 from tqdm import tqdm
 
 from benchmarks._report import check, markdown
+from mlb_nav_env.jobs._backends import BACKENDS, run_tasks
 from mlb_nav_env.navigation import RECOVERIES
 
 AGENTS = (0, 5, 10, 20)
@@ -142,19 +142,31 @@ def run_task(task: tuple) -> Cell:
     return out
 
 
+def _run_indexed(item: tuple[int, tuple]) -> tuple[int, Cell]:
+    """``(i, run_task(task))`` for ``item = (i, task)``: the results keep their place."""
+    return item[0], run_task(item[1])
+
+
 def run(agents: tuple[int, ...], knowledge: tuple[str, ...], settings: tuple[str, ...],
-        episodes: int, env_kw: dict[str, Any], workers: int, seed: int = 0) -> list[Cell]:
+        episodes: int, env_kw: dict[str, Any], workers: int, seed: int = 0,
+        backend: str = "local", address: str | None = None) -> list[Cell]:
     """Every (agents, knowledge, setting) over the ``episodes`` seeds ``seed``,
-    ``seed + 1``, ..., in ``workers`` processes."""
+    ``seed + 1``, ..., in ``workers`` processes (``backend="local"``) or as Ray tasks
+    (``backend="ray"``, on the cluster at ``address`` or a local Ray with ``workers``
+    CPUs). The cells are the same either way but for the replanning times (wall clock)."""
     tasks = [(a, k, s, seed + first, min(_CHUNK, episodes - first), env_kw)
              for a in agents for k in knowledge for s in settings
              for first in range(0, episodes, _CHUNK)]
     cells = {(a, k, s): Cell(a, k, s) for a in agents for k in knowledge for s in settings}
-    ctx = mp.get_context("spawn")
-    with ctx.Pool(workers) as pool:
-        for part in tqdm(pool.imap_unordered(run_task, tasks), total=len(tasks),
-                         desc="episode batches", unit="batch"):
-            cells[(part.agents, part.knowledge, part.setting)].add(part)
+    parts: list[tuple[int, Cell]] = []
+    for part in tqdm(run_tasks(_run_indexed, list(enumerate(tasks)), backend=backend,
+                               workers=workers, address=address), total=len(tasks),
+                     desc="episode batches", unit="batch"):
+        parts.append(part)
+    # Added in task order, whatever order they arrived in: the pooled lists are the same
+    # on every backend and every run.
+    for _, part in sorted(parts, key=lambda p: p[0]):
+        cells[(part.agents, part.knowledge, part.setting)].add(part)
     return [cells[(a, k, s)] for a in agents for k in knowledge for s in settings]
 
 
@@ -240,6 +252,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--layout", default="random", help="layout name (default: random pool)")
     ap.add_argument("--resolution", type=float, default=0.1, help="[m/cell]")
     ap.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1))
+    ap.add_argument("--backend", choices=BACKENDS, default="local",
+                    help="local: --workers spawn processes; ray: one Ray task per batch of "
+                         f"{_CHUNK} episodes (default: local)")
+    ap.add_argument("--address", default=None,
+                    help="with --backend ray: the cluster (e.g. auto); default: RAY_ADDRESS, "
+                         "else a local Ray with --workers CPUs")
     ap.add_argument("--out", default=None, help="write the cells as JSON here")
     ap.add_argument("--quick", action="store_true", help="4 episodes, 10 agents, static_only")
     ap.add_argument("--report", default=None,
@@ -257,11 +275,12 @@ def main(argv: list[str] | None = None) -> int:
     env_kw = {"layout": args.layout, "resolution": args.resolution}
     t0 = time.perf_counter()
     cells = run(tuple(args.agents), tuple(args.knowledge), tuple(args.settings),
-                args.episodes, env_kw, args.workers, args.seed)
+                args.episodes, env_kw, args.workers, args.seed, args.backend, args.address)
     wall = time.perf_counter() - t0
     print(f"MLBWarehouseDynamic-v0, layout {args.layout!r} at {args.resolution} m/cell, "
           f"{args.episodes} episodes per row (seeds {args.seed}.."
-          f"{args.seed + args.episodes - 1}), {wall:.0f} s\n")
+          f"{args.seed + args.episodes - 1}), {wall:.0f} s on {args.backend} "
+          f"({args.workers} workers)\n")
     print_tables(cells)
     if args.out:
         path = Path(args.out)

@@ -169,9 +169,14 @@ def _run(q: BenchQuery, planner: str, model: Any, landmarks: Any) -> Any:
     return planners.plan(q.costmap, q.start, q.goal, planner, cost_model=model)
 
 
-def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = False
-          ) -> BenchReport:
+def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = False,
+          backend: str = "local", address: str | None = None) -> BenchReport:
     """Time every planner of :data:`BENCH_PLANNERS` on every query.
+
+    ``backend="ray"`` times the maps as Ray tasks (one per map, at ``address`` or on a
+    local Ray): the paths, costs and expansions are the same as here; the times are those
+    of the node each map ran on (on one shared machine, maps timed side by side slow each
+    other down: use it on a cluster).
 
     Examples
     --------
@@ -190,10 +195,41 @@ def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = F
     bar = tqdm(total=len(queries) * len(BENCH_PLANNERS), desc="bench", unit="run",
                disable=not progress, leave=False)
     try:
-        rows = _bench_rows(queries, repeats, model, bar, landmark_seconds)
+        if backend == "local":
+            rows = _bench_rows(queries, repeats, model, bar, landmark_seconds)
+        else:
+            rows = _bench_remote(queries, repeats, bar, landmark_seconds, backend, address)
     finally:
         bar.close()
     return BenchReport(tuple(rows), landmark_seconds, repeats)
+
+
+def _bench_map(task: tuple[list[BenchQuery], int]) -> tuple[list[BenchRow], dict[str, float]]:
+    """The rows and landmark time of one map's queries (a task of a remote backend)."""
+    import planners
+
+    seconds: dict[str, float] = {}
+    rows = _bench_rows(task[0], task[1], planners.CostModel.thesis(), None, seconds)
+    return rows, seconds
+
+
+def _bench_remote(queries: Sequence[BenchQuery], repeats: int, bar: Any,
+                  landmark_seconds: dict[str, float], backend: str, address: str | None
+                  ) -> list[BenchRow]:
+    from ._backends import run_tasks
+
+    groups: dict[int, list[BenchQuery]] = {}
+    for q in queries:
+        groups.setdefault(id(q.costmap), []).append(q)
+    order = {(q.map, q.name): i for i, q in enumerate(queries)}
+    rows: list[BenchRow] = []
+    for part, seconds in run_tasks(_bench_map, [(g, repeats) for g in groups.values()],
+                                   backend=backend, workers=len(groups), address=address):
+        rows += part
+        landmark_seconds.update(seconds)
+        bar.update(len(part))
+    rows.sort(key=lambda r: order[(r.query.map, r.query.name)])  # stable: planner order kept
+    return rows
 
 
 def _bench_rows(queries: Sequence[BenchQuery], repeats: int, model: Any, bar: Any,
@@ -235,11 +271,13 @@ def _bench_rows(queries: Sequence[BenchQuery], repeats: int, model: Any, bar: An
             per_query.append(BenchRow(q, p, t, r.expansions, r.cost, r.length, r.max_cost,
                                       abs(r.cost - optimum) / optimum,
                                       thesis[p] / t if p in thesis else math.nan, r))
-            bar.update(1)
+            if bar is not None:
+                bar.update(1)
         rows += per_query
         rows.append(BenchRow(q, "scipy", float(np.median(ts)), int(np.isfinite(d).sum()),
                              optimum, math.nan, -1, 0.0, math.nan))
-        bar.update(1)
+        if bar is not None:
+            bar.update(1)
     return rows
 
 
@@ -361,6 +399,9 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
                    help="[m/cell] of the layouts")
     p.add_argument("--inflation-radius", type=int_arg(0, 1000), default=5,
                    help="[cells] (default 5)")
+    from ._backends import add_backend_args
+
+    add_backend_args(p)
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_bench)
 
@@ -374,7 +415,8 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                             start=args.start, goal=args.goal)
     if not queries:
         raise ValueError("nothing to run: give --layouts or --map")
-    report = bench(queries, repeats=args.repeats, progress=True)
+    report = bench(queries, repeats=args.repeats, progress=True, backend=args.backend,
+                   address=args.address)
     text = markdown_report(report)
     print(text)
     from ._common import out_dir
