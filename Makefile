@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 PIP    := $(PY) -m pip
 
-.PHONY: demo test install install-test install-rl bench clean
+.PHONY: demo test install install-test install-rl install-rllib test-rllib bench clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -31,9 +31,30 @@ demo: install
 test: install-test
 	$(PY) -m ruff check .
 	$(PY) -m pytest -n 2 -q
+	$(MAKE) test-rllib
+
+# RLlib pins its own gymnasium (1.2.2 for Ray 2.60), so its tests run in a venv of their
+# own: the RLlib example, and the env's checker, space and registration tests on that
+# gymnasium. The main suite above (newest gymnasium, Ray core) skips tests/rllib.
+RLLIB_VENV := .venv-rllib
+RLLIB_PY   := $(RLLIB_VENV)/bin/python
+RLLIB_TESTS := tests/rllib tests/mlb_nav_env/test_env_checkers.py \
+	tests/mlb_nav_env/test_env_spaces.py tests/mlb_nav_env/test_env_registration.py
+
+$(RLLIB_PY):
+	$(PYTHON) -m venv $(RLLIB_VENV)
+	$(RLLIB_PY) -m pip install --quiet --upgrade pip
+
+install-rllib: $(RLLIB_PY)
+	$(RLLIB_PY) -m pip install --quiet $(TORCH)
+	$(RLLIB_PY) -m pip install --quiet -e ".[rllib]" "pytest>=8" "hypothesis>=6.100" \
+		"stable-baselines3>=2.3"
+
+test-rllib: install-rllib
+	RAY_AUTH_MODE=disabled $(RLLIB_PY) -m pytest -q -p no:cacheprovider $(RLLIB_TESTS)
 
 bench: install
 	$(PY) -m benchmarks.planners
 
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(RLLIB_VENV) build *.egg-info .pytest_cache .ruff_cache

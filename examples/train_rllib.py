@@ -25,6 +25,8 @@ def build_config(args: argparse.Namespace):
     from mlb_nav_env.rllib import SuccessMetrics  # registers the plain ids on import
 
     env_config = {"layout": args.layout}
+    if args.max_episode_steps is not None:
+        env_config["max_episode_steps"] = args.max_episode_steps
     return (
         PPOConfig()
         .environment(args.env, env_config=env_config)
@@ -48,6 +50,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--env", default="MLBWarehouse-v0",
                     choices=["MLBWarehouse-v0", "MLBWarehouseDynamic-v0"])
     ap.add_argument("--layout", default="random")
+    ap.add_argument("--max-episode-steps", type=int, default=None,
+                    help="the time limit [steps] (default: the env's 2000)")
     ap.add_argument("--iterations", type=int, default=10)
     ap.add_argument("--num-env-runners", type=int, default=1)
     ap.add_argument("--num-envs-per-env-runner", type=int, default=1)
