@@ -24,7 +24,8 @@ def first_run(tmp_path_factory):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         code = main(["train", "--timesteps", "256", "--eval-freq", "128", "--layout", "open",
-                     "--env-arg", "max_episode_steps=40", *TINY, "--out", str(out)])
+                     "--env-arg", "max_episode_steps=40", "--tensorboard", *TINY,
+                     "--out", str(out)])
     assert code == 0
     return out, [str(w.message) for w in caught]
 
@@ -34,6 +35,7 @@ def test_a_run_keeps_best_last_checkpoints_monitors_and_no_duplicate_warning(fir
     assert not [m for m in messages if "not of the same type" in m]
     for name in ("ppo.zip", "ppo_last.zip", "evaluations.npz", "ppo_train.json"):
         assert (out / name).is_file(), name
+    assert list((out / "tb").rglob("events.out.tfevents.*"))  # --tensorboard wrote its log
     assert sorted(p.name for p in (out / "ppo_checkpoints").iterdir()) == [
         "ppo_128_steps.zip", "ppo_256_steps.zip"]
     assert load_policy(out / "ppo_last.zip").model.num_timesteps == 256
