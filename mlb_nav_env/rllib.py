@@ -24,8 +24,14 @@ from __future__ import annotations
 
 from typing import Any
 
-from ray.rllib.callbacks.callbacks import RLlibCallback
-from ray.tune.registry import register_env
+try:  # RLlib is an optional extra with its own gymnasium pin (see docs/ray.md)
+    from ray.rllib.callbacks.callbacks import RLlibCallback
+    from ray.tune.registry import register_env
+except ImportError as e:  # the module still imports (docs, doctests); its API says why not
+    _MISSING: ImportError | None = e
+    RLlibCallback = object  # type: ignore[assignment,misc]
+else:
+    _MISSING = None
 
 __all__ = ["ENV_IDS", "SuccessMetrics", "make_env", "register"]
 
@@ -52,14 +58,26 @@ class _Creator:
         return make_env(self.env_id, env_config)
 
 
+def _require_rllib() -> None:
+    if _MISSING is not None:
+        raise ImportError(f"mlb_nav_env.rllib needs Ray with RLlib ({_MISSING}): pip install "
+                          "'mlb-nav-env[rllib]' in a venv of its own (make install-rllib)")
+
+
 def register() -> None:
-    """Register :data:`ENV_IDS` with Ray Tune's env registry (done on import)."""
+    """Register :data:`ENV_IDS` with Ray Tune's env registry (done on import when RLlib is
+    installed)."""
+    _require_rllib()
     for env_id in ENV_IDS:
         register_env(env_id, _Creator(env_id))
 
 
 class SuccessMetrics(RLlibCallback):
     """Log each finished episode's ``is_success`` and ``collision`` (from its last info)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        _require_rllib()
+        super().__init__(*args, **kwargs)
 
     def on_episode_end(self, *, episode: Any, metrics_logger: Any = None,
                        **kwargs: Any) -> None:
@@ -71,4 +89,5 @@ class SuccessMetrics(RLlibCallback):
                                      window=100)
 
 
-register()
+if _MISSING is None:
+    register()
