@@ -27,6 +27,8 @@ __all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners"]
 #: Default first seed: away from the training workers' seeds (0..n_envs-1) and the
 #: checkpoint-selection seeds of ``mlb-nav train``.
 DEFAULT_SEED = 1000
+#: Where ``mlb-nav eval`` writes the records as they arrive (``--resume`` reads it).
+PARTIAL = "eval.partial.jsonl"
 
 
 @dataclass(frozen=True)
@@ -228,7 +230,8 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
                       policy: str | None = None, scripted: bool = True,
                       env_kwargs: dict[str, Any] | None = None,
                       progress: bool = False, backend: str = "local",
-                      address: str | None = None) -> EvalReport:
+                      address: str | None = None, partial: str | Path | None = None,
+                      resume: bool = False) -> EvalReport:
     """Run ``episodes`` seeded episodes (seeds ``seed .. seed + episodes - 1``) per agent.
 
     Agents: the scripted controller with each of ``planners`` (when ``scripted``), and the
@@ -238,6 +241,10 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     ``python -`` or an interactive session). ``backend="ray"`` runs the same batches as
     Ray tasks (on the cluster at ``address``, or a local Ray with ``workers`` CPUs); the
     records are the same, seed by seed (only the planning times are wall clock).
+
+    With ``partial``, every record is appended to that JSON-lines file as its batch
+    arrives (after a header line with the agents and env arguments); with ``resume``
+    too, the episodes already in it (same header) are taken from it and not run again.
 
     Examples
     --------
@@ -269,24 +276,86 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     if not agents:
         raise ValueError("nothing to evaluate: scripted is off and no policy is given")
     seeds = list(range(seed, seed + episodes))
+    header = {"agents": [list(a) for a in agents], "env_kwargs": kwargs}
+    done = _read_partial(Path(partial), header) if partial is not None and resume else {}
+    done = {k: r for k, r in done.items() if k[1] in set(seeds)}
     chunk = max(1, math.ceil(episodes / (2 * workers)))
-    tasks = [_Task(a, p, pol, tuple(seeds[i:i + chunk]), kwargs)
-             for a, p, pol in agents for i in range(0, episodes, chunk)]
+    tasks = []
+    for a, p, pol in agents:
+        todo = [s for s in seeds if (a, s) not in done]
+        tasks += [_Task(a, p, pol, tuple(todo[i:i + chunk]), kwargs)
+                  for i in range(0, len(todo), chunk)]
     from tqdm import tqdm
 
-    bar = tqdm(total=len(agents) * episodes, desc="episodes", unit="ep",
+    bar = tqdm(total=len(agents) * episodes, initial=len(done), desc="episodes", unit="ep",
                disable=not progress, leave=False)
-    results: list[EpisodeRecord] = []
+    results: list[EpisodeRecord] = list(done.values())
+    log = _open_partial(Path(partial), header, list(done.values())) if partial else None
     try:
         for part in run_tasks(_run_task, tasks, backend=backend, workers=workers,
                               address=address):
             results += part
             bar.update(len(part))
+            if log is not None:
+                _write_records(log, part)
     finally:
         bar.close()
+        if log is not None:
+            log.close()
     order = {a: i for i, (a, _, _) in enumerate(agents)}
     results.sort(key=lambda r: (order[r.agent], r.seed))
     return EvalReport(tuple(results), tuple(a for a, _, _ in agents))
+
+
+def _record_json(r: EpisodeRecord) -> str:
+    import json
+
+    return json.dumps(asdict(r))
+
+
+def _write_records(f: Any, records: list[EpisodeRecord]) -> None:
+    f.write("".join(_record_json(r) + "\n" for r in records))
+    f.flush()
+
+
+def _read_partial(path: Path, header: dict[str, Any]) -> dict[tuple[str, int], EpisodeRecord]:
+    """The records of a partial results file written for ``header`` (else ValueError); a
+    cut last line (the run was killed while writing it) is dropped."""
+    import json
+
+    if not path.is_file():
+        return {}
+    lines = path.read_text().splitlines()
+    if not lines:
+        return {}
+    try:
+        theirs = json.loads(lines[0]).get("header")
+    except ValueError:
+        theirs = None
+    if json.dumps(theirs, sort_keys=True) != json.dumps(
+            json.loads(json.dumps(header)), sort_keys=True):
+        raise ValueError(f"--resume: {path.name} was written for other agents or env "
+                         f"arguments ({lines[0][:200]}); delete it or run without --resume")
+    out = {}
+    for line in lines[1:]:
+        try:
+            d = json.loads(line)
+        except ValueError:
+            continue  # a line cut by the interruption
+        d["replan_times"] = tuple(d.get("replan_times", ()))
+        r = EpisodeRecord(**d)
+        out[(r.agent, r.seed)] = r
+    return out
+
+
+def _open_partial(path: Path, header: dict[str, Any], kept: list[EpisodeRecord]) -> Any:
+    """The partial results file, started afresh with the header and the records kept."""
+    import json
+
+    f = path.open("w")
+    f.write(json.dumps({"header": header}) + "\n")
+    _write_records(f, kept)
+    return f
 
 
 def markdown_table(report: EvalReport) -> str:
@@ -382,6 +451,10 @@ def _add_eval(sub: argparse._SubParsersAction) -> None:
                          "map_knowledge=partial (planners may then include dstar_lite)"))
     p.add_argument("--workers", type=int_arg(1, 1024), default=os.cpu_count() or 1)
     add_backend_args(p)
+    p.add_argument("--resume", action="store_true",
+                   help=f"take the episodes already in <out>/{PARTIAL} (written as the "
+                        "episodes arrive; an interrupted run leaves it) instead of running "
+                        "them again")
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_eval)
 
@@ -402,12 +475,14 @@ def _cmd_eval(args: argparse.Namespace) -> int:
                                workers=args.workers, policy=args.policy,
                                scripted=args.policy is None or args.with_scripted,
                                env_kwargs=env_kwargs, progress=True,
-                               backend=args.backend, address=args.address)
+                               backend=args.backend, address=args.address,
+                               partial=Path(args.out) / PARTIAL, resume=args.resume)
     print(markdown_table(report))
     last = args.seed + args.episodes - 1
     print(f"\n{args.episodes} episodes per agent on {env_kwargs['layout']!r}, "
           f"seeds {args.seed}..{last}")
     for path in save_outputs(report, args.out):
         print(f"wrote {path}")
+    (Path(args.out) / PARTIAL).unlink(missing_ok=True)  # all in eval.csv now
     return 0
 
