@@ -297,6 +297,9 @@ def train(cfg: TrainConfig, out: str | Path, *, name: str | None = None,
         raise ValueError(f"checkpoint_freq must be an integer >= 1, got {checkpoint_freq!r}")
     if tensorboard:
         require("tensorboard", "--tensorboard")
+    if resume is not None and cfg.hyper:
+        raise ValueError("--hyper does not apply with --resume: the resumed model keeps its "
+                         "hyperparameters")
     prior = _Prior.read(resume, cfg) if resume is not None else None
     if prior is not None and prior.normalization is not None and not cfg.normalize:
         cfg = dataclasses.replace(cfg, normalize=True)  # the resumed model's statistics

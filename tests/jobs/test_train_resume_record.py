@@ -54,7 +54,8 @@ def test_resume_continues_the_count_and_the_curve(first_run, tmp_path, capsys):
     out, _ = first_run
     res = tmp_path / "resumed"
     # no --layout: the resumed run's env (layout open) comes from ppo_train.json
-    code = main(["train", "--timesteps", "512", "--eval-freq", "128", *TINY,
+    code = main(["train", "--timesteps", "512", "--eval-freq", "128", "--n-envs", "2",
+                 "--eval-episodes", "1", "--no-progress",
                  "--resume", str(out / "ppo_checkpoints" / "ppo_256_steps.zip"),
                  "--out", str(res)])
     assert code == 0
@@ -75,12 +76,15 @@ def test_resume_continues_the_count_and_the_curve(first_run, tmp_path, capsys):
 def test_resume_refuses_a_finished_count_and_a_missing_file(first_run, tmp_path, capsys):
     out, _ = first_run
     with pytest.raises(SystemExit):
-        main(["train", "--timesteps", "200", *TINY, "--resume", str(out / "ppo_last.zip"),
+        main(["train", "--timesteps", "200", "--resume", str(out / "ppo_last.zip"),
               "--out", str(tmp_path)])
     assert "is not above the 256 steps" in capsys.readouterr().err
     with pytest.raises(SystemExit):
-        main(["train", *TINY, "--resume", str(tmp_path / "nope.zip"), "--out", str(tmp_path)])
+        main(["train", "--resume", str(tmp_path / "nope.zip"), "--out", str(tmp_path)])
     assert "no such file" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["train", *TINY, "--resume", str(out / "ppo_last.zip"), "--out", str(tmp_path)])
+    assert "--hyper does not apply with --resume" in capsys.readouterr().err
 
 
 def test_dynamic_policy_evaluates_in_its_own_env_and_a_mismatch_names_both_shapes(
