@@ -8,7 +8,8 @@ Run it in the RLlib venv (``make test-rllib`` builds it; RLlib pins its own gymn
 Same settings everywhere: 2048 env steps per update, minibatches of 256, 10 epochs,
 128 x 128 tanh MLPs for the policy and the value function, one torch thread per process,
 layout ``random``. SB3 runs 1 env in process (``DummyVecEnv``, like RLlib's 0 runners) and
-2 envs in ``SubprocVecEnv`` workers (like 2 runners). The figure is env steps per second
+2 envs in ``SubprocVecEnv`` workers (like 2 runners); RLlib also runs 1 runner with 4
+envs (its forward passes batched over them). The figure is env steps per second
 of whole PPO iterations (sampling and learning), over ``--iterations`` iterations after
 one warm-up iteration (JIT compilation, scene caches, process start-up).
 """
@@ -24,14 +25,14 @@ from benchmarks._report import markdown
 BATCH, MINIBATCH, EPOCHS, NET = 2048, 256, 10, [128, 128]
 
 
-def rllib_rate(runners: int, iterations: int, layout: str) -> float:
+def rllib_rate(runners: int, iterations: int, layout: str, envs: int = 1) -> float:
     from ray.rllib.algorithms.ppo import PPOConfig
 
     from mlb_nav_env.rllib import SuccessMetrics
 
     cfg = (PPOConfig().environment("MLBWarehouse-v0", env_config={"layout": layout})
            .framework("torch")
-           .env_runners(num_env_runners=runners, num_envs_per_env_runner=1,
+           .env_runners(num_env_runners=runners, num_envs_per_env_runner=envs,
                         rollout_fragment_length="auto")
            .learners(num_learners=0)
            .training(train_batch_size_per_learner=BATCH, minibatch_size=MINIBATCH,
@@ -85,9 +86,9 @@ def main(argv: list[str] | None = None) -> int:
              runtime_env={"env_vars": {"OMP_NUM_THREADS": "1"}})
     rows = []
     try:
-        for runners in (0, 1, 2):
-            rate = rllib_rate(runners, args.iterations, args.layout)
-            rows.append([f"RLlib PPO, {runners} env runner(s)", f"{rate:,.0f}"])
+        for runners, envs in ((0, 1), (1, 1), (2, 1), (1, 4)):
+            rate = rllib_rate(runners, args.iterations, args.layout, envs)
+            rows.append([f"RLlib PPO, {runners} env runner(s) x {envs} env(s)", f"{rate:,.0f}"])
             print(rows[-1], flush=True)
     finally:
         ray.shutdown()
