@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from ._backends import add_backend_args, run_tasks
 from ._common import ENV_ID, int_arg, parse_kv
 
 __all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners"]
@@ -26,6 +27,8 @@ __all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners"]
 #: Default first seed: away from the training workers' seeds (0..n_envs-1) and the
 #: checkpoint-selection seeds of ``mlb-nav train``.
 DEFAULT_SEED = 1000
+#: Where ``mlb-nav eval`` writes the records as they arrive (``--resume`` reads it).
+PARTIAL = "eval.partial.jsonl"
 
 
 @dataclass(frozen=True)
@@ -226,14 +229,22 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
                       seed: int = DEFAULT_SEED, workers: int = 1,
                       policy: str | None = None, scripted: bool = True,
                       env_kwargs: dict[str, Any] | None = None,
-                      progress: bool = False) -> EvalReport:
+                      progress: bool = False, backend: str = "local",
+                      address: str | None = None, partial: str | Path | None = None,
+                      resume: bool = False) -> EvalReport:
     """Run ``episodes`` seeded episodes (seeds ``seed .. seed + episodes - 1``) per agent.
 
     Agents: the scripted controller with each of ``planners`` (when ``scripted``), and the
     SB3 ``policy`` (on the first planner's reference paths) when given. With
     ``workers > 1`` the episodes run in ``spawn`` worker processes, which re-import the
     main module: call it from a file under ``if __name__ == "__main__":`` (not from
-    ``python -`` or an interactive session).
+    ``python -`` or an interactive session). ``backend="ray"`` runs the same batches as
+    Ray tasks (on the cluster at ``address``, or a local Ray with ``workers`` CPUs); the
+    records are the same, seed by seed (only the planning times are wall clock).
+
+    With ``partial``, every record is appended to that JSON-lines file as its batch
+    arrives (after a header line with the agents and env arguments); with ``resume``
+    too, the episodes already in it (same header) are taken from it and not run again.
 
     Examples
     --------
@@ -265,31 +276,86 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     if not agents:
         raise ValueError("nothing to evaluate: scripted is off and no policy is given")
     seeds = list(range(seed, seed + episodes))
+    header = {"agents": [list(a) for a in agents], "env_kwargs": kwargs}
+    done = _read_partial(Path(partial), header) if partial is not None and resume else {}
+    done = {k: r for k, r in done.items() if k[1] in set(seeds)}
     chunk = max(1, math.ceil(episodes / (2 * workers)))
-    tasks = [_Task(a, p, pol, tuple(seeds[i:i + chunk]), kwargs)
-             for a, p, pol in agents for i in range(0, episodes, chunk)]
+    tasks = []
+    for a, p, pol in agents:
+        todo = [s for s in seeds if (a, s) not in done]
+        tasks += [_Task(a, p, pol, tuple(todo[i:i + chunk]), kwargs)
+                  for i in range(0, len(todo), chunk)]
     from tqdm import tqdm
 
-    bar = tqdm(total=len(agents) * episodes, desc="episodes", unit="ep",
+    bar = tqdm(total=len(agents) * episodes, initial=len(done), desc="episodes", unit="ep",
                disable=not progress, leave=False)
-    results: list[EpisodeRecord] = []
+    results: list[EpisodeRecord] = list(done.values())
+    log = _open_partial(Path(partial), header, list(done.values())) if partial else None
     try:
-        if workers == 1:
-            for t in tasks:
-                results += _run_task(t)
-                bar.update(len(t.seeds))
-        else:
-            import multiprocessing as mp
-
-            with mp.get_context("spawn").Pool(min(workers, len(tasks))) as pool:
-                for part in pool.imap_unordered(_run_task, tasks):
-                    results += part
-                    bar.update(len(part))
+        for part in run_tasks(_run_task, tasks, backend=backend, workers=workers,
+                              address=address):
+            results += part
+            bar.update(len(part))
+            if log is not None:
+                _write_records(log, part)
     finally:
         bar.close()
+        if log is not None:
+            log.close()
     order = {a: i for i, (a, _, _) in enumerate(agents)}
     results.sort(key=lambda r: (order[r.agent], r.seed))
     return EvalReport(tuple(results), tuple(a for a, _, _ in agents))
+
+
+def _record_json(r: EpisodeRecord) -> str:
+    import json
+
+    return json.dumps(asdict(r))
+
+
+def _write_records(f: Any, records: list[EpisodeRecord]) -> None:
+    f.write("".join(_record_json(r) + "\n" for r in records))
+    f.flush()
+
+
+def _read_partial(path: Path, header: dict[str, Any]) -> dict[tuple[str, int], EpisodeRecord]:
+    """The records of a partial results file written for ``header`` (else ValueError); a
+    cut last line (the run was killed while writing it) is dropped."""
+    import json
+
+    if not path.is_file():
+        return {}
+    lines = path.read_text().splitlines()
+    if not lines:
+        return {}
+    try:
+        theirs = json.loads(lines[0]).get("header")
+    except ValueError:
+        theirs = None
+    if json.dumps(theirs, sort_keys=True) != json.dumps(
+            json.loads(json.dumps(header)), sort_keys=True):
+        raise ValueError(f"--resume: {path.name} was written for other agents or env "
+                         f"arguments ({lines[0][:200]}); delete it or run without --resume")
+    out = {}
+    for line in lines[1:]:
+        try:
+            d = json.loads(line)
+        except ValueError:
+            continue  # a line cut by the interruption
+        d["replan_times"] = tuple(d.get("replan_times", ()))
+        r = EpisodeRecord(**d)
+        out[(r.agent, r.seed)] = r
+    return out
+
+
+def _open_partial(path: Path, header: dict[str, Any], kept: list[EpisodeRecord]) -> Any:
+    """The partial results file, started afresh with the header and the records kept."""
+    import json
+
+    f = path.open("w")
+    f.write(json.dumps({"header": header}) + "\n")
+    _write_records(f, kept)
+    return f
 
 
 def markdown_table(report: EvalReport) -> str:
@@ -371,9 +437,12 @@ def _add_eval(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--episodes", type=int_arg(1), default=50)
     p.add_argument("--seed", type=int_arg(0), default=DEFAULT_SEED,
                    help=f"seed of the first episode (default {DEFAULT_SEED})")
-    p.add_argument("--layout", default="random")
+    p.add_argument("--layout", default=None,
+                   help="the env's layout (default: random, or the --policy's own)")
     p.add_argument("--policy", default=None,
-                   help="an SB3 model (.zip) to evaluate instead, on the first planner's paths")
+                   help=("an SB3 model (.zip) to evaluate instead, on the first planner's "
+                         "paths, in the env it was trained in (read from its card or "
+                         "_train.json; --layout and --env-arg override)"))
     p.add_argument("--with-scripted", action="store_true",
                    help="with --policy, also run the scripted controller on the same episodes")
     p.add_argument("--env-arg", action="append", default=[], metavar="NAME=VALUE",
@@ -381,27 +450,39 @@ def _add_eval(sub: argparse._SubParsersAction) -> None:
                          "dynamic env: dynamic_obstacles=10 pallets=4 replanning=true "
                          "map_knowledge=partial (planners may then include dstar_lite)"))
     p.add_argument("--workers", type=int_arg(1, 1024), default=os.cpu_count() or 1)
+    add_backend_args(p)
+    p.add_argument("--resume", action="store_true",
+                   help=f"take the episodes already in <out>/{PARTIAL} (written as the "
+                        "episodes arrive; an interrupted run leaves it) instead of running "
+                        "them again")
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_eval)
 
 
 def _cmd_eval(args: argparse.Namespace) -> int:
-    from ._common import check_env_kwargs, prepare_out
+    from ._common import check_env_kwargs, prepare_out, resolve_policy_env
 
-    env_kwargs = {"layout": args.layout, **parse_kv(args.env_arg)}
+    env_kwargs = {**({"layout": args.layout} if args.layout else {}),
+                  **parse_kv(args.env_arg)}
     prepare_out(args.out)  # before any episode runs
-    check_env_kwargs(env_kwargs)
     if args.policy is not None and not Path(args.policy).is_file():
         raise ValueError(f"--policy {args.policy!r}: no such file")
+    check_env_kwargs({"layout": "random", **env_kwargs})
+    if args.policy is not None:
+        env_kwargs = resolve_policy_env(args.policy, env_kwargs, "random")
+    env_kwargs.setdefault("layout", "random")
     report = evaluate_planners(args.planners, episodes=args.episodes, seed=args.seed,
                                workers=args.workers, policy=args.policy,
                                scripted=args.policy is None or args.with_scripted,
-                               env_kwargs=env_kwargs, progress=True)
+                               env_kwargs=env_kwargs, progress=True,
+                               backend=args.backend, address=args.address,
+                               partial=Path(args.out) / PARTIAL, resume=args.resume)
     print(markdown_table(report))
     last = args.seed + args.episodes - 1
     print(f"\n{args.episodes} episodes per agent on {env_kwargs['layout']!r}, "
           f"seeds {args.seed}..{last}")
     for path in save_outputs(report, args.out):
         print(f"wrote {path}")
+    (Path(args.out) / PARTIAL).unlink(missing_ok=True)  # all in eval.csv now
     return 0
 
