@@ -19,7 +19,7 @@ import gymnasium as gym
 import numpy as np
 
 import mlb_nav_env
-from mlb_nav_env.navigation import NAV_PLANNERS
+import planners
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -27,7 +27,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--layout", default="thesis")
     p.add_argument("--agents", type=int, default=10)
     p.add_argument("--knowledge", default="partial", choices=("full", "static_only", "partial"))
-    p.add_argument("--planner", default="mlb_astar", choices=NAV_PLANNERS)
+    p.add_argument("--planner", default="mlb_astar", choices=planners.planner_names())
     p.add_argument("--no-replanning", action="store_true")
     p.add_argument("--episodes", type=int, default=5)
     p.add_argument("--snapshot", help="save a frame of the first episode to this PNG")

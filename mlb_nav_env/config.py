@@ -14,7 +14,7 @@ import numpy as np
 import planners
 import warehouses
 
-__all__ = ["MAP_KNOWLEDGE", "EnvConfig", "ObservationMode"]
+__all__ = ["MAP_KNOWLEDGE", "EnvConfig", "MapKnowledge", "ObservationMode"]
 
 
 class ObservationMode(str, Enum):
@@ -22,6 +22,14 @@ class ObservationMode(str, Enum):
 
     FLAT = "flat"
     DICT = "dict"
+
+
+class MapKnowledge(str, Enum):
+    """What the robot's planner knows of the map (a ``str`` enum: the plain strings work)."""
+
+    FULL = "full"  # the whole map, the pallets and the moving agents
+    STATIC_ONLY = "static_only"  # the static map and the pallets, not the agents
+    PARTIAL = "partial"  # neither object areas nor pallets nor agents, until the lidar sees them
 
 
 def _number(name: str, v: Any, *, low: float | None = None, strict: bool = False) -> float:
@@ -53,10 +61,8 @@ _NON_NEGATIVE = (
     "progress_reward", "cross_track_penalty", "time_penalty", "goal_reward", "collision_penalty",
     "replan_period", "obstacle_margin", "mark_persistence", "recovery_timeout",
 )
-#: Values of ``map_knowledge``.
-MAP_KNOWLEDGE = ("full", "static_only", "partial")
-#: Planners that need the navigation stack (they keep state over a changing map).
-INCREMENTAL_PLANNERS = ("dstar_lite",)
+#: Values of ``map_knowledge`` (of :class:`MapKnowledge`).
+MAP_KNOWLEDGE = tuple(k.value for k in MapKnowledge)
 
 
 @dataclass(frozen=True)
@@ -81,7 +87,7 @@ class EnvConfig:
     inflation_radius: float = 0.75  # [m] graded (thesis) band around obstacles
     path_margin: float | None = None  # [m] inscribed band = robot_radius + path_margin;
     #                                   None: 2 * resolution
-    planner: str = "mlb_astar"  # any name of planners.PLANNERS
+    planner: str = "mlb_astar"  # a registered planner's name (planners.planner_names())
     smoothing_threshold: float = 0.0  # theta of the planner's line-of-sight smoothing
     min_goal_distance: float = 5.0  # [m] straight-line start-goal distance
     # The robot (a unicycle disc).
@@ -110,7 +116,7 @@ class EnvConfig:
     # Dynamic, partially known warehouses (all off by default; MLBWarehouseDynamic-v0).
     dynamic_obstacles: int = 0  # [agents] moving people and forklifts
     pallets: int = 0  # pallets placed at reset, half of them on the robot's planned path
-    map_knowledge: str = "full"  # "full" | "static_only" | "partial"
+    map_knowledge: MapKnowledge | str = MapKnowledge.FULL  # "full" | "static_only" | "partial"
     replanning: bool = False  # replan on the local costmap (blocked path, replan_period)
     replan_period: float = 1.0  # [s] between periodic replans; 0: only when blocked
     replan_horizon: float = 5.0  # [m] of path ahead checked for new obstacles
@@ -132,10 +138,13 @@ class EnvConfig:
         for name, low in (("layout_pool_size", 1), ("n_waypoints", 1), ("n_rays", 1),
                           ("dynamic_obstacles", 0), ("pallets", 0)):
             object.__setattr__(self, name, _count(name, getattr(self, name), low))
-        if self.map_knowledge not in MAP_KNOWLEDGE:
+        try:
+            knowledge = MapKnowledge(self.map_knowledge)
+        except ValueError:
             raise ValueError(
                 f"map_knowledge must be one of {MAP_KNOWLEDGE}, got {self.map_knowledge!r}"
-            )
+            ) from None
+        object.__setattr__(self, "map_knowledge", knowledge)
         if not isinstance(self.replanning, (bool, np.bool_)):
             raise ValueError(f"replanning must be True or False, got {self.replanning!r}")
         object.__setattr__(self, "replanning", bool(self.replanning))
@@ -144,9 +153,7 @@ class EnvConfig:
         object.__setattr__(self, "recovery", bool(self.recovery))
         if self.lidar_fov > 2.0 * math.pi + 1e-9:
             raise ValueError(f"lidar_fov must be <= 2 pi rad, got {self.lidar_fov!r}")
-        names = (*planners.PLANNERS, *INCREMENTAL_PLANNERS)
-        if not isinstance(self.planner, str) or self.planner not in names:
-            raise ValueError(f"unknown planner {self.planner!r}; choose one of {sorted(names)}")
+        planners.planner_spec(self.planner)  # raises for an unknown planner
         try:
             mode = ObservationMode(self.observation)
         except ValueError:
@@ -196,7 +203,13 @@ class EnvConfig:
         Navigator`) on the robot's own map: with replanning, moving agents, pallets,
         less than full knowledge or D* Lite. False: one plan per reset on the scene."""
         return bool(self.replanning or self.dynamic_obstacles or self.pallets
-                    or self.map_knowledge != "full" or self.planner in INCREMENTAL_PLANNERS)
+                    or self.map_knowledge is not MapKnowledge.FULL
+                    or self.planner_spec.incremental is not None)
+
+    @property
+    def planner_spec(self) -> planners.PlannerSpec:
+        """The registry's spec of :attr:`planner`."""
+        return planners.planner_spec(self.planner)
 
     @property
     def inscribed_radius(self) -> float:

@@ -18,7 +18,7 @@ import warehouses
 
 from . import knowledge
 from .agents import Agents, place_pallets, rect_cells, spawn_agents, warm_routes
-from .config import EnvConfig, ObservationMode
+from .config import EnvConfig, MapKnowledge, ObservationMode
 from .navigation import Navigator
 from .reference import ReferencePath, plan_reference
 from .scenes import Scene, SceneSource
@@ -363,15 +363,15 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         (and in the dynamic env the agents' route maps and the partial floor maps), so
         that no reset pays for preprocessing but the per-episode tables of known pallets."""
         cfg = self.config
-        scenes = self.scenes.preload(cfg.planner if cfg.planner in planners.PLANNERS
-                                     else None)
+        spec = cfg.planner_spec
+        scenes = self.scenes.preload(spec if spec.incremental is None else None)
         if self.navigator is None:
             return
         for scene in scenes:
             if cfg.dynamic_obstacles:
                 warm_routes(scene)
             floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg)
-            if cfg.planner == "mlb_astar":
+            if spec.needs_landmarks:
                 planners.default_landmarks(floor)
 
     @property
@@ -434,7 +434,9 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         robot's map knowledge and its first plan; begins the world."""
         cfg = self.config
         nav = self.navigator
-        sampling = cfg.planner if cfg.planner in planners.PLANNERS else "mlb_astar"
+        spec = cfg.planner_spec
+        # An incremental planner's trip is sampled with MLB A*'s plan on the scene.
+        sampling = spec.name if spec.incremental is None else "mlb_astar"
         radius = cfg.robot_radius
         for _ in range(_SAMPLE_TRIES):
             start, goal, static_path = self._trip(scene, opts, rng, sampling)
@@ -457,9 +459,9 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                       if cfg.dynamic_obstacles else Agents.none())
             floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg)
             t0 = time.perf_counter()
-            tables = planners.default_landmarks(floor) if cfg.planner == "mlb_astar" else None
+            tables = planners.default_landmarks(floor) if spec.needs_landmarks else None
             self._tables_seconds = time.perf_counter() - t0
-            known = pallet_cells if cfg.map_knowledge != "partial" else None
+            known = pallet_cells if cfg.map_knowledge is not MapKnowledge.PARTIAL else None
             try:
                 path = nav.reset(scene, floor, tables, start, goal, known)
             except planners.NoPathError:

@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import Any
 
 import numpy as np
@@ -26,16 +27,25 @@ import planners
 from planners.costmap import inflate
 
 from . import _nav_kernels as NK
+from .config import MapKnowledge
 from .knowledge import inflation_of
 from .reference import reference_from_result
 
-__all__ = ["NAV_PLANNERS", "RECOVERIES", "LocalCostmap", "NavStats", "Navigator"]
+__all__ = ["RECOVERIES", "Band", "LocalCostmap", "NavStats", "Navigator"]
 
 
 #: Steady lidar marks (on cells not seen free shortly before) last this many times the
 #: persistence of the marks of things that moved in.
 STEADY_FACTOR = 12.0
 _MOTION_WINDOW = 10.0  # [s] a cell seen free this recently and then hit: something moved in
+
+
+class Band(str, Enum):
+    """How a :class:`LocalCostmap` inflates the obstacles it adds beyond its base map (a
+    ``str`` enum: the plain strings work too)."""
+
+    FULL = "full"
+    INSCRIBED = "inscribed"
 
 
 class LocalCostmap:
@@ -59,9 +69,9 @@ class LocalCostmap:
         are added at once. Default: the inflation of ``known``.
     landmarks : planners.Landmarks, optional
         Tables for ``base`` (built on the first MLB A* query otherwise).
-    tables : {"exact", "rise_proof"}
+    tables : planners.Tables or {"exact", "rise_proof"}
         How the replanner keeps its tables (see :class:`planners.Replanner`).
-    band : {"full", "inscribed"}
+    band : Band or {"full", "inscribed"}
         How the obstacles beyond ``base`` are inflated. ``"full"``: with ``inflation``, as
         ``base``'s (costs equal those of the whole occupancy inflated). ``"inscribed"``:
         only out to the inscribed radius, so that an added obstacle only makes cells
@@ -99,12 +109,14 @@ class LocalCostmap:
         cost_model: planners.CostModel | str | None = None,
         base: planners.Costmap | None = None,
         landmarks: planners.Landmarks | None = None,
-        tables: str = "exact",
-        band: str = "full",
+        tables: planners.Tables | str = planners.Tables.EXACT,
+        band: Band | str = Band.FULL,
         margin: float = 0.0,
     ) -> None:
-        if band not in ("full", "inscribed"):
-            raise ValueError(f"band must be 'full' or 'inscribed', got {band!r}")
+        try:
+            band = Band(band)
+        except ValueError:
+            raise ValueError(f"band must be 'full' or 'inscribed', got {band!r}") from None
         self.known = np.array(known, dtype=bool)
         self.known.flags.writeable = False
         self.resolution = float(resolution)
@@ -117,7 +129,7 @@ class LocalCostmap:
             raise ValueError(f"base has shape {base.shape}, known {self.known.shape}")
         self.occupancy = np.asarray(base.costs >= planners.LETHAL).copy()
         self._base = base.costs
-        self._added = (inflation if band == "full" else
+        self._added = (inflation if band is Band.FULL else
                        planners.ThesisInflation(0, inflation.inscribed_radius + margin))
         if (self.occupancy & ~self.known).any():
             raise ValueError("base has obstacles that known lacks")
@@ -354,10 +366,6 @@ class LocalCostmap:
         return bool((self._costs[p[:, 0], p[:, 1]] >= planners.INSCRIBED).any())
 
 
-#: The planners a :class:`Navigator` replans with: the four of ``planners.PLANNERS`` on a
-#: :class:`planners.Replanner`, and D* Lite repairing its own search.
-NAV_PLANNERS = ("dijkstra", "astar", "bidirectional_astar", "mlb_astar", "dstar_lite")
-
 _START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looked for
 _BLOCKED_INTERVAL = 0.3  # [s] at least between two replans for a blocked path
 _ONE_BOX = 96  # [cells] changes spread wider are re-inflated tile by tile
@@ -441,7 +449,8 @@ class Navigator:
         self.stats = NavStats()
         #: The latest plans' polylines [m], oldest first (at most 8), for drawing.
         self.plans: list[NDArray[np.float64]] = []
-        self._dstar: planners.DStarLite | None = None
+        #: The incremental planner's search (D* Lite) kept over the episode, or None.
+        self._incremental: Any = None
         self._cells: NDArray[np.int64] = np.zeros((0, 2), np.int64)
         self._arc_cells: NDArray[np.float64] = np.zeros(0)
         self._goal: NDArray[np.float64] = np.zeros(2)
@@ -481,7 +490,7 @@ class Navigator:
             known[known_cells[:, 0], known_cells[:, 1]] = True
         self.local = LocalCostmap(known, scene.resolution, scene.origin,
                                   inflation_of(scene, cfg), base=base, landmarks=landmarks,
-                                  band="inscribed", margin=cfg.obstacle_margin)
+                                  band=Band.INSCRIBED, margin=cfg.obstacle_margin)
         self.local.persistence = cfg.mark_persistence if cfg.mark_persistence > 0 else None
         self.stats = NavStats()
         self.plans = []
@@ -497,14 +506,15 @@ class Navigator:
         self.events = []
         self.time = 0.0
         self._goal = np.asarray(goal, dtype=np.float64)
-        self._dstar = None
+        self._incremental = None
         self._repairs = None
-        if cfg.planner == "dstar_lite":
+        incremental = cfg.planner_spec.incremental
+        if incremental is not None:
             lc = self.local
             cell = self._passable_near(self._cell(start))
-            self._dstar = planners.DStarLite(lc.costmap, cell, self._cell(goal),
-                                             smoothing_threshold=cfg.smoothing_threshold)
-            self._repairs = _Timed(self._dstar)
+            self._incremental = incremental(lc.costmap, cell, self._cell(goal),
+                                            smoothing_threshold=cfg.smoothing_threshold)
+            self._repairs = _Timed(self._incremental)
             lc.listeners.append(self._repairs)
         t0 = time.perf_counter()
         result = self._search(start)
@@ -526,7 +536,7 @@ class Navigator:
         lc = self.local
         if lc is None:
             raise RuntimeError("Navigator.update before reset")
-        if cfg.map_knowledge == "full":
+        if cfg.map_knowledge is MapKnowledge.FULL:
             cells = (agents.footprint_cells(lc.resolution, lc.origin, lc.occupancy.shape,
                                             0.5 * lc.resolution)
                      if agents is not None else np.zeros((0, 2), np.int64))
@@ -616,9 +626,9 @@ class Navigator:
         lc = self.local
         cfg = self.config
         cell = self._passable_near(self._cell(start))
-        if self._dstar is not None:
-            self._dstar.move_start(cell)
-            return self._dstar.plan()
+        if self._incremental is not None:
+            self._incremental.move_start(cell)
+            return self._incremental.plan()
         lc.flush()
         return lc.replanner.plan(cell, self._cell(self._goal), cfg.planner,
                                  smoothing_threshold=cfg.smoothing_threshold)

@@ -242,21 +242,12 @@ class SceneSource:
         n = len(self)
         return self.scene(int(rng.integers(n)) if n > 1 else 0)
 
-    def preload(self, planner: str | None = None) -> list[Scene]:
-        """Build every scene now and, with ``planner="mlb_astar"``, its landmark tables."""
+    def preload(self, planner: planners.PlannerSpec | None = None) -> list[Scene]:
+        """Build every scene now and, for a ``planner`` that needs landmark tables, its
+        default tables (cached on the costmap object)."""
         scenes = [self.scene(i) for i in range(len(self))]
-        if planner == "mlb_astar":
+        if planner is not None and planner.needs_landmarks:
             for s in scenes:
-                # One query builds the tables and caches them on the costmap object.
-                _warm_landmarks(s.costmap)
+                if np.count_nonzero(s.costmap.costs == 0) >= 2:
+                    planners.default_landmarks(s.costmap)
         return scenes
-
-
-def _warm_landmarks(costmap: planners.Costmap) -> None:
-    cells = np.argwhere(costmap.costs == 0)
-    if len(cells) < 2:
-        return
-    try:
-        planners.mlb_astar(costmap, cells[0], cells[-1])
-    except planners.NoPathError:
-        pass

@@ -10,12 +10,11 @@ from .batch import plan_many
 from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
 from .costmap import FREE, INSCRIBED, LETHAL, UNKNOWN, Costmap, Nav2Inflation, ThesisInflation
-from .dstar_lite import DStarLite
+from .dstar_lite import DStarLite, dstar_lite
 from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
 from .graphs import distance_field, to_csgraph
 from .landmarks import Landmarks
 from .planning import (
-    PLANNERS,
     astar,
     bidirectional_astar,
     default_landmarks,
@@ -23,7 +22,18 @@ from .planning import (
     mlb_astar,
     plan,
 )
-from .replanning import Replanner
+from .registry import (
+    PLANNERS,
+    Heuristic,
+    PlannerSpec,
+    Search,
+    planner_names,
+    planner_spec,
+    planner_specs,
+    register_planner,
+    unregister_planner,
+)
+from .replanning import TABLES, Replanner, Tables
 from .result import PlanResult
 from .smoothing import smooth_path
 
@@ -32,19 +42,24 @@ __all__ = [
     "INSCRIBED",
     "LETHAL",
     "PLANNERS",
+    "TABLES",
     "UNKNOWN",
     "CostModel",
     "Costmap",
     "CostmapError",
     "DStarLite",
+    "Heuristic",
     "InvalidCellError",
     "LandmarkError",
     "Landmarks",
     "Nav2Inflation",
     "NoPathError",
     "PlanResult",
+    "PlannerSpec",
     "PlanningError",
     "Replanner",
+    "Search",
+    "Tables",
     "ThesisInflation",
     "astar",
     "bidirectional_astar",
@@ -52,10 +67,16 @@ __all__ = [
     "default_landmarks",
     "dijkstra",
     "distance_field",
+    "dstar_lite",
     "mlb_astar",
     "plan",
     "plan_many",
+    "planner_names",
+    "planner_spec",
+    "planner_specs",
+    "register_planner",
     "smooth_path",
     "to_csgraph",
+    "unregister_planner",
     "world_to_cell",
 ]

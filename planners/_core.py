@@ -19,6 +19,8 @@ from ._kernels.bidirectional import bidir_search, nba_search, thesis_search
 from ._kernels.paths import extract
 from ._kernels.search import (
     MODE_LANDMARKS,
+    MODE_NONE,
+    MODE_OCTILE,
     STATUS_BUDGET,
     STATUS_HEAP_FULL,
     STATUS_NO_PATH,
@@ -32,6 +34,7 @@ from .cost_model import CostModel
 from .costmap import INSCRIBED, Costmap, cost_name
 from .errors import CostmapError, InvalidCellError, NoPathError
 from .landmarks import Landmarks
+from .registry import Heuristic, PlannerSpec, Search
 from .result import PlanResult
 
 #: Heap keys are g + (1 + TIE_BREAK) * h: among equal f the deeper node goes first, which
@@ -134,6 +137,24 @@ def weight_factor(heuristic_weight: float) -> float:
 def bidirectional_kind(factor: float) -> Literal["nba", "bi"]:
     """NBA* for exact searches; average potentials (whose w-bound is proven) when w > 1."""
     return "nba" if factor <= 1.0 + TIE_BREAK else "bi"
+
+
+_MODES = {Heuristic.NONE: MODE_NONE, Heuristic.OCTILE: MODE_OCTILE,
+          Heuristic.LANDMARKS: MODE_LANDMARKS}
+
+
+def factor_of(spec: PlannerSpec, heuristic_weight: float) -> float:
+    """The heuristic's factor in the heap keys of ``spec``'s search (1 without one)."""
+    return weight_factor(heuristic_weight) if spec.weighted else 1.0
+
+
+def run_spec(q: Query, spec: PlannerSpec, factor: float, landmarks: Landmarks | None = None,
+             prep_seconds: float = 0.0) -> PlanResult:
+    """Run the compiled search of the built-in planner ``spec`` on ``q``."""
+    if spec.search is None:
+        raise ValueError(f"planner {spec.name!r} has no compiled search")
+    kind = "uni" if spec.search is Search.UNIDIRECTIONAL else bidirectional_kind(factor)
+    return run(q, spec.name, kind, _MODES[spec.heuristic], factor, landmarks, prep_seconds)
 
 
 @dataclass

@@ -19,6 +19,7 @@ from ._kernels.search import octile
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import NoPathError
+from .registry import PlannerSpec, register_planner
 from .result import PlanResult
 
 __all__ = ["DStarLite"]
@@ -201,3 +202,31 @@ class DStarLite(EditableMap):
             *self._search(),
         ):
             self._requeue(2 * len(self._hk1))
+
+
+def dstar_lite(
+    costmap: Costmap,
+    start: Cell,
+    goal: Cell,
+    *,
+    cost_model: CostModel | str | None = None,
+    frame: Frame = "cell",
+    smoothing_threshold: float = 0.0,
+) -> PlanResult:
+    """One D* Lite plan (``DStarLite(...).plan()``); the search is worth keeping only over
+    a changing map, where :class:`DStarLite` itself repairs it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from planners import Costmap
+    >>> cm = Costmap.from_occupancy(np.zeros((20, 20), bool), inflation=None)
+    >>> dstar_lite(cm, (10, 0), (10, 19), cost_model="uniform").cost
+    19.0
+    """
+    return DStarLite(costmap, start, goal, cost_model=cost_model, frame=frame,
+                     smoothing_threshold=smoothing_threshold).plan()
+
+
+register_planner(PlannerSpec("dstar_lite", dstar_lite, incremental=DStarLite, label="D* Lite"),
+                 replace=True)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import itertools
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -18,11 +18,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .costmap import INSCRIBED, LETHAL, UNKNOWN, Costmap
+from .registry import planner_names, planner_spec
 from .result import PlanResult
 
 __all__ = [
     "PALETTE",
     "PLANNER_COLOURS",
+    "VARIANT_COLOURS",
     "CostmapPalette",
     "costmap_rgb",
     "draw_marker",
@@ -34,13 +36,30 @@ __all__ = [
 
 Colour = tuple[int, int, int]
 
-PLANNER_COLOURS: dict[str, Colour] = {
-    "mlb_astar": (220, 30, 30),
-    "astar": (20, 150, 40),
-    "dijkstra": (30, 70, 220),
-    "bidirectional_astar": (200, 0, 200),
-    "mlb_astar[thesis]": (245, 140, 0),
-}
+#: Colours of the rows that run a planner with options rather than a planner of its own.
+VARIANT_COLOURS: dict[str, Colour] = {"mlb_astar[thesis]": (245, 140, 0)}
+
+
+class _Colours(Mapping[str, Colour]):
+    """Key -> colour: each registered planner's ``PlannerSpec.colour``, and the variants'."""
+
+    def __getitem__(self, key: str) -> Colour:
+        if key in VARIANT_COLOURS:
+            return VARIANT_COLOURS[key]
+        try:
+            return planner_spec(key).colour
+        except ValueError:
+            raise KeyError(key) from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter((*planner_names(), *VARIANT_COLOURS))
+
+    def __len__(self) -> int:
+        return len(planner_names()) + len(VARIANT_COLOURS)
+
+
+#: The colour of every planner's paths (from the registry; live).
+PLANNER_COLOURS: Mapping[str, Colour] = _Colours()
 
 
 @dataclass(frozen=True)

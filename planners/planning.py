@@ -6,15 +6,15 @@ the same optimal cost, up to a relative 1e-10 from tie-breaking (see :func:`mlb_
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any, Literal
 
 from . import _core, _graph
 from ._core import Cell, Frame
-from ._kernels.search import MODE_LANDMARKS, MODE_NONE, MODE_OCTILE
+from ._kernels.search import MODE_LANDMARKS
 from .cost_model import CostModel
 from .costmap import Costmap
 from .landmarks import Landmarks
+from .registry import PLANNERS, Heuristic, PlannerSpec, Search, planner_spec, register_planner
 from .result import PlanResult
 
 __all__ = [
@@ -82,7 +82,7 @@ def dijkstra(
         smoothing_threshold=smoothing_threshold,
         record_search=record_search,
     )
-    return _core.run(q, "dijkstra", "uni", MODE_NONE, 1.0)
+    return _core.run_spec(q, _DIJKSTRA, 1.0)
 
 
 def astar(
@@ -119,7 +119,7 @@ def astar(
         smoothing_threshold=smoothing_threshold,
         record_search=record_search,
     )
-    return _core.run(q, "astar", "uni", MODE_OCTILE, factor)
+    return _core.run_spec(q, _ASTAR, factor)
 
 
 def bidirectional_astar(
@@ -156,9 +156,7 @@ def bidirectional_astar(
         smoothing_threshold=smoothing_threshold,
         record_search=record_search,
     )
-    return _core.run(
-        q, "bidirectional_astar", _core.bidirectional_kind(factor), MODE_OCTILE, factor
-    )
+    return _core.run_spec(q, _BIDIRECTIONAL, factor)
 
 
 def _landmarks_for(
@@ -290,27 +288,34 @@ def mlb_astar(
         lm, prep = _landmarks_for(q, None, ("thesis", 5))
         return _core.run(q, "mlb_astar[thesis]", "thesis", MODE_LANDMARKS, 1.0, lm, prep)
     lm, prep = _landmarks_for(q, landmarks, (DEFAULT_STRATEGY, DEFAULT_LANDMARKS))
-    kind = _core.bidirectional_kind(factor)
-    return _core.run(q, "mlb_astar", kind, MODE_LANDMARKS, factor, lm, prep)
+    return _core.run_spec(q, _MLB, factor, lm, prep)
 
 
-PLANNERS: dict[str, Callable[..., PlanResult]] = {
-    "mlb_astar": mlb_astar,
-    "astar": astar,
-    "bidirectional_astar": bidirectional_astar,
-    "dijkstra": dijkstra,
-}
+# The built-in planners, in the order of :data:`PLANNERS` (colours: the thesis's).
+_MLB = register_planner(PlannerSpec(
+    "mlb_astar", mlb_astar, Search.BIDIRECTIONAL, Heuristic.LANDMARKS, needs_landmarks=True,
+    colour=(220, 30, 30), label="MLB A*"), replace=True)
+_ASTAR = register_planner(PlannerSpec(
+    "astar", astar, Search.UNIDIRECTIONAL, Heuristic.OCTILE, colour=(20, 150, 40),
+    label="A*"), replace=True)
+_BIDIRECTIONAL = register_planner(PlannerSpec(
+    "bidirectional_astar", bidirectional_astar, Search.BIDIRECTIONAL, Heuristic.OCTILE,
+    colour=(200, 0, 200), label="Bidirectional A*"), replace=True)
+_DIJKSTRA = register_planner(PlannerSpec(
+    "dijkstra", dijkstra, Search.UNIDIRECTIONAL, Heuristic.NONE, colour=(30, 70, 220),
+    label="Dijkstra"), replace=True)
 
 
 def plan(
     costmap: Costmap,
     start: Cell,
     goal: Cell,
-    planner: str = "mlb_astar",
+    planner: str | PlannerSpec = "mlb_astar",
     **options: Any,
 ) -> PlanResult:
-    """Plan with any planner by name: ``"mlb_astar"``, ``"astar"``, ``"bidirectional_astar"``
-    or ``"dijkstra"``. ``options`` go to that planner (see each one).
+    """Plan with any planner by name: ``"mlb_astar"``, ``"astar"``, ``"bidirectional_astar"``,
+    ``"dijkstra"`` or one a user registered (:func:`~planners.register_planner`).
+    ``options`` go to that planner (see each one).
 
     Examples
     --------
@@ -320,7 +325,4 @@ def plan(
     >>> [round(plan(cm, (0, 0), (9, 5), p, cost_model="uniform").cost, 4) for p in PLANNERS]
     [11.0711, 11.0711, 11.0711, 11.0711]
     """
-    fn = PLANNERS.get(planner)
-    if fn is None:
-        raise ValueError(f"unknown planner {planner!r}; choose one of {sorted(PLANNERS)}")
-    return fn(costmap, start, goal, **options)
+    return planner_spec(planner, incremental=False).function(costmap, start, goal, **options)

@@ -26,6 +26,7 @@ map becomes the new reference. Nothing is approximated.
 from __future__ import annotations
 
 import time
+from enum import Enum
 from typing import Any
 
 import numpy as np
@@ -35,25 +36,26 @@ from . import _core
 from ._core import Cell, Frame
 from ._editing import EditableMap
 from ._kernels.edits import edit_tracking_cheaper, edit_tracking_floor, set_cells
-from ._kernels.search import MODE_LANDMARKS, MODE_NONE, MODE_OCTILE
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import LandmarkError
 from .landmarks import Landmarks
 from .planning import DEFAULT_LANDMARKS, DEFAULT_STRATEGY
+from .registry import PlannerSpec, planner_spec
 from .result import PlanResult
 
-__all__ = ["TABLES", "Replanner"]
+__all__ = ["TABLES", "Replanner", "Tables"]
 
-#: The kinds of landmark tables a :class:`Replanner` keeps.
-TABLES = ("exact", "rise_proof")
+class Tables(str, Enum):
+    """The kinds of landmark tables a :class:`Replanner` keeps (a ``str`` enum: the plain
+    strings work too)."""
 
-_KINDS = {
-    "mlb_astar": MODE_LANDMARKS,
-    "astar": MODE_OCTILE,
-    "bidirectional_astar": MODE_OCTILE,
-    "dijkstra": MODE_NONE,
-}
+    EXACT = "exact"
+    RISE_PROOF = "rise_proof"
+
+
+#: The values of :class:`Tables`.
+TABLES = tuple(t.value for t in Tables)
 
 
 class Replanner(EditableMap):
@@ -69,7 +71,7 @@ class Replanner(EditableMap):
         Tables for ``costmap``, built under ``cost_model`` for ``tables="exact"`` and under
         ``cost_model.lower_bound()`` for ``"rise_proof"`` (default: 16 landmarks by angle
         sectors, built on the first MLB A* query).
-    tables : {"exact", "rise_proof"}
+    tables : Tables or {"exact", "rise_proof"}
         Which tables MLB A* keeps (see the module docstring). ``"exact"`` (default): exact
         costs, stale as soon as any move is cheaper than in their map. ``"rise_proof"``:
         costs under ``cost_model.lower_bound()``, stale only when a cell costs less than
@@ -77,7 +79,7 @@ class Replanner(EditableMap):
 
     Attributes
     ----------
-    tables : str
+    tables : Tables
         The kind of tables kept.
     rebuilds : int
         How many times stale tables were rebuilt.
@@ -105,14 +107,17 @@ class Replanner(EditableMap):
         *,
         cost_model: CostModel | str | None = None,
         landmarks: Landmarks | None = None,
-        tables: str = "exact",
+        tables: Tables | str = Tables.EXACT,
     ) -> None:
-        if tables not in TABLES:
-            raise ValueError(f"unknown tables {tables!r}; choose one of {TABLES}")
+        try:
+            tables = Tables(tables)
+        except ValueError:
+            raise ValueError(f"unknown tables {tables!r}; choose one of {TABLES}") from None
         cm = _core.as_costmap(costmap)
         self._init_map(cm, _core.as_model(cost_model))
         self.tables = tables
-        self._table_model = self.model.lower_bound() if tables == "rise_proof" else self.model
+        self._table_model = (self.model.lower_bound() if tables is Tables.RISE_PROOF
+                             else self.model)
         self._landmarks: Landmarks | None = None
         self._count = 0  # moves cheaper than in the tables' map, or cells below the floor
         self.rebuilds = 0
@@ -120,9 +125,10 @@ class Replanner(EditableMap):
             try:
                 landmarks.check(cm, self._table_model)
             except LandmarkError as e:
-                how = "cost_model.lower_bound()" if tables == "rise_proof" else "cost_model"
+                how = "cost_model.lower_bound()" if tables is Tables.RISE_PROOF else "cost_model"
                 raise LandmarkError(
-                    f"tables={tables!r} needs landmarks built for this costmap under {how}: {e}"
+                    f"tables={tables.value!r} needs landmarks built for this costmap under "
+                    f"{how}: {e}"
                 ) from e
             self._keep(landmarks)
 
@@ -143,7 +149,7 @@ class Replanner(EditableMap):
         g = self._graph
         self._landmarks = landmarks
         self._cval0 = g.cval.copy()
-        if self.tables == "exact":
+        if self.tables is Tables.EXACT:
             self._ref = g.nbr.copy()  # the moves of the tables' map
             self._marks = np.zeros(g.n, np.uint8)  # bit d: move d cheaper or new
         else:
@@ -163,7 +169,7 @@ class Replanner(EditableMap):
         edit = (flat, cval, ok, g.cval, g.passable_flat, g.nbr, h, w, self.model.corner_cutting)
         if self._landmarks is None:  # nothing to keep valid
             set_cells(*edit)
-        elif self.tables == "exact":
+        elif self.tables is Tables.EXACT:
             self._count += edit_tracking_cheaper(
                 *edit,
                 self._cval0,
@@ -193,24 +199,29 @@ class Replanner(EditableMap):
         self,
         start: Cell,
         goal: Cell,
-        planner: str = "mlb_astar",
+        planner: str | PlannerSpec = "mlb_astar",
         *,
         frame: Frame = "cell",
         smoothing_threshold: float = 0.0,
         **options: Any,
     ) -> PlanResult:
-        """Plan on the map as it is now with any of the four planners.
+        """Plan on the map as it is now with any planner of :data:`~planners.PLANNERS`.
 
         Without tables kept from before, MLB A* builds them first (in
         ``preprocessing_seconds``). Options: ``heuristic_weight``, ``record_search``.
         """
-        if planner not in _KINDS:
-            raise ValueError(f"unknown planner {planner!r}; choose one of {sorted(_KINDS)}")
+        spec = planner_spec(planner, incremental=False)
         weight = options.pop("heuristic_weight", 1.0)
         record = bool(options.pop("record_search", False))
         if options:
             raise TypeError(f"unexpected options {sorted(options)}")
-        factor = 1.0 if planner == "dijkstra" else _core.weight_factor(weight)
+        if spec.search is None:  # a user's planner: it plans on the map as it is now
+            extra = {"record_search": True} if record else {}
+            if weight != 1.0:
+                extra["heuristic_weight"] = weight
+            return spec.function(self.costmap, start, goal, cost_model=self.model, frame=frame,
+                                 smoothing_threshold=smoothing_threshold, **extra)
+        factor = _core.factor_of(spec, weight)
         q = _core.prepare_on(
             self._graph,
             self._view,
@@ -221,9 +232,7 @@ class Replanner(EditableMap):
             smoothing_threshold=smoothing_threshold,
             record_search=record,
         )
-        mode = _KINDS[planner]
-        if planner == "mlb_astar":
+        if spec.needs_landmarks:
             lm, prep = self._tables()
-            return _core.run(q, planner, _core.bidirectional_kind(factor), mode, factor, lm, prep)
-        kind = "uni" if planner in ("astar", "dijkstra") else _core.bidirectional_kind(factor)
-        return _core.run(q, planner, kind, mode, factor)
+            return _core.run_spec(q, spec, factor, lm, prep)
+        return _core.run_spec(q, spec, factor)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 #: The repository root (this file is tests/conftest.py).
@@ -42,3 +43,25 @@ def shared_data() -> Path:
 def movingai_dir(shared_data: Path) -> Path:
     """Path to ../shared/data/movingai."""
     return shared_data / "movingai"
+
+
+@pytest.fixture
+def toy_planner():
+    """A user's planner registered as ``"toy"`` for one test: Dijkstra's search under its
+    own name (its results say ``planner="toy"``), with no compiled search of its own, so
+    every layer must reach it through the registry. Unregistered afterwards."""
+    import dataclasses
+
+    import planners
+
+    calls: list[tuple] = []
+
+    def toy(costmap, start, goal, **options):
+        calls.append((tuple(np.asarray(start).tolist()), tuple(np.asarray(goal).tolist())))
+        return dataclasses.replace(planners.dijkstra(costmap, start, goal, **options),
+                                   planner="toy")
+
+    spec = planners.register_planner(
+        planners.PlannerSpec("toy", toy, colour=(1, 2, 3), label="Toy"))
+    yield spec, calls
+    planners.unregister_planner("toy")

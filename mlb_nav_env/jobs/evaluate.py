@@ -242,7 +242,7 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     >>> [s.successes for s in rep.summaries()]
     [2, 2]
     """
-    from ..navigation import NAV_PLANNERS
+    from planners import planner_spec
 
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
@@ -251,8 +251,7 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     for p in planners:
-        if p not in NAV_PLANNERS:  # the four of planners.PLANNERS and D* Lite
-            raise ValueError(f"unknown planner {p!r}; choose from {sorted(NAV_PLANNERS)}")
+        planner_spec(p)  # raises for an unknown planner
     if not planners:
         raise ValueError("give at least one planner")
     kwargs = dict(env_kwargs or {})

@@ -30,7 +30,7 @@ class PlannerChoice:
 
     @property
     def uses_landmarks(self) -> bool:
-        return self.planner == "mlb_astar"
+        return planners.planner_spec(self.planner).needs_landmarks
 
     def run(self, costmap: Costmap, start: tuple[int, int], goal: tuple[int, int]
             ) -> planners.PlanResult:
@@ -38,11 +38,10 @@ class PlannerChoice:
         return planners.plan(costmap, start, goal, self.planner, **dict(self.options))
 
 
+#: The tick boxes: every planner of the registry that plans once (as registered when the
+#: viewer is imported), then MLB A* as the thesis published it.
 PLANNERS: tuple[PlannerChoice, ...] = (
-    PlannerChoice("mlb_astar", "MLB A*", "mlb_astar"),
-    PlannerChoice("astar", "A*", "astar"),
-    PlannerChoice("dijkstra", "Dijkstra", "dijkstra"),
-    PlannerChoice("bidirectional_astar", "Bidirectional A*", "bidirectional_astar"),
+    *(PlannerChoice(s.name, s.label, s.name) for s in planners.planner_specs(incremental=False)),
     PlannerChoice("mlb_astar[thesis]", "MLB A* (thesis)", "mlb_astar", (("variant", "thesis"),)),
 )
 
