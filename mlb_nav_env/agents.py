@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 import planners
 
-from . import _agent_kernels as AK
+from ._kernels import agents as AK
 from .scenes import Scene
 
 __all__ = ["AGENT_KINDS", "PALLET_SIZE", "AgentKind", "Agents", "place_pallets", "spawn_agents"]
@@ -50,7 +50,7 @@ class AgentKind:
     name : str
         ``"person"`` or ``"forklift"``.
     shape : float
-        ``SHAPE_DISC`` or ``SHAPE_RECT`` of :mod:`mlb_nav_env._agent_kernels`.
+        ``SHAPE_DISC`` or ``SHAPE_RECT`` of the agent kernels.
     half_length, half_width : float
         [m]; a disc's radius twice.
     speeds : (float, float)
@@ -85,8 +85,9 @@ class Agents:
     Attributes
     ----------
     state : ndarray of float64, shape (N, N_AGENT)
-        Pose, footprint, speed and route progress of each agent (slots ``A_*`` of
-        :mod:`mlb_nav_env._agent_kernels`); the kernel updates it in place.
+        Pose, footprint, speed and route progress of each agent (a private schema of
+        the agent kernels, read through the named properties); the kernel updates it in
+        place.
     route_points : ndarray of float64, shape (M, 2)
         Every agent's closed route, one after another [m].
     route_pauses : ndarray of float64, shape (M,)
@@ -107,6 +108,41 @@ class Agents:
 
     def __len__(self) -> int:
         return len(self.kinds)
+
+    @property
+    def xy(self) -> NDArray[np.float64]:
+        """(N, 2) positions [m] (a copy)."""
+        return self.state[:, [AK.A_X, AK.A_Y]]
+
+    @property
+    def heading(self) -> NDArray[np.float64]:
+        """(N,) headings [rad] (a view)."""
+        return self.state[:, AK.A_THETA]
+
+    @property
+    def half_length(self) -> NDArray[np.float64]:
+        """(N,) [m] a disc's radius, half a rectangle's length along its heading."""
+        return self.state[:, AK.A_HALF_LENGTH]
+
+    @property
+    def half_width(self) -> NDArray[np.float64]:
+        """(N,) [m] a disc's radius, half a rectangle's width."""
+        return self.state[:, AK.A_HALF_WIDTH]
+
+    @property
+    def is_disc(self) -> NDArray[np.bool_]:
+        """(N,) True for a disc (a person), False for a rectangle (a forklift)."""
+        return self.state[:, AK.A_SHAPE] == AK.SHAPE_DISC
+
+    @property
+    def cruise_speed(self) -> NDArray[np.float64]:
+        """(N,) [m/s] the speed each agent drives its route at."""
+        return self.state[:, AK.A_SPEED]
+
+    @property
+    def speed(self) -> NDArray[np.float64]:
+        """(N,) [m/s] each agent's speed now (0 while it turns, pauses or waits)."""
+        return self.state[:, AK.A_V]
 
     def route(self, i: int) -> NDArray[np.float64]:
         """Agent ``i``'s closed route, (K, 2) [m]."""

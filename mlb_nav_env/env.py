@@ -22,7 +22,7 @@ from .config import EnvConfig, MapKnowledge, ObservationMode
 from .navigation import Navigator
 from .reference import ReferencePath, plan_reference
 from .scenes import Scene, SceneSource
-from .world import ARRIVED, COLLIDED, RUNNING, World
+from .world import ARRIVED, COLLIDED, RUNNING, StepTerms, World
 
 __all__ = ["MLBWarehouseEnv"]
 
@@ -278,7 +278,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             self._static_info.update(replans=0, collided_with_agent=False, recovery="",
                                      **_recovery_counts(self.navigator))
             self._sense()
-        info = self._info(RUNNING, self.world.terms.tolist())
+        info = self._info(RUNNING, self.world.step_terms)
         info.update(planning_time=path.planning_time, preprocessing_time=path.preprocessing_time,
                     layout=scene.name, start=(float(start[0]), float(start[1])),
                     goal=(float(goal[0]), float(goal[1])))
@@ -310,8 +310,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             if status == RUNNING:
                 self._sense()
             self._static_info["collided_with_agent"] = world.agent_hit >= 0
-        t = self.world.terms.tolist()
-        reward = t[5]
+        t = world.step_terms
+        reward = t.reward
         self._return += reward
         info = self._info(status, t)
         if self.render_mode == "human":
@@ -329,7 +329,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         if self._status is None:
             raise ResetNeeded("call reset() before render()")
         renderer = self._get_renderer()
-        text = (f"step {self._steps}   reward {self.world.terms[5]:+.3f}   "
+        text = (f"step {self._steps}   reward {self.world.reward:+.3f}   "
                 f"return {self._return:+.2f}   speed {self.world.speed:.2f} m/s   "
                 f"{self.world.path.planner}")
         if self.navigator is not None:
@@ -396,18 +396,18 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             return self.observation_layout.to_dict(self.world.obs)
         return self.world.obs.copy()
 
-    def _info(self, status: int, t: list[float]) -> dict[str, Any]:
+    def _info(self, status: int, t: StepTerms) -> dict[str, Any]:
         return {
             "is_success": status == ARRIVED,
             "collision": status == COLLIDED,
-            "distance_to_goal": t[8],
-            "cross_track_error": t[7],
+            "distance_to_goal": t.distance_to_goal,
+            "cross_track_error": t.cross_track_error,
             **self._static_info,
-            "reward_progress": t[0],
-            "reward_cross_track": t[1],
-            "reward_time": t[2],
-            "reward_goal": t[3],
-            "reward_collision": t[4],
+            "reward_progress": t.progress,
+            "reward_cross_track": t.cross_track,
+            "reward_time": t.time,
+            "reward_goal": t.goal,
+            "reward_collision": t.collision,
         }
 
     def _sense(self) -> None:

@@ -8,19 +8,20 @@ the observation, the lidar ranges and the reward terms in place.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels as K
-from ._agent_kernels import hits_agent
+from ._kernels.agents import hits_agent
 from .agents import Agents
 from .config import EnvConfig
 from .observation import ObservationLayout
 from .reference import ReferencePath
 from .scenes import Scene
 
-__all__ = ["ARRIVED", "COLLIDED", "RUNNING", "RewardTerms", "World"]
+__all__ = ["ARRIVED", "COLLIDED", "RUNNING", "RewardTerms", "StepTerms", "World"]
 
 RUNNING = K.RUNNING
 ARRIVED = K.ARRIVED
@@ -28,6 +29,21 @@ COLLIDED = K.COLLIDED
 
 #: Names of the reward terms, in the order of :attr:`World.terms`.
 RewardTerms = ("progress", "cross_track", "time", "goal", "collision")
+
+
+class StepTerms(NamedTuple):
+    """What the last step of the world gave (:attr:`World.step_terms`): the five reward
+    terms, their sum, and the robot's place relative to its path and goal."""
+
+    progress: float  # progress_reward x arc length gained
+    cross_track: float  # -cross_track_penalty x capped |cross-track error|
+    time: float  # -time_penalty
+    goal: float  # goal_reward on arrival
+    collision: float  # -collision_penalty on collision
+    reward: float  # the sum of the five
+    arc_gain: float  # [m] arc length gained along the path
+    cross_track_error: float  # [m] signed, positive left of the path
+    distance_to_goal: float  # [m] from the robot's centre
 
 # Arc length [m] searched behind / ahead of the last projection when projecting.
 _WINDOW_BACK = 1.0
@@ -179,6 +195,16 @@ class World:
         self._project(path)
         self.terms[K.T_CROSS_ERROR] = self.state[K.S_CROSS]
         self.terms[K.T_GOAL_DIST] = self.state[K.S_GOAL_DIST]
+
+    @property
+    def step_terms(self) -> StepTerms:
+        """The reward terms and path figures of the last step (or of the start)."""
+        return StepTerms._make(self.terms.tolist())
+
+    @property
+    def reward(self) -> float:
+        """The reward of the last step."""
+        return float(self.terms[K.T_TOTAL])
 
     @property
     def agent_hit(self) -> int:

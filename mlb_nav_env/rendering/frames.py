@@ -24,7 +24,6 @@ from planners.pictures import costmap_rgb
 from warehouses import ShelfKind
 from warehouses.preview import SHELF_COLORS
 
-from .. import _agent_kernels as AK
 from ..world import World
 from ._pygame import import_pygame, rgb_surface, surface_rgb
 
@@ -194,18 +193,19 @@ class Renderer:
                     pg.draw.circle(canvas, COLOURS[f"recovery_{name}"], (round(px), round(py)),
                                    max(4, round(0.8 * scale)), 3)
         agents = world.agents
-        for a, kind in zip(agents.state, agents.kinds, strict=True):
+        rows = zip(agents.kinds, agents.xy, agents.heading, agents.half_length,
+                   agents.half_width, agents.is_disc, strict=True)
+        for kind, centre, heading, hl, hw, disc in rows:
             colour = COLOURS.get(kind, COLOURS["person"])
-            (cx, cy), = self.to_px(a[[AK.A_X, AK.A_Y]][None])
-            c, s = math.cos(a[AK.A_THETA]), math.sin(a[AK.A_THETA])
-            hl, hw = a[AK.A_HALF_LENGTH], a[AK.A_HALF_WIDTH]
-            if a[AK.A_SHAPE] == AK.SHAPE_DISC:
+            (cx, cy), = self.to_px(centre[None])
+            c, s = math.cos(heading), math.sin(heading)
+            if disc:
                 rad = max(2, round(hl * scale))
                 pg.draw.circle(canvas, colour, (round(cx), round(cy)), rad)
                 pg.draw.circle(canvas, COLOURS["agent_edge"], (round(cx), round(cy)), rad, 1)
             else:
                 corners = np.array([[hl, hw], [-hl, hw], [-hl, -hw], [hl, -hw]])
-                xy = a[[AK.A_X, AK.A_Y]] + corners @ np.array([[c, s], [-s, c]])
+                xy = centre + corners @ np.array([[c, s], [-s, c]])
                 poly = self.to_px(xy).tolist()
                 pg.draw.polygon(canvas, colour, poly)
                 pg.draw.polygon(canvas, COLOURS["agent_edge"], poly, 1)

@@ -16,26 +16,28 @@ def _episode(planner: str, seed: int, **kwargs):
     obs, info = env.reset(seed=seed)
     planned = [info["planner"]]
     trace = [obs]
-    done = False
+    rewards = []
     for _ in range(300):
         obs, reward, term, trunc, info = env.step(policy(obs))
         trace.append(obs)
-        done = term or trunc
-        if done:
+        rewards.append(reward)
+        planned.append(info["planner"])
+        if term or trunc:
             break
     env.close()
-    return planned, np.array(trace), info
+    return sorted(set(planned)), np.array(trace), rewards
 
 
 @pytest.mark.parametrize("kwargs", [{}, {"dynamic_obstacles": 3, "pallets": 2,
                                          "map_knowledge": "static_only", "replanning": True}])
 def test_user_planner_by_name_in_the_env(toy_planner, kwargs):
     _, calls = toy_planner
-    planned, trace, info = _episode("toy", 3, **kwargs)
+    planned, trace, rewards = _episode("toy", 3, **kwargs)
     assert planned == ["toy"] and calls
-    ref_planned, ref_trace, _ = _episode("dijkstra", 3, **kwargs)
+    ref_planned, ref_trace, ref_rewards = _episode("dijkstra", 3, **kwargs)
     assert ref_planned == ["dijkstra"]
     np.testing.assert_array_equal(trace, ref_trace)
+    assert rewards == ref_rewards
 
 
 def test_unknown_planner_in_the_env():

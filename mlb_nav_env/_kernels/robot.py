@@ -5,7 +5,7 @@ disc for collision, projects the robot on the reference path, casts the lidar, b
 observation and the reward terms, all into preallocated arrays. Splitting that into
 several compiled calls with numpy between them was measured about 4x slower.
 
-The index constants below name the slots of the packed arrays; :mod:`mlb_nav_env.world`
+The index constants below name the slots of the packed arrays; :class:`mlb_nav_env.world.World`
 fills them.
 """
 
@@ -15,7 +15,7 @@ import math
 
 from numba import njit
 
-from ._agent_kernels import hits_agent, move_agents, ray_to_agents
+from .agents import hits_agent, move_agents, ray_to_agents
 
 # Slots of the parameter vector (float64).
 P_DT = 0
