@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
@@ -14,19 +13,18 @@ from gymnasium.error import ResetNeeded
 from numpy.typing import NDArray
 
 import planners
-import warehouses
 
 from . import knowledge
-from .agents import Agents, place_pallets, rect_cells, spawn_agents, warm_routes
-from .config import EnvConfig, MapKnowledge, ObservationMode
+from .agents import warm_routes
+from .config import EnvConfig, ObservationMode
 from .navigation import Navigator
-from .reference import ReferencePath, plan_reference
+from .reference import ReferencePath
 from .scenes import Scene, SceneSource
+from .trips import SAMPLE_TRIES, Trip, dynamic_setup, random_heading, sample_trip, short
 from .world import ARRIVED, COLLIDED, RUNNING, StepTerms, World
 
 __all__ = ["MLBWarehouseEnv"]
 
-_SAMPLE_TRIES = 20
 _RESET_OPTIONS = frozenset({"start", "goal", "heading", "query", "layout_index"})
 
 
@@ -235,40 +233,20 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         super().reset(seed=seed)
-        if options is not None and not isinstance(options, Mapping):
-            raise TypeError(
-                f"options must be a dict of reset options ({', '.join(sorted(_RESET_OPTIONS))}), "
-                f"got {type(options).__name__} {_short(options)}"
-            )
-        opts = dict(options or {})
-        unknown = sorted(set(opts) - _RESET_OPTIONS)
-        if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; valid: {sorted(_RESET_OPTIONS)}")
+        opts = _reset_options(options)
         rng = self.np_random
-        if "layout_index" in opts:
-            index = opts["layout_index"]
-            if not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.scenes):
-                raise ValueError(
-                    f"layout_index must be an int in [0, {len(self.scenes)}), got {index!r}"
-                )
-            scene = self.scenes.scene(int(index))
-        else:
-            scene = self.scenes.pick(rng)
+        scene = self._scene_for(opts, rng)
         heading = opts.get("heading")
-        if heading is not None and (
-            not isinstance(heading, (int, float, np.integer, np.floating))
-            or not math.isfinite(heading)
-        ):
-            raise ValueError(f"heading must be a finite number [rad], got {heading!r}")
         if self.navigator is None:
-            start, goal, path = self._trip(scene, opts, rng, self.config.planner)
+            trip = sample_trip(self.config, scene, rng, opts, self.config.planner)
+            path = trip.path
             if heading is None:
-                heading = float(rng.uniform(-math.pi, math.pi))
-            status = self.world.begin(scene, path, float(heading), position=start)
+                heading = random_heading(rng)
+            status = self.world.begin(scene, path, float(heading), position=trip.start)
         else:
-            start, goal, path, heading, status = self._navigated_reset(scene, opts, rng, heading)
+            trip, path, heading, status = self._navigated_reset(scene, opts, rng, heading)
         if status == COLLIDED:
-            raise ValueError(f"the start {tuple(start.tolist())} m overlaps an obstacle")
+            raise ValueError(f"the start {tuple(trip.start.tolist())} m overlaps an obstacle")
         self._status = RUNNING
         self._steps = 0
         self._return = 0.0
@@ -279,12 +257,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                                      **_recovery_counts(self.navigator))
             self._sense()
         info = self._info(RUNNING, self.world.step_terms)
-        info.update(planning_time=path.planning_time, preprocessing_time=path.preprocessing_time,
-                    layout=scene.name, start=(float(start[0]), float(start[1])),
-                    goal=(float(goal[0]), float(goal[1])))
-        if self.navigator is not None:
-            info.update(agents=len(self.world.agents), pallets=len(self.world.pallets))
-            info["preprocessing_time"] += self._tables_seconds
+        info.update(self._reset_info(scene, trip, path))
         if self.render_mode == "human":
             self.render()
         return self._observation(), info
@@ -299,7 +272,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         if kind not in "iuf":  # complex, text, bool, objects (a dict): not an action
             raise ValueError(
                 "the action must be real numbers of shape (2,) (speed, turn rate) in [-1, 1], got "
-                f"{type(action).__name__} {_short(action)}"
+                f"{type(action).__name__} {short(action)}"
             )
         if self.navigator is not None:
             world.override = self.navigator.command  # a recovery behaviour drives
@@ -358,6 +331,28 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
             self._renderer = None
 
     # -- helpers ------------------------------------------------------------------------
+    def _scene_for(self, opts: dict[str, Any], rng: np.random.Generator) -> Scene:
+        """The scene of a reset: ``opts["layout_index"]``, or one drawn with ``rng``."""
+        if "layout_index" not in opts:
+            return self.scenes.pick(rng)
+        index = opts["layout_index"]
+        if not isinstance(index, (int, np.integer)) or not 0 <= index < len(self.scenes):
+            raise ValueError(
+                f"layout_index must be an int in [0, {len(self.scenes)}), got {index!r}"
+            )
+        return self.scenes.scene(int(index))
+
+    def _reset_info(self, scene: Scene, trip: Trip, path: ReferencePath) -> dict[str, Any]:
+        """What only the reset info has: timings, the layout, the trip, the dynamic counts."""
+        start, goal = trip.ends
+        info: dict[str, Any] = {
+            "planning_time": path.planning_time, "preprocessing_time": path.preprocessing_time,
+            "layout": scene.name, "start": start, "goal": goal}
+        if self.navigator is not None:
+            info.update(agents=len(self.world.agents), pallets=len(self.world.pallets))
+            info["preprocessing_time"] += self._tables_seconds
+        return info
+
     def preload(self) -> None:
         """Build every scene of the layout pool now, with the planner's landmark tables
         (and in the dynamic env the agents' route maps and the partial floor maps), so
@@ -428,111 +423,55 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
                                  replans=self.navigator.stats.replans)
 
     def _navigated_reset(self, scene: Scene, opts: dict[str, Any], rng: np.random.Generator,
-                         heading: float | None) -> tuple[NDArray, NDArray, ReferencePath, float,
-                                                         int]:
-        """A reset through the navigation stack: start and goal, pallets, agents, the
-        robot's map knowledge and its first plan; begins the world."""
+                         heading: float | None) -> tuple[Trip, ReferencePath, float, int]:
+        """A reset through the navigation stack: the trip and the dynamic set-up (world
+        side), the navigator's first plan on the robot's map; begins the world."""
         cfg = self.config
-        nav = self.navigator
         spec = cfg.planner_spec
         # An incremental planner's trip is sampled with MLB A*'s plan on the scene.
         sampling = spec.name if spec.incremental is None else "mlb_astar"
-        radius = cfg.robot_radius
-        for _ in range(_SAMPLE_TRIES):
-            start, goal, static_path = self._trip(scene, opts, rng, sampling)
-            ends = ((float(start[0]), float(start[1])), (float(goal[0]), float(goal[1])))
-            pallets = place_pallets(scene, cfg.pallets, rng, static_path.points,
-                                    keep_clear=ends, clearance=radius + 0.7)
-            while True:  # drop pallets until the goal can be reached
-                cells = [rect_cells(p, scene.resolution, scene.origin, scene.occupancy.shape)
-                         for p in pallets]
-                pallet_cells = np.concatenate(cells) if cells else np.zeros((0, 2), np.int64)
-                grids = knowledge.episode_grids(scene, pallet_cells)
-                if not pallets or knowledge.connected(
-                    grids[1], cfg.inscribed_radius_at(scene.resolution), scene.resolution,
-                    scene.origin, start, goal,
-                ):
-                    break
-                pallets = pallets[:-1]
-            agents = (spawn_agents(scene, cfg.dynamic_obstacles, rng,
-                                   robot=(ends[0][0], ends[0][1], radius), pallets=pallets)
-                      if cfg.dynamic_obstacles else Agents.none())
-            floor = knowledge.floor_map(scene, cfg.map_knowledge, cfg)
-            t0 = time.perf_counter()
-            tables = planners.default_landmarks(floor) if spec.needs_landmarks else None
-            self._tables_seconds = time.perf_counter() - t0
-            known = pallet_cells if cfg.map_knowledge is not MapKnowledge.PARTIAL else None
+        for _ in range(SAMPLE_TRIES):
+            trip = sample_trip(cfg, scene, rng, opts, sampling)
+            setup = dynamic_setup(cfg, scene, rng, trip)
+            self._tables_seconds = setup.tables_seconds
             try:
-                path = nav.reset(scene, floor, tables, start, goal, known)
+                path = self.navigator.reset(scene, setup.floor, setup.tables, trip.start,
+                                            trip.goal, setup.known_cells)
             except planners.NoPathError:
                 if "start" in opts or "query" in opts:
                     raise
                 continue
             if heading is None:
-                heading = float(rng.uniform(-math.pi, math.pi))
-            status = self.world.begin(scene, path, float(heading), position=start, grids=grids,
-                                      agents=agents, pallets=pallets)
-            return start, goal, path, float(heading), status
+                heading = random_heading(rng)
+            status = self.world.begin(scene, path, float(heading), position=trip.start,
+                                      grids=setup.grids, agents=setup.agents,
+                                      pallets=setup.pallets)
+            return trip, path, float(heading), status
         raise RuntimeError(
-            f"no connected start and goal found on {scene.name!r} in {_SAMPLE_TRIES} tries"
-        )
-
-    def _trip(self, scene: Scene, opts: dict[str, Any], rng: np.random.Generator,
-              planner: str) -> tuple[NDArray, NDArray, ReferencePath]:
-        """Start, goal and reference path (on the scene) of a reset."""
-        cfg = self.config
-        if "query" in opts:
-            if "start" in opts or "goal" in opts:
-                raise ValueError("give either the 'query' option or 'start'/'goal', not both")
-            queries = scene.queries
-            name = opts["query"]
-            if name not in queries:
-                raise ValueError(
-                    f"layout {scene.name!r} has no query {name!r}; it has {sorted(queries)}"
-                )
-            start_xy, goal_xy = queries[name]
-            opts = {"start": start_xy, "goal": goal_xy}
-        if "start" in opts or "goal" in opts:
-            if "start" not in opts or "goal" not in opts:
-                raise ValueError("the reset options 'start' and 'goal' go together")
-            start = _point("start", opts["start"])
-            goal = _point("goal", opts["goal"])
-            path = plan_reference(scene, start, goal, planner=planner,
-                                  smoothing_threshold=cfg.smoothing_threshold)
-            return start, goal, path
-        for _ in range(_SAMPLE_TRIES):
-            s, g = warehouses.sample_start_goal(scene.costmap, rng, cfg.min_goal_distance,
-                                                clearance=cfg.robot_radius)
-            start, goal = _point("start", s), _point("goal", g)
-            try:
-                path = plan_reference(scene, start, goal, planner=planner,
-                                      smoothing_threshold=cfg.smoothing_threshold)
-            except planners.NoPathError:
-                continue
-            return start, goal, path
-        raise RuntimeError(
-            f"no connected start and goal found on {scene.name!r} in {_SAMPLE_TRIES} tries"
+            f"no connected start and goal found on {scene.name!r} in {SAMPLE_TRIES} tries"
         )
 
 
-def _short(value: Any, limit: int = 60) -> str:
-    """``repr(value)`` cut to ``limit`` characters, for error messages."""
-    text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+def _reset_options(options: Any) -> dict[str, Any]:
+    """The reset options, checked: a mapping of known names, a finite heading."""
+    if options is not None and not isinstance(options, Mapping):
+        raise TypeError(
+            f"options must be a dict of reset options ({', '.join(sorted(_RESET_OPTIONS))}), "
+            f"got {type(options).__name__} {short(options)}"
+        )
+    opts = dict(options or {})
+    unknown = sorted(set(opts) - _RESET_OPTIONS)
+    if unknown:
+        raise ValueError(f"unknown reset option(s) {unknown}; valid: {sorted(_RESET_OPTIONS)}")
+    heading = opts.get("heading")
+    if heading is not None and (
+        not isinstance(heading, (int, float, np.integer, np.floating))
+        or not math.isfinite(heading)
+    ):
+        raise ValueError(f"heading must be a finite number [rad], got {heading!r}")
+    return opts
 
 
 def _recovery_counts(nav: Navigator) -> dict[str, int]:
     """``recovery_<name>``: how many times each recovery behaviour ran so far."""
     return {f"recovery_{k}": v for k, v in nav.stats.recoveries.items()}
-
-
-def _point(name: str, value: Any) -> NDArray[np.float64]:
-    if np.asarray(value).dtype.kind not in "iuf":  # no complex, text or bool points
-        raise ValueError(f"{name} must be (x, y) in metres, got {_short(value)}")
-    try:
-        p = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be (x, y) in metres, got {_short(value)}") from None
-    if p.shape != (2,) or not np.all(np.isfinite(p)):
-        raise ValueError(f"{name} must be a finite (x, y) in metres, got {value!r}")
-    return p

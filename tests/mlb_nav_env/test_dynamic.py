@@ -16,8 +16,8 @@ from scipy.sparse.csgraph import dijkstra
 
 import mlb_nav_env
 import planners
-from mlb_nav_env._kernels import agents as AK
 from mlb_nav_env import _kernels as K
+from mlb_nav_env._kernels import agents as AK
 from mlb_nav_env.agents import Agents, rect_cells, spawn_agents
 from mlb_nav_env.navigation import LocalCostmap
 
