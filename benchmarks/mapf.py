@@ -32,7 +32,7 @@ from tqdm import tqdm
 
 from benchmarks._report import check, markdown
 from planners import mapf
-from planners.movingai import read_map, read_scenarios
+from warehouses import read_movingai_map, read_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"
@@ -75,7 +75,7 @@ class Row:
 
 def instance(name: str, scen: str, n: int):
     """Grid, starts and goals of the first ``n`` agents of ``name-scen.scen`` (0: all)."""
-    grid = read_map(DATA / f"{name}.map")
+    grid = read_movingai_map(DATA / f"{name}.map")
     sc = read_scenarios(DATA / f"{name}-{scen}.scen")
     sc = sc[:n] if n else sc
     return grid, np.array([s.start for s in sc]), np.array([s.goal for s in sc])

@@ -115,7 +115,7 @@ def suite_maps(quick: bool = False) -> Iterator[Callable[[], list[SuiteMap]]]:
 
     def movingai(name: str) -> Callable[[], list[SuiteMap]]:
         def build() -> list[SuiteMap]:
-            occ = planners.movingai.read_map(DATA / f"{name}.map")
+            occ = warehouses.read_movingai_map(DATA / f"{name}.map")
             cm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
             return [SuiteMap(f"{name} [uniform]", cm, CostModel.uniform(),
                              pair_distance(cm, CostModel.uniform(), np.inf))]

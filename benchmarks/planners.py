@@ -28,7 +28,7 @@ from tqdm import tqdm
 import planners
 from benchmarks._report import check, markdown
 from planners import Costmap, CostModel, Landmarks, ThesisInflation
-from planners.movingai import read_map
+from warehouses import read_movingai_map
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"
@@ -148,7 +148,7 @@ def build_maps(quick: bool) -> list[BenchMap]:
     )
     uniform = CostModel.uniform()
     for m in MOVINGAI_MAPS[:1] if quick else MOVINGAI_MAPS:
-        occ = read_map(DATA / f"{m}.map")
+        occ = read_movingai_map(DATA / f"{m}.map")
         mcm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
         diag = float(np.hypot(*occ.shape))
         mmain = main_region(mcm, uniform)

@@ -14,6 +14,7 @@ from .dstar_lite import DStarLite, dstar_lite
 from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
 from .graphs import distance_field, to_csgraph
 from .landmarks import Landmarks
+from .local_costmap import Band, LocalCostmap
 from .planning import (
     astar,
     bidirectional_astar,
@@ -44,6 +45,7 @@ __all__ = [
     "PLANNERS",
     "TABLES",
     "UNKNOWN",
+    "Band",
     "CostModel",
     "Costmap",
     "CostmapError",
@@ -52,6 +54,7 @@ __all__ = [
     "InvalidCellError",
     "LandmarkError",
     "Landmarks",
+    "LocalCostmap",
     "Nav2Inflation",
     "NoPathError",
     "PlanResult",

@@ -28,9 +28,9 @@ def test_the_maze_is_one_connected_perfect_maze():
 
 
 def test_measure_and_report_on_a_small_map(movingai_dir):
-    from planners.movingai import read_map
+    from warehouses import read_movingai_map
 
-    occ = read_map(movingai_dir / "room-32-32-4.map")
+    occ = read_movingai_map(movingai_dir / "room-32-32-4.map")
     cm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
     model = CostModel.uniform()
     sm = SuiteMap("room-32-32-4 [uniform]", cm, model, pair_distance(cm, model, np.inf))

@@ -1,5 +1,6 @@
 """Warehouses for robot navigation: the thesis's 30 m x 50 m warehouse and its two other
-environments, random warehouse layouts, their grids and costmaps, and ROS map_server maps.
+environments, random warehouse layouts, their grids and costmaps, ROS map_server maps and
+the Moving AI benchmark's grids and scenarios.
 
 >>> import numpy as np, warehouses
 >>> lay = warehouses.generate("thesis")
@@ -12,6 +13,7 @@ environments, random warehouse layouts, their grids and costmaps, and ROS map_se
 from .export import ExportedMap, export_layout
 from .generators import LAYOUT_NAMES, generate
 from .layout import Layout, Place, PlaceKind, Shelf, ShelfKind
+from .movingai import MovingAIFormatError, Scenario, read_movingai_map, read_scenarios
 from .preview import render, save_preview
 from .raster import grid_shape
 from .rosmap import MapFormatError, RosMap, load_map, load_movingai, save_map
@@ -22,9 +24,11 @@ __all__ = [
     "ExportedMap",
     "Layout",
     "MapFormatError",
+    "MovingAIFormatError",
     "Place",
     "PlaceKind",
     "RosMap",
+    "Scenario",
     "Shelf",
     "ShelfKind",
     "export_layout",
@@ -33,6 +37,8 @@ __all__ = [
     "grid_shape",
     "load_map",
     "load_movingai",
+    "read_movingai_map",
+    "read_scenarios",
     "render",
     "sample_start_goal",
     "save_map",

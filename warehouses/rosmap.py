@@ -409,7 +409,7 @@ def load_movingai(
     resolution: float = 1.0,
     origin: tuple[float, float, float] = (0.0, 0.0, 0.0),
 ) -> RosMap:
-    """Load a Moving AI ``.map`` grid (through :func:`planners.movingai.read_map`).
+    """Load a Moving AI ``.map`` grid (through :func:`warehouses.read_movingai_map`).
 
     Moving AI's row 0 is the top of the picture; here, as for every map, row 0 is the
     bottom. A scenario's cell ``(row, col)`` (from :func:`planners.movingai.read_scenarios`)
@@ -437,10 +437,10 @@ def load_movingai(
     >>> load_movingai(p).occupancy.astype(int).tolist()  # bottom row first
     [[0, 0, 0], [0, 1, 0]]
     """
-    from planners.movingai import MovingAIFormatError, read_map
+    from .movingai import MovingAIFormatError, read_movingai_map
 
     try:
-        grid = read_map(path)
+        grid = read_movingai_map(path)
     except MovingAIFormatError as e:
         raise MapFormatError(str(e)) from e
     return RosMap(np.flipud(grid), np.zeros(grid.shape, bool), resolution, origin)

@@ -125,11 +125,11 @@ def run_mapf(map_path: str | Path, scen_path: str | Path, out: str | Path, *,
     from PIL import Image
 
     from planners import mapf
-    from planners.movingai import read_map, read_scenarios
+    from warehouses import read_movingai_map, read_scenarios
 
     if isinstance(agents, bool) or not isinstance(agents, int) or agents < 1:
         raise ValueError(f"--agents must be a positive integer, got {agents!r}")
-    grid = read_map(map_path)
+    grid = read_movingai_map(map_path)
     scen = read_scenarios(scen_path)
     if len(scen) < agents:
         raise ValueError(f"{scen_path} holds {len(scen)} agents, fewer than --agents {agents}")

@@ -73,7 +73,7 @@ def solve(
     Parameters
     ----------
     grid : array of bool, shape (H, W)
-        True = blocked (the output of :func:`planners.movingai.read_map`).
+        True = blocked (the output of :func:`warehouses.read_movingai_map`).
     starts, goals : array of int, shape (N, 2)
         ``(row, col)`` cells, distinct, free, each goal reachable from its start.
     solver : str or SolverSpec

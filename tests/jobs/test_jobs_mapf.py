@@ -10,7 +10,7 @@ from PIL import Image
 
 from mlb_nav_env.cli import main
 from planners import mapf
-from planners.movingai import read_map, read_scenarios
+from warehouses import read_movingai_map, read_scenarios
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +38,7 @@ def test_mapf_writes_paths_picture_and_gif(instance, tmp_path, capsys):
     sx = np.array([(sc.start[1], sc.start[0]) for sc in scen])
     gx = np.array([(sc.goal[1], sc.goal[0]) for sc in scen])
     assert (xy[:, 0] == sx).all() and (xy[:, -1] == gx).all()
-    grid = read_map(m)
+    grid = read_movingai_map(m)
     mapf.validate(grid, sx[:, ::-1], gx[:, ::-1], xy[:, :, ::-1])
     png = Image.open(tmp_path / "paths.png")
     assert png.size[0] >= 32 and png.size[1] >= 32

@@ -19,7 +19,7 @@ import planners
 from mlb_nav_env import _kernels as K
 from mlb_nav_env._kernels import agents as AK
 from mlb_nav_env.agents import Agents, rect_cells, spawn_agents
-from mlb_nav_env.navigation import LocalCostmap
+from planners import LocalCostmap
 
 DYN = mlb_nav_env.DYNAMIC_ENV_ID
 

@@ -17,8 +17,8 @@ import planners
 from benchmarks.dynamic import run_task
 from mlb_nav_env import _kernels as K
 from mlb_nav_env.agents import Agents
-from mlb_nav_env.navigation import LocalCostmap
 from mlb_nav_env.reference import ReferencePath, polyline
+from planners import LocalCostmap
 
 DATA = Path(__file__).parent / "data" / "contact_states.npz"
 OLD_STACK = {"mark_persistence": 0.0, "recovery": False}  # as the study's figures had it

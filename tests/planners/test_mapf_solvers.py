@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from mapf_reference import optimal_sum_of_costs
 
 from planners import mapf
-from planners.movingai import read_map, read_scenarios
+from warehouses import read_movingai_map, read_scenarios
 
 SOLVERS = ("pibt", "lacam", "lacam_star", "prioritized", "cbs")
 
@@ -82,7 +82,7 @@ def test_lacam_star_reaches_the_optimum_on_tiny_instances(seed):
 
 
 def _scen(movingai_dir, name, n):
-    grid = read_map(movingai_dir / f"{name}.map")
+    grid = read_movingai_map(movingai_dir / f"{name}.map")
     sc = read_scenarios(movingai_dir / f"{name}-random-1.scen")[:n]
     return (grid, np.array([s.start for s in sc]), np.array([s.goal for s in sc]))
 

@@ -4,7 +4,7 @@ Column 9 of a ``.scen`` line is the optimal octile length (straight 1, diagonal 
 corner cutting), computed by the benchmark's authors: an answer nobody here wrote. Every
 line of the four warehouse maps (both ``-random-1`` and ``-even-1``) and a seeded sample of
 each other map run with every planner under ``CostModel.uniform()`` on
-``Costmap.from_occupancy(read_map(...), inflation=ThesisInflation(radius=0))``.
+``Costmap.from_occupancy(read_movingai_map(...), inflation=ThesisInflation(radius=0))``.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ import pytest
 
 import planners
 from planners import Costmap, CostModel, ThesisInflation
-from planners.movingai import Scenario, read_map, read_scenarios
+from warehouses import Scenario, read_movingai_map, read_scenarios
 
 TOL = 1e-4  # the files give 8 decimals (5 for arena.map.scen)
 SAMPLE = 250  # lines per non-warehouse scen file (all lines when the file has fewer)
@@ -55,7 +55,7 @@ EXPECTED_LINES = {
 
 @functools.cache
 def _map(directory: Path, stem: str) -> tuple[np.ndarray, Costmap]:
-    occ = read_map(directory / f"{stem}.map")
+    occ = read_movingai_map(directory / f"{stem}.map")
     return occ, Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
 
 

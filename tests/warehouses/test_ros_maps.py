@@ -16,8 +16,16 @@ from PIL import Image
 from warehouse_reference import map_server_values
 
 import planners
-from planners.movingai import read_map, read_scenarios
-from warehouses import MapFormatError, RosMap, generate, load_map, load_movingai, save_map
+from warehouses import (
+    MapFormatError,
+    RosMap,
+    generate,
+    load_map,
+    load_movingai,
+    read_movingai_map,
+    read_scenarios,
+    save_map,
+)
 from warehouses import rosmap as rosmap_module
 
 # -- the TurtleBot3 maps: size and counts as map_server gives them ---------------------------
@@ -347,7 +355,7 @@ def test_save_rejects_bad_input(tmp_path: Path) -> None:
 def test_movingai_maps_load_flipped(movingai_dir: Path) -> None:
     path = movingai_dir / "warehouse-10-20-10-2-1.map"
     m = load_movingai(path, resolution=0.5)
-    grid = read_map(path)
+    grid = read_movingai_map(path)
     assert m.shape == (63, 161) == grid.shape
     assert np.array_equal(m.occupancy, np.flipud(grid)) and not m.unknown.any()
     assert m.resolution == 0.5 and m.origin == (0.0, 0.0, 0.0)

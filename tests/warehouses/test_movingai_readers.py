@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planners.movingai import MovingAIFormatError, Scenario, read_map, read_scenarios
+from warehouses import MovingAIFormatError, Scenario, read_movingai_map, read_scenarios
 
 MAP = "type octile\nheight 3\nwidth 4\nmap\n.@GS\nOTW.\n....\n"
 SCEN = "version 1\n3\tt.map\t4\t3\t1\t0\t3\t2\t2.41421356\n"
@@ -21,15 +21,15 @@ def write(tmp_path: Path, name: str, text: str) -> Path:
 
 
 def test_read_map_terrain_and_orientation(tmp_path):
-    grid = read_map(write(tmp_path, "t.map", MAP))
+    grid = read_movingai_map(write(tmp_path, "t.map", MAP))
     assert grid.dtype == np.bool_ and grid.shape == (3, 4)
     # row 0 is the file's first map row; '.', 'G', 'S' passable; '@', 'O', 'T', 'W' blocked
     assert grid.astype(int).tolist() == [[0, 1, 0, 0], [1, 1, 1, 0], [0, 0, 0, 0]]
 
 
 def test_read_map_crlf(tmp_path):
-    crlf = read_map(write(tmp_path, "crlf.map", MAP.replace("\n", "\r\n")))
-    assert np.array_equal(crlf, read_map(write(tmp_path, "lf.map", MAP)))
+    crlf = read_movingai_map(write(tmp_path, "crlf.map", MAP.replace("\n", "\r\n")))
+    assert np.array_equal(crlf, read_movingai_map(write(tmp_path, "lf.map", MAP)))
 
 
 def test_read_scenarios(tmp_path):
@@ -63,7 +63,7 @@ BAD_MAPS = {
 def test_malformed_map_names_the_file(tmp_path, case):
     p = write(tmp_path, "bad.map", BAD_MAPS[case])
     with pytest.raises(MovingAIFormatError, match=re.escape(str(p))):
-        read_map(p)
+        read_movingai_map(p)
 
 
 BAD_SCENS = {
@@ -90,7 +90,7 @@ def test_malformed_scen_names_the_line(tmp_path):
         read_scenarios(p)
 
 
-@pytest.mark.parametrize("reader", [read_map, read_scenarios])
+@pytest.mark.parametrize("reader", [read_movingai_map, read_scenarios])
 def test_missing_file_names_the_file(tmp_path, reader):
     p = tmp_path / "missing.file"
     with pytest.raises(MovingAIFormatError, match=re.escape(str(p))):
@@ -99,3 +99,19 @@ def test_missing_file_names_the_file(tmp_path, reader):
 
 def test_movingai_format_error_is_a_value_error():
     assert issubclass(MovingAIFormatError, ValueError)
+
+
+def test_planners_movingai_is_a_deprecated_alias():
+    import warnings
+
+    import warehouses
+    from planners import movingai
+
+    with pytest.warns(DeprecationWarning, match="warehouses.read_movingai_map"):
+        assert movingai.read_map is warehouses.read_movingai_map
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(DeprecationWarning):
+            movingai.Scenario  # noqa: B018
+    with pytest.raises(AttributeError):
+        movingai.nothing  # noqa: B018

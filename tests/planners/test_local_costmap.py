@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import planners
-from mlb_nav_env.navigation import LocalCostmap
+from planners import LocalCostmap
 
 INFL = planners.ThesisInflation(radius=4, inscribed_radius=0.25)
 
