@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from mlb_nav_env.jobs._common import markdown
+from mlb_nav_env.jobs import markdown
 
 __all__ = ["check", "markdown"]
 

@@ -28,6 +28,7 @@ from tqdm import tqdm
 import planners
 from benchmarks._report import check, markdown
 from planners import Costmap, CostModel, Landmarks, ThesisInflation
+from planners.measure import planner_rows, scipy_field, time_row
 from warehouses import read_movingai_map
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -38,7 +39,9 @@ MOVINGAI_MAPS = (
     "warehouse-20-40-10-2-1",
     "warehouse-20-40-10-2-2",
 )
-PLANNER_ROWS = ("mlb_astar", "bidirectional_astar", "astar", "dijkstra", "mlb_astar[thesis]")
+#: The rows: every planner of the registry that plans once, then the thesis's variant.
+ROWS = {r.key: r for r in planner_rows()}
+PLANNER_ROWS = tuple(ROWS)
 
 
 @dataclass
@@ -165,21 +168,9 @@ def build_maps(quick: bool) -> list[BenchMap]:
 
 
 def time_planner(bm: BenchMap, planner: str, pairs: list, repeats: int, lm: Landmarks | None):
-    times, expansions, costs = [], [], []
-    for s, g in pairs:
-        ts = []
-        for _ in range(repeats):
-            if planner == "mlb_astar[thesis]":
-                r = planners.mlb_astar(bm.costmap, s, g, cost_model=bm.model, variant="thesis")
-            elif planner == "mlb_astar":
-                r = planners.mlb_astar(bm.costmap, s, g, cost_model=bm.model, landmarks=lm)
-            else:
-                r = planners.plan(bm.costmap, s, g, planner, cost_model=bm.model)
-            ts.append(r.seconds)
-        times.append(float(np.median(ts)))
-        expansions.append(r.expansions)
-        costs.append(r.cost)
-    return np.array(times), np.array(expansions), np.array(costs)
+    """Median seconds, expansions and costs of row ``planner`` on ``pairs``."""
+    t = time_row(ROWS[planner], bm.costmap, pairs, repeats, cost_model=bm.model, landmarks=lm)
+    return t.seconds, t.expansions, t.costs
 
 
 def scipy_times(bm: BenchMap, pairs: list, repeats: int):
@@ -187,12 +178,8 @@ def scipy_times(bm: BenchMap, pairs: list, repeats: int):
     w = bm.costmap.shape[1]
     times, costs = [], []
     for s, g in pairs:
-        ts = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            d = scipy_dijkstra(csr, indices=s[0] * w + s[1])
-            ts.append(time.perf_counter() - t0)
-        times.append(float(np.median(ts)))
+        seconds, d = scipy_field(csr, s, w, repeats)
+        times.append(seconds)
         costs.append(float(d[g[0] * w + g[1]]))
     return np.array(times), np.array(costs), csr
 

@@ -6,6 +6,7 @@
 (20, 2)
 """
 
+from . import measure, pictures
 from .batch import plan_many
 from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
@@ -24,6 +25,7 @@ from .planning import (
     plan,
 )
 from .registry import (
+    DEFAULT_PLANNER,
     PLANNERS,
     Heuristic,
     PlannerSpec,
@@ -39,6 +41,7 @@ from .result import PlanResult
 from .smoothing import smooth_path
 
 __all__ = [
+    "DEFAULT_PLANNER",
     "FREE",
     "INSCRIBED",
     "LETHAL",
@@ -71,7 +74,10 @@ __all__ = [
     "dijkstra",
     "distance_field",
     "dstar_lite",
+    "mapf",
+    "measure",
     "mlb_astar",
+    "pictures",
     "plan",
     "plan_many",
     "planner_names",

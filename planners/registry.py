@@ -27,6 +27,7 @@ from enum import Enum
 from .result import PlanResult
 
 __all__ = [
+    "DEFAULT_PLANNER",
     "PLANNERS",
     "Heuristic",
     "PlannerSpec",
@@ -39,6 +40,9 @@ __all__ = [
 ]
 
 Colour = tuple[int, int, int]
+
+#: The planner every layer uses when none is named: MLB A*.
+DEFAULT_PLANNER = "mlb_astar"
 
 
 class Search(str, Enum):

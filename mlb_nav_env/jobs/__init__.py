@@ -9,5 +9,6 @@ by ``eval`` / ``record`` with ``--policy``.
 """
 
 from . import bench, demo, evaluate, record, train
+from ._common import markdown
 
-__all__ = ["bench", "demo", "evaluate", "record", "train"]
+__all__ = ["bench", "demo", "evaluate", "markdown", "record", "train"]

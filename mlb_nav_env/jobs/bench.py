@@ -12,18 +12,28 @@ from __future__ import annotations
 
 import argparse
 import math
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["BENCH_PLANNERS", "THESIS_SECONDS", "BenchQuery", "BenchRow", "bench",
+__all__ = ["THESIS_SECONDS", "BenchQuery", "BenchRow", "bench", "bench_planners",
            "bench_queries", "markdown_report", "save_overlays"]
 
-#: Rows of the table, in order; "scipy" is the outside reference.
-BENCH_PLANNERS = ("mlb_astar", "bidirectional_astar", "astar", "dijkstra",
-                  "mlb_astar[thesis]", "scipy")
+def bench_planners() -> tuple[str, ...]:
+    """Rows of the table, in order: the keys of :func:`planners.measure.planner_rows`, then
+    "scipy", the outside reference."""
+    from planners.measure import planner_rows
+
+    return (*(r.key for r in planner_rows()), "scipy")
+
+
+def __getattr__(name: str) -> Any:
+    # BENCH_PLANNERS (the rows of the table, see bench_planners) is computed on first use:
+    # this module imports only the standard library, so that `mlb-nav --help` stays fast.
+    if name == "BENCH_PLANNERS":
+        return bench_planners()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 #: The thesis's published path-finding times [s] (pure Python, dict and heapq), per
 #: ``(layout, query)``. Environments 2 and 3 report one trip each; we take our ``long``
 #: queries of ``open`` and ``corridors`` for them (the thesis gives no coordinates).
@@ -157,21 +167,9 @@ def _cell(cm: Any, xy: Sequence[float], what: str = "point") -> tuple[int, int]:
     return r, c
 
 
-def _run(q: BenchQuery, planner: str, model: Any, landmarks: Any) -> Any:
-    import planners
-
-    if planner == "mlb_astar[thesis]":
-        return planners.mlb_astar(q.costmap, q.start, q.goal, cost_model=model,
-                                  variant="thesis")
-    if planner == "mlb_astar":
-        return planners.mlb_astar(q.costmap, q.start, q.goal, cost_model=model,
-                                  landmarks=landmarks)
-    return planners.plan(q.costmap, q.start, q.goal, planner, cost_model=model)
-
-
 def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = False
           ) -> BenchReport:
-    """Time every planner of :data:`BENCH_PLANNERS` on every query.
+    """Time every row of :func:`bench_planners` on every query.
 
     Examples
     --------
@@ -187,7 +185,7 @@ def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = F
         raise ValueError(f"repeats must be >= 1, got {repeats}")
     model = planners.CostModel.thesis()
     landmark_seconds: dict[str, float] = {}
-    bar = tqdm(total=len(queries) * len(BENCH_PLANNERS), desc="bench", unit="run",
+    bar = tqdm(total=len(queries) * len(bench_planners()), desc="bench", unit="run",
                disable=not progress, leave=False)
     try:
         rows = _bench_rows(queries, repeats, model, bar, landmark_seconds)
@@ -199,11 +197,12 @@ def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = F
 def _bench_rows(queries: Sequence[BenchQuery], repeats: int, model: Any, bar: Any,
                 landmark_seconds: dict[str, float]) -> list[BenchRow]:
     import numpy as np
-    from scipy.sparse.csgraph import dijkstra as scipy_dijkstra
 
     import planners
+    from planners.measure import planner_rows, scipy_field, time_row
 
     rows: list[BenchRow] = []
+    bench_rows = planner_rows()
     tables: dict[int, tuple[Any, Any]] = {}
     for q in queries:
         key = id(q.costmap)
@@ -212,32 +211,26 @@ def _bench_rows(queries: Sequence[BenchQuery], repeats: int, model: Any, bar: An
             lm = planners.Landmarks.build(q.costmap, model)
             landmark_seconds[q.map] = lm.seconds
             tables[key] = (lm, planners.to_csgraph(q.costmap, model))
-            for p in BENCH_PLANNERS[:-1]:  # warm every kernel on this map
-                _run(q, p, model, lm)
+            for row in bench_rows:  # warm every kernel on this map
+                row.run(q.costmap, q.start, q.goal, cost_model=model, landmarks=lm)
         lm, csr = tables[key]
         w = q.costmap.shape[1]
-        ts = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            d = scipy_dijkstra(csr, indices=q.start[0] * w + q.start[1])
-            ts.append(time.perf_counter() - t0)
+        scipy_seconds, d = scipy_field(csr, q.start, w, repeats)
         optimum = float(d[q.goal[0] * w + q.goal[1]])
         if not math.isfinite(optimum):
             raise ValueError(f"{q.label}: the goal is unreachable from the start")
         thesis = q.thesis_seconds
         per_query = []
-        for p in BENCH_PLANNERS[:-1]:
-            times = []
-            for _ in range(repeats):
-                r = _run(q, p, model, lm)
-                times.append(r.seconds)
-            t = float(np.median(times))
+        for row in bench_rows:
+            timed = time_row(row, q.costmap, [(q.start, q.goal)], repeats, cost_model=model,
+                             landmarks=lm)
+            p, t, r = row.key, float(timed.seconds[0]), timed.results[0]
             per_query.append(BenchRow(q, p, t, r.expansions, r.cost, r.length, r.max_cost,
                                       abs(r.cost - optimum) / optimum,
                                       thesis[p] / t if p in thesis else math.nan, r))
             bar.update(1)
         rows += per_query
-        rows.append(BenchRow(q, "scipy", float(np.median(ts)), int(np.isfinite(d).sum()),
+        rows.append(BenchRow(q, "scipy", scipy_seconds, int(np.isfinite(d).sum()),
                              optimum, math.nan, -1, 0.0, math.nan))
         bar.update(1)
     return rows
@@ -303,12 +296,14 @@ def overlay(query: BenchQuery, rows: Sequence[BenchRow], scale: int = 1) -> Any:
     import numpy as np
     from PIL import Image, ImageDraw
 
+    from planners import DEFAULT_PLANNER
+    from planners.measure import THESIS_VARIANT
     from planners.pictures import PLANNER_COLOURS, plan_picture
 
     results = [r.result for r in rows if r.result is not None]
     # Draw the thesis variant first so the exact planners' paths lie on top.
-    results.sort(key=lambda r: r.planner != "mlb_astar[thesis]")
-    results.sort(key=lambda r: r.planner == "mlb_astar")
+    results.sort(key=lambda r: r.planner != THESIS_VARIANT.key)
+    results.sort(key=lambda r: r.planner == DEFAULT_PLANNER)
     img = plan_picture(query.costmap, results, scale=scale, width=2)
     legend_h = 18 * (len(results) + 1) + 8
     pic = Image.new("RGB", (img.shape[1], img.shape[0] + legend_h), (255, 255, 255))
@@ -317,7 +312,8 @@ def overlay(query: BenchQuery, rows: Sequence[BenchRow], scale: int = 1) -> Any:
     y = img.shape[0] + 6
     draw.text((8, y), f"{query.label}: start green, goal red", fill=(0, 0, 0))
     by_name = {r.planner: r for r in rows}
-    for res in sorted(results, key=lambda r: BENCH_PLANNERS.index(r.planner)):
+    order = bench_planners()
+    for res in sorted(results, key=lambda r: order.index(r.planner)):
         y += 18
         row = by_name[res.planner]
         colour = PLANNER_COLOURS.get(res.planner, (0, 0, 0))

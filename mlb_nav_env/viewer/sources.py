@@ -5,7 +5,6 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -13,37 +12,20 @@ from numpy.typing import NDArray
 import planners
 import warehouses
 from planners import Costmap
+from planners.measure import PlannerRow, planner_rows
 from warehouses import ShelfKind
 from warehouses.raster import shelf_cells
 
 __all__ = ["PLANNERS", "MapSource", "PlannerChoice", "warm_up"]
 
 
-@dataclass(frozen=True)
-class PlannerChoice:
-    """A tick box of the panel: a planner of :func:`planners.plan` and its options."""
-
-    key: str  # also the key of planners.pictures.PLANNER_COLOURS
-    label: str
-    planner: str
-    options: tuple[tuple[str, Any], ...] = ()
-
-    @property
-    def uses_landmarks(self) -> bool:
-        return planners.planner_spec(self.planner).needs_landmarks
-
-    def run(self, costmap: Costmap, start: tuple[int, int], goal: tuple[int, int]
-            ) -> planners.PlanResult:
-        """``planners.plan(costmap, start, goal, planner, **options)``."""
-        return planners.plan(costmap, start, goal, self.planner, **dict(self.options))
-
+#: A tick box of the panel: a planner of the registry and its options (a row of the
+#: planner benchmarks; ``key`` is also the key of planners.pictures.PLANNER_COLOURS).
+PlannerChoice = PlannerRow
 
 #: The tick boxes: every planner of the registry that plans once (as registered when the
 #: viewer is imported), then MLB A* as the thesis published it.
-PLANNERS: tuple[PlannerChoice, ...] = (
-    *(PlannerChoice(s.name, s.label, s.name) for s in planners.planner_specs(incremental=False)),
-    PlannerChoice("mlb_astar[thesis]", "MLB A* (thesis)", "mlb_astar", (("variant", "thesis"),)),
-)
+PLANNERS: tuple[PlannerChoice, ...] = planner_rows()
 
 def warm_up() -> None:
     """Run every planner once on a tiny map, so that numba's compiled kernels are loaded

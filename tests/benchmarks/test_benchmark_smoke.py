@@ -1,4 +1,5 @@
-"""The examples and the benchmark run headless (smoke tests, small sizes)."""
+"""The benchmark scripts run (smoke tests, small sizes): ``python -m benchmarks.<name>``
+from the repository root, which imports this tree's packages."""
 
 from __future__ import annotations
 
@@ -18,35 +19,11 @@ def run(*args, timeout=600):
     return out.stdout
 
 
-def test_scripted_controller_example(tmp_path):
-    png = tmp_path / "frame.png"
-    out = run("examples/scripted_controller.py", "--episodes", "3", "--layout", "thesis",
-              "--query", "short", "--snapshot", str(png), "--snapshot-step", "10")
-    assert "success 100.0%" in out
-    assert png.stat().st_size > 10_000
-
-
-def test_sb3_training_example(tmp_path):
-    model = tmp_path / "ppo.zip"
-    out = run("examples/train_sb3.py", "--timesteps", "256", "--n-envs", "2",
-              "--eval-episodes", "1", "--layout", "open", "--save", str(model))
-    assert "PPO: success" in out and "pure pursuit: success" in out
-    assert model.exists()
-
-
-def test_benchmark_quick_run():
+def test_env_benchmark_quick_run():
     out = run("-m", "benchmarks.env", "--quick", "--skip-fine")
     for key in ("CartPole-v1 steps/s", "MLBWarehouse-v0 / CartPole-v1", "reset, random pool",
                 "rgb_array frames/s", "RSS growth"):
         assert key in out, key
-
-
-def test_dynamic_warehouse_example(tmp_path):
-    png = tmp_path / "dynamic.png"
-    out = run("examples/dynamic_warehouse.py", "--episodes", "2", "--layout", "open",
-              "--agents", "4", "--snapshot", str(png), "--snapshot-step", "20")
-    assert out.count("seed ") == 2 and "replans" in out
-    assert png.stat().st_size > 10_000
 
 
 def test_dynamic_benchmark_smoke_run(tmp_path):

@@ -1,0 +1,76 @@
+"""Every example runs headless at a tiny size, as a user runs it: ``python examples/x.py``
+in a fresh process (one mechanism for all of them).
+
+The process imports this tree's packages (``PYTHONPATH`` = the repository root), not
+whatever copy happens to be installed in the environment.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run_example(name: str, *args: str, timeout: float = 600) -> str:
+    """Run ``examples/<name>.py args`` from the repository root; its stdout (fails with
+    the end of its stderr when it exits non-zero)."""
+    env = {**os.environ, "SDL_VIDEODRIVER": "dummy", "SDL_AUDIODRIVER": "dummy",
+           "PYTHONPATH": os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")])}
+    out = subprocess.run([sys.executable, f"examples/{name}.py", *args], cwd=ROOT,
+                         capture_output=True, text=True, timeout=timeout, env=env)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return out.stdout
+
+
+def test_every_example_has_a_smoke_test():
+    tested = {n[len("test_"):] for n in globals() if n.startswith("test_")}
+    assert {p.stem for p in (ROOT / "examples").glob("*.py")} <= tested
+
+
+def test_scripted_controller(tmp_path):
+    png = tmp_path / "frame.png"
+    out = run_example("scripted_controller", "--episodes", "3", "--layout", "thesis",
+                      "--query", "short", "--snapshot", str(png), "--snapshot-step", "10")
+    assert "success 100.0%" in out
+    assert png.stat().st_size > 10_000
+
+
+def test_train_sb3(tmp_path):
+    model = tmp_path / "ppo.zip"
+    out = run_example("train_sb3", "--timesteps", "256", "--n-envs", "2",
+                      "--eval-episodes", "1", "--layout", "open", "--save", str(model))
+    assert "PPO: success" in out and "pure pursuit: success" in out
+    assert model.exists()
+
+
+def test_dynamic_warehouse(tmp_path):
+    png = tmp_path / "dynamic.png"
+    out = run_example("dynamic_warehouse", "--episodes", "2", "--layout", "open",
+                      "--agents", "4", "--snapshot", str(png), "--snapshot-step", "20")
+    assert out.count("seed ") == 2 and "replans" in out
+    assert png.stat().st_size > 10_000
+
+
+def test_planner_comparison(tmp_path):
+    out = run_example("planner_comparison", "--layouts", "open", "--repeats", "1",
+                      "--out", str(tmp_path))
+    assert "open short" in out
+    assert len(list(tmp_path.glob("bench_open_*.png"))) == 3
+
+
+def test_evaluate_planners(tmp_path):
+    out = run_example("evaluate_planners", "--planners", "astar", "--episodes", "2",
+                      "--layout", "open", "--workers", "1", "--out", str(tmp_path))
+    assert "| astar | 2/2 (100%)" in out
+
+
+def test_train_ppo(tmp_path):
+    out = run_example("train_ppo", "--timesteps", "512", "--n-envs", "1", "--eval-freq", "512",
+                      "--eval-episodes", "1", "--episodes", "1", "--layout", "open",
+                      "--out", str(tmp_path))
+    assert "| policy ppo.zip |" in out
+    assert (tmp_path / "ppo.zip").is_file()
