@@ -123,7 +123,7 @@ def suite_maps(quick: bool = False) -> Iterator[Callable[[], list[SuiteMap]]]:
 
     def ros(name: str) -> Callable[[], list[SuiteMap]]:
         def build() -> list[SuiteMap]:
-            cm = warehouses.load_map(ROS_MAPS / f"{name}.yaml").to_costmap(inflation_radius=5)
+            cm = warehouses.load_map(ROS_MAPS / f"{name}.yaml").to_costmap(inflation_cells=5)
             return list(_ours(name, cm, uniform=False))
         return build
 

@@ -61,7 +61,7 @@ def warehouse_costmap() -> tuple[
         import warehouses
 
         layout = warehouses.generate("thesis")
-        cm = layout.to_costmap(resolution=0.05, inflation_radius=5)
+        cm = layout.to_costmap(resolution=0.05, inflation_cells=5)
         return "thesis warehouse 600x1000", cm, dict(layout.queries)
     except (ImportError, AttributeError):
         return "shelf-row stand-in 600x1000", Costmap.from_occupancy(standin_occupancy()), {}

@@ -59,7 +59,7 @@ def _cmd_map_export(args: argparse.Namespace) -> int:
         layout,
         args.out,
         resolution=args.resolution,
-        inflation_radius=args.inflation_radius,
+        inflation_cells=args.inflation_radius,
         inscribed_radius=args.inscribed_radius,
         name=args.name,
     )

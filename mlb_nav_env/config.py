@@ -13,6 +13,7 @@ import numpy as np
 
 import planners
 import warehouses
+from planners.validation import number
 
 __all__ = ["MAP_KNOWLEDGE", "EnvConfig", "MapKnowledge", "ObservationMode"]
 
@@ -30,17 +31,6 @@ class MapKnowledge(str, Enum):
     FULL = "full"  # the whole map, the pallets and the moving agents
     STATIC_ONLY = "static_only"  # the static map and the pallets, not the agents
     PARTIAL = "partial"  # neither object areas nor pallets nor agents, until the lidar sees them
-
-
-def _number(name: str, v: Any, *, low: float | None = None, strict: bool = False) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a number, got {v!r}")
-    f = float(v)
-    if not math.isfinite(f):
-        raise ValueError(f"{name} must be finite, got {v!r}")
-    if low is not None and (f <= low if strict else f < low):
-        raise ValueError(f"{name} must be {'>' if strict else '>='} {low:g}, got {v!r}")
-    return f
 
 
 def _count(name: str, v: Any, low: int) -> int:
@@ -129,11 +119,11 @@ class EnvConfig:
 
     def __post_init__(self) -> None:
         for name in _POSITIVE:
-            object.__setattr__(self, name, _number(name, getattr(self, name), low=0, strict=True))
+            object.__setattr__(self, name, number(name, getattr(self, name), low=0, strict=True))
         for name in _NON_NEGATIVE:
-            object.__setattr__(self, name, _number(name, getattr(self, name), low=0))
+            object.__setattr__(self, name, number(name, getattr(self, name), low=0))
         if self.path_margin is not None:
-            object.__setattr__(self, "path_margin", _number("path_margin", self.path_margin, low=0))
+            object.__setattr__(self, "path_margin", number("path_margin", self.path_margin, low=0))
         object.__setattr__(self, "layout_seed", _count("layout_seed", self.layout_seed, 0))
         for name, low in (("layout_pool_size", 1), ("n_waypoints", 1), ("n_rays", 1),
                           ("dynamic_obstacles", 0), ("pallets", 0)):
@@ -232,6 +222,13 @@ class EnvConfig:
     def inflation_cells_at(self, resolution: float) -> int:
         """:attr:`inflation_cells` on a grid of ``resolution`` [m/cell]."""
         return round(self.inflation_radius / resolution)
+
+    def inflation_at(self, resolution: float) -> planners.ThesisInflation:
+        """The thesis inflation the environment gives a grid of ``resolution`` [m/cell]:
+        :meth:`inflation_cells_at` cells and :meth:`inscribed_radius_at` metres (the one
+        place the config becomes a costmap's inflation)."""
+        return planners.ThesisInflation(self.inflation_cells_at(resolution),
+                                        self.inscribed_radius_at(resolution))
 
     @classmethod
     def field_names(cls) -> tuple[str, ...]:

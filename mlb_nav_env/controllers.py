@@ -10,6 +10,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .config import EnvConfig
+from .observation import ObservationLayout
 
 __all__ = ["PurePursuit"]
 
@@ -114,6 +115,9 @@ class PurePursuit:
                else 2 * math.pi / self.config.n_rays)
         object.__setattr__(self, "_ray_gap", gap)  # [rad] between neighbouring rays
         object.__setattr__(self, "_memory", {})  # the last scan and speed (approach rates)
+        parts = ObservationLayout.of(self.config)  # the flat observation's slices
+        object.__setattr__(self, "_parts", (parts.waypoints, parts.lidar, parts.velocity,
+                                            parts.goal))
 
     def _gap_ahead(self, lidar: NDArray[np.float64], angle: float = 0.0) -> float:
         """Distance [m] from the robot's front to the nearest lidar hit in the corridor of
@@ -138,11 +142,11 @@ class PurePursuit:
             goal = np.asarray(obs["goal"], dtype=np.float64)
         else:
             o = np.asarray(obs, dtype=np.float64)
-            wp = o[: 2 * k].reshape(k, 2)
-            lidar = o[2 * k : 2 * k + cfg.n_rays]
-            base = 2 * k + cfg.n_rays
-            speed, turn = o[base], o[base + 1]
-            goal = o[base + 2 : base + 4]
+            waypoints, rays, velocity, to_goal = self._parts
+            wp = o[waypoints].reshape(k, 2)
+            lidar = o[rays]
+            speed, turn = o[velocity]
+            goal = o[to_goal]
         wp = wp * (k * cfg.waypoint_spacing + cfg.cross_track_range)
         v_now = speed * cfg.max_speed
         goal_dist = math.hypot(goal[0], goal[1]) * cfg.goal_range

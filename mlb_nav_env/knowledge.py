@@ -29,10 +29,11 @@ from scipy import ndimage
 import planners
 import warehouses
 
+from .config import EnvConfig, MapKnowledge
 from .scenes import Scene
 
 __all__ = [
-    "connected", "episode_grids", "floor_map", "inflation_of",
+    "connected", "episode_grids", "floor_map",
 ]
 
 _FLOORS: weakref.WeakKeyDictionary[Scene, dict[Any, planners.Costmap]] = (
@@ -40,27 +41,20 @@ _FLOORS: weakref.WeakKeyDictionary[Scene, dict[Any, planners.Costmap]] = (
 )
 
 
-def inflation_of(scene: Scene, config: Any) -> planners.ThesisInflation:
-    """The thesis inflation the environment gives ``scene`` (at the scene's resolution)."""
-    res = scene.resolution
-    return planners.ThesisInflation(config.inflation_cells_at(res),
-                                    config.inscribed_radius_at(res))
-
-
-def floor_map(scene: Scene, knowledge: str, config: Any,
+def floor_map(scene: Scene, knowledge: MapKnowledge | str, config: EnvConfig,
               pallet_cells: NDArray[np.int64] | None = None) -> planners.Costmap:
     """The static map the robot knows at reset, as a costmap: the scene's with the
     episode's pallets (``"full"``, ``"static_only"``; a new costmap when there are
     pallets), or for ``"partial"`` the scene's layout without object areas (cached per
     scene)."""
-    if knowledge != "partial":
+    if knowledge is not MapKnowledge.PARTIAL and knowledge != "partial":
         if pallet_cells is None or len(pallet_cells) == 0:
             return scene.costmap
         known = scene.occupancy.astype(bool)
         known[pallet_cells[:, 0], pallet_cells[:, 1]] = True
         return planners.Costmap.from_occupancy(known, resolution=scene.resolution,
                                                origin=scene.origin,
-                                               inflation=inflation_of(scene, config))
+                                               inflation=config.inflation_at(scene.resolution))
     if scene.layout is None:
         return scene.costmap
     shelves = tuple(s for s in scene.layout.shelves
@@ -70,10 +64,8 @@ def floor_map(scene: Scene, knowledge: str, config: Any,
     floors = _FLOORS.setdefault(scene, {})
     if "partial" not in floors:
         layout = replace(scene.layout, shelves=shelves)
-        inflation = inflation_of(scene, config)
         floors["partial"] = layout.to_costmap(resolution=scene.resolution,
-                                              inflation_radius=inflation.radius,
-                                              inscribed_radius=inflation.inscribed_radius)
+                                              inflation=config.inflation_at(scene.resolution))
     return floors["partial"]
 
 

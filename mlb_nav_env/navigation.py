@@ -20,7 +20,6 @@ import planners
 from planners import Band, LocalCostmap
 
 from .config import MapKnowledge
-from .knowledge import inflation_of
 from .reference import reference_from_result
 
 __all__ = ["RECOVERIES", "NavStats", "Navigator"]
@@ -146,7 +145,8 @@ class Navigator:
             known = known.copy()
             known[known_cells[:, 0], known_cells[:, 1]] = True
         self.local = LocalCostmap(known, scene.resolution, scene.origin,
-                                  inflation_of(scene, cfg), base=base, landmarks=landmarks,
+                                  cfg.inflation_at(scene.resolution), base=base,
+                                  landmarks=landmarks,
                                   band=Band.INSCRIBED, margin=cfg.obstacle_margin)
         self.local.persistence = cfg.mark_persistence if cfg.mark_persistence > 0 else None
         self.stats = NavStats()

@@ -203,11 +203,8 @@ class SceneSource:
 
     def _layout_scene(self, layout: Any, name: str) -> Scene:
         cfg = self._config
-        cm = layout.to_costmap(
-            resolution=cfg.resolution,
-            inflation_radius=cfg.inflation_cells,
-            inscribed_radius=cfg.inscribed_radius,
-        )
+        cm = layout.to_costmap(resolution=cfg.resolution,
+                               inflation=cfg.inflation_at(cfg.resolution))
         return scene_from_costmap(cm, name, layout)
 
     def _layout_builder(self, name: str, seed: int | None, params: dict[str, Any],
@@ -221,8 +218,7 @@ class SceneSource:
         cfg = self._config
         ros = warehouses.load_map(path)
         res = float(ros.resolution)  # the map's own grid, not cfg.resolution
-        cm = ros.to_costmap(inflation_radius=cfg.inflation_cells_at(res),
-                            inscribed_radius=cfg.inscribed_radius_at(res))
+        cm = ros.to_costmap(inflation=cfg.inflation_at(res))
         return scene_from_costmap(cm, os.path.basename(path))
 
     def __len__(self) -> int:

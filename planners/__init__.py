@@ -6,7 +6,7 @@
 (20, 2)
 """
 
-from . import measure, pictures
+from . import files, measure, pictures, validation
 from .batch import plan_many
 from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
@@ -74,6 +74,7 @@ __all__ = [
     "dijkstra",
     "distance_field",
     "dstar_lite",
+    "files",
     "mapf",
     "measure",
     "mlb_astar",
@@ -87,5 +88,6 @@ __all__ = [
     "smooth_path",
     "to_csgraph",
     "unregister_planner",
+    "validation",
     "world_to_cell",
 ]

@@ -24,6 +24,7 @@ from ._threads import on_threads
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import CostmapError, LandmarkError
+from .files import write_atomic
 
 __all__ = ["STRATEGIES", "Landmarks", "distance_fields"]
 
@@ -325,11 +326,9 @@ class Landmarks:
         p = Path(path)
         if p.suffix != ".npz":
             p = p.with_suffix(p.suffix + ".npz")
-        tmp = p.with_name(p.name + ".tmp.npz")
         m = self.model
-        try:
-            np.savez(
-                tmp,
+        return write_atomic(p, lambda fh: np.savez(
+                fh,
                 version=_FORMAT_VERSION,
                 cells=self.cells,
                 table=self.table,
@@ -341,12 +340,7 @@ class Landmarks:
                     dtype=np.float64,
                 ),
                 checksum=np.array(_checksum(self.cells, self.table)),
-            )
-            os.replace(tmp, p)
-        except BaseException:  # a full disk, an interrupt: no partial file left behind
-            tmp.unlink(missing_ok=True)
-            raise
-        return p
+            ))  # a full disk, an interrupt: no partial file left behind
 
     @classmethod
     def load(

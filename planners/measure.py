@@ -16,7 +16,7 @@ Examples
 ['mlb_astar', 'astar', 'bidirectional_astar', 'dijkstra', 'mlb_astar[thesis]']
 >>> t = time_row(rows[0], cm, [((0, 0), (19, 29))], repeats=2, cost_model=model)
 >>> seconds, d = scipy_field(planners.to_csgraph(cm, model), (0, 0), cm.shape[1], repeats=2)
->>> abs(t.costs[0] - d[19 * 30 + 29]) < 1e-9
+>>> bool(abs(t.costs[0] - d[19 * 30 + 29]) < 1e-9)
 True
 """
 

@@ -18,6 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .costmap import INSCRIBED, LETHAL, UNKNOWN, Costmap
+from .files import write_atomic
 from .registry import planner_names, planner_spec
 from .result import PlanResult
 
@@ -208,7 +209,5 @@ def save_png(img: NDArray[np.uint8], path: str | os.PathLike[str]) -> Path:
 
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
-    tmp = p.with_name(p.name + ".tmp")
-    Image.fromarray(np.ascontiguousarray(img, dtype=np.uint8), "RGB").save(tmp, format="PNG")
-    os.replace(tmp, p)
-    return p
+    pic = Image.fromarray(np.ascontiguousarray(img, dtype=np.uint8), "RGB")
+    return write_atomic(p, lambda fh: pic.save(fh, format="PNG"))

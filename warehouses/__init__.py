@@ -4,7 +4,7 @@ the Moving AI benchmark's grids and scenarios.
 
 >>> import numpy as np, warehouses
 >>> lay = warehouses.generate("thesis")
->>> cm = lay.to_costmap(resolution=0.05, inflation_radius=5)
+>>> cm = lay.to_costmap(resolution=0.05, inflation_cells=5)
 >>> cm.shape
 (600, 1000)
 >>> start, goal = warehouses.sample_start_goal(cm, np.random.default_rng(0), min_distance=5.0)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 from .layout import Layout
 from .preview import save_preview
+from .raster import cells_argument
 from .rosmap import save_map
 
 __all__ = ["ExportedMap", "export_layout"]
@@ -30,9 +31,10 @@ def export_layout(
     out_dir: str | os.PathLike[str],
     *,
     resolution: float = 0.05,
-    inflation_radius: int = 5,
+    inflation_cells: int = 5,
     inscribed_radius: float = 0.0,
     name: str | None = None,
+    inflation_radius: int | None = None,
 ) -> ExportedMap:
     """Write ``<name>.yaml`` and ``<name>.pgm`` (a map_server map) and ``<name>_preview.png``.
 
@@ -44,9 +46,10 @@ def export_layout(
         Directory, created if missing.
     resolution : float
         [m/cell] of the map.
-    inflation_radius, inscribed_radius
+    inflation_cells, inscribed_radius
         Inflation [cells] and inscribed radius [m] of the costmap drawn in the preview
-        (the map itself holds only obstacles).
+        (the map itself holds only obstacles). ``inflation_radius=`` is the deprecated
+        name of ``inflation_cells``.
     name : str, optional
         File stem; default the layout's name.
 
@@ -65,7 +68,8 @@ def export_layout(
         raise ValueError(f"name must be a plain file stem, got {stem!r}")
     out = Path(out_dir)
     layout.grid_shape(resolution)  # a bad or too fine resolution fails before any file
-    cm = layout.to_costmap(resolution, inflation_radius, inscribed_radius)
+    cells = cells_argument(inflation_cells, inflation_radius)
+    cm = layout.to_costmap(resolution, cells, inscribed_radius)
     out.mkdir(parents=True, exist_ok=True)
     yaml_path = out / f"{stem}.yaml"
     save_map(layout.to_occupancy(resolution), yaml_path, resolution=resolution)

@@ -7,7 +7,6 @@ shelf is an axis-aligned rectangle given by its lower-left corner and its size.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import Enum
@@ -17,8 +16,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from planners.validation import number
+
+from .raster import cells_argument, grid_shape, rasterize
+
 if TYPE_CHECKING:
     import planners
+
+    Inflation = planners.ThesisInflation | planners.Nav2Inflation
 
 __all__ = ["Layout", "Place", "PlaceKind", "Point", "Query", "Shelf", "ShelfKind"]
 
@@ -57,12 +62,7 @@ OBJECT_AREA_SIZE = (1.27, 0.88)
 
 
 def _finite(name: str, v: object) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise ValueError(f"{name} must be a number, got {v!r}")
-    f = float(v)
-    if not math.isfinite(f):
-        raise ValueError(f"{name} must be finite, got {v!r}")
-    return f
+    return number(name, v)
 
 
 @dataclass(frozen=True)
@@ -287,8 +287,6 @@ class Layout:
 
     def grid_shape(self, resolution: float = 0.05) -> tuple[int, int]:
         """``(rows, cols)`` of this floor's grids at ``resolution`` [m/cell]."""
-        from .raster import grid_shape
-
         return grid_shape(self.width, self.height, resolution)
 
     def to_occupancy(self, resolution: float = 0.05) -> NDArray[np.bool_]:
@@ -297,12 +295,11 @@ class Layout:
         Rows run along y and columns along x, as in :mod:`planners.coords`; the thesis
         floor at 0.05 m/cell is 600 x 1000. See :func:`warehouses.raster.rasterize`.
         """
-        from .raster import rasterize
-
         return rasterize(self, resolution)
 
     def to_costmap(
-        self, resolution: float = 0.05, inflation_radius: int = 5, inscribed_radius: float = 0.0
+        self, resolution: float = 0.05, inflation_cells: int = 5, inscribed_radius: float = 0.0,
+        *, inflation: Inflation | None = None, inflation_radius: int | None = None,
     ) -> planners.Costmap:
         """The costmap of this floor under the thesis's inflation.
 
@@ -310,23 +307,29 @@ class Layout:
         ----------
         resolution : float
             Cell size [m/cell].
-        inflation_radius : int
+        inflation_cells : int
             Inflation radius [cells] (the thesis's slider, 0..20, default 5).
         inscribed_radius : float
             Cells within this distance [m] of an obstacle get 253 (inscribed); pass the
             robot's radius. 0 marks none (the thesis).
+        inflation : planners.ThesisInflation or planners.Nav2Inflation, optional
+            The inflation itself, instead of ``inflation_cells`` and ``inscribed_radius``.
+        inflation_radius : int, optional
+            Deprecated name of ``inflation_cells`` (the unit is cells).
 
         Returns
         -------
         planners.Costmap
             Origin (0, 0): ``planners.Costmap.from_occupancy(self.to_occupancy(resolution),
-            inflation=planners.ThesisInflation(inflation_radius, inscribed_radius))``.
+            inflation=planners.ThesisInflation(inflation_cells, inscribed_radius))``.
         """
         import planners
 
-        inflation = planners.ThesisInflation(
-            radius=inflation_radius, inscribed_radius=inscribed_radius
-        )
+        if inflation is None:
+            inflation = planners.ThesisInflation(
+                radius=cells_argument(inflation_cells, inflation_radius),
+                inscribed_radius=inscribed_radius,
+            )
         return planners.Costmap.from_occupancy(
             self.to_occupancy(resolution), resolution=float(resolution), inflation=inflation
         )

@@ -13,11 +13,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import NDArray
 
+from planners.files import write_atomic
 from planners.pictures import PALETTE, costmap_rgb
 
-from ._files import write_atomic
 from .layout import Layout, PlaceKind, ShelfKind
-from .raster import shelf_cells
+from .raster import cells_argument, shelf_cells
 
 if TYPE_CHECKING:
     import planners
@@ -53,7 +53,7 @@ QUERY_COLORS: dict[str, RGB] = {
 def _as_costmap(
     source: Layout | planners.Costmap | RosMap,
     resolution: float,
-    inflation_radius: int,
+    inflation_cells: int,
     inscribed_radius: float,
 ) -> planners.Costmap:
     import planners
@@ -61,9 +61,9 @@ def _as_costmap(
     from .rosmap import RosMap
 
     if isinstance(source, Layout):
-        return source.to_costmap(resolution, inflation_radius, inscribed_radius)
+        return source.to_costmap(resolution, inflation_cells, inscribed_radius)
     if isinstance(source, RosMap):
-        return source.to_costmap(inflation_radius, inscribed_radius)
+        return source.to_costmap(inflation_cells, inscribed_radius)
     if isinstance(source, planners.Costmap):
         return source
     raise TypeError(f"expected a Layout, a Costmap or a RosMap, got {type(source).__name__}")
@@ -82,13 +82,14 @@ def render(
     source: Layout | planners.Costmap | RosMap,
     *,
     resolution: float = 0.05,
-    inflation_radius: int = 5,
+    inflation_cells: int = 5,
     inscribed_radius: float = 0.0,
     costmap: planners.Costmap | None = None,
     show_places: bool = True,
     show_queries: bool = False,
     legend: bool = True,
     scale: int = 1,
+    inflation_radius: int | None = None,
 ) -> NDArray[np.uint8]:
     """Draw a warehouse: its costmap, its shelves by kind and its named places.
 
@@ -98,9 +99,10 @@ def render(
         What to draw. A costmap or a map is drawn as its costs alone.
     resolution : float
         Cell size [m/cell] used to rasterise a layout.
-    inflation_radius, inscribed_radius
+    inflation_cells, inscribed_radius
         Inflation of a layout or map [cells], inscribed radius [m]; see
-        :meth:`Layout.to_costmap`.
+        :meth:`Layout.to_costmap`. (``inflation_radius=``, the old name of
+        ``inflation_cells``, still works, with a DeprecationWarning.)
     costmap : planners.Costmap, optional
         A costmap of ``source`` already built (saves building it again).
     show_places, show_queries, legend : bool
@@ -123,8 +125,9 @@ def render(
 
     if isinstance(scale, bool) or not isinstance(scale, (int, np.integer)) or scale < 1:
         raise ValueError(f"scale must be an int >= 1 pixels per cell, got {scale!r}")
+    cells = cells_argument(inflation_cells, inflation_radius)
     cm = costmap if costmap is not None else _as_costmap(
-        source, resolution, inflation_radius, inscribed_radius
+        source, resolution, cells, inscribed_radius
     )
     img = costmap_rgb(cm)  # planners.pictures: the project's one costmap palette
     rows = img.shape[0]

@@ -10,13 +10,11 @@ in metres touch on the grid, and an aisle of ``a`` metres is never narrower than
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
-
-if TYPE_CHECKING:
-    from .layout import Layout, Shelf
 
 __all__ = ["grid_shape", "rasterize", "shelf_cells"]
 
@@ -24,6 +22,44 @@ _ROUND_EPS = 1e-6  # [cells]: 2.5 / 0.05 may be 49.999999; round it as 50
 #: The largest grid (rows x cols) a layout is rasterised to or a map image may declare:
 #: 10^8 cells (10,000 x 10,000) hold about 1 GB of grids and inflation buffers.
 MAX_GRID_CELLS = 100_000_000
+
+
+class Rect(Protocol):
+    """What rasterising reads of a shelf: its edges [m] (a :class:`~warehouses.Shelf`)."""
+
+    @property
+    def x(self) -> float: ...
+    @property
+    def x1(self) -> float: ...
+    @property
+    def y(self) -> float: ...
+    @property
+    def y1(self) -> float: ...
+
+
+class Floor(Protocol):
+    """What rasterising reads of a floor: its size [m] and shelves (a
+    :class:`~warehouses.Layout`). This module knows no layout class, so the layout
+    module can use it without an import cycle."""
+
+    @property
+    def width(self) -> float: ...
+    @property
+    def height(self) -> float: ...
+    @property
+    def shelves(self) -> Sequence[Rect]: ...
+
+
+def cells_argument(inflation_cells: int, inflation_radius: int | None) -> int:
+    """``inflation_cells``, or the deprecated keyword ``inflation_radius`` [cells] when
+    it is given (with a DeprecationWarning)."""
+    if inflation_radius is None:
+        return inflation_cells
+    import warnings
+
+    warnings.warn("inflation_radius= [cells] is deprecated; pass inflation_cells=",
+                  DeprecationWarning, stacklevel=3)
+    return inflation_radius
 
 
 def _check_resolution(resolution: float) -> float:
@@ -67,7 +103,7 @@ def grid_shape(width: float, height: float, resolution: float) -> tuple[int, int
     return rows, cols
 
 
-def shelf_cells(shelf: Shelf, resolution: float) -> tuple[slice, slice]:
+def shelf_cells(shelf: Rect, resolution: float) -> tuple[slice, slice]:
     """The ``(rows, cols)`` slices a shelf covers at ``resolution`` [m/cell].
 
     Examples
@@ -81,12 +117,12 @@ def shelf_cells(shelf: Shelf, resolution: float) -> tuple[slice, slice]:
     return slice(r0, r1), slice(c0, c1)
 
 
-def rasterize(layout: Layout, resolution: float = 0.05) -> NDArray[np.bool_]:
+def rasterize(layout: Floor, resolution: float = 0.05) -> NDArray[np.bool_]:
     """Occupancy grid of a layout: True on shelves and on the one-cell outer wall.
 
     Parameters
     ----------
-    layout : Layout
+    layout : Layout (any :class:`Floor`)
         The floor.
     resolution : float
         Cell size [m/cell].

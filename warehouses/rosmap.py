@@ -34,7 +34,9 @@ import numpy as np
 import yaml
 from numpy.typing import ArrayLike, NDArray
 
-from ._files import write_temp
+from planners.files import write_temp
+from planners.validation import number
+
 from ._map_images import MapImageError, read_image
 
 if TYPE_CHECKING:
@@ -166,25 +168,35 @@ class RosMap:
         return ~(self.occupancy | self.unknown)
 
     def to_costmap(
-        self, inflation_radius: int = 5, inscribed_radius: float = 0.0
+        self, inflation_cells: int = 5, inscribed_radius: float = 0.0, *,
+        inflation: planners.ThesisInflation | planners.Nav2Inflation | None = None,
+        inflation_radius: int | None = None,
     ) -> planners.Costmap:
         """The costmap under the thesis's inflation; unknown cells get 255.
 
         Cell for cell ``planners.Costmap.from_occupancy(occupancy, unknown=unknown,
-        inflation=planners.ThesisInflation(inflation_radius, inscribed_radius))``.
+        inflation=planners.ThesisInflation(inflation_cells, inscribed_radius))``.
 
         Parameters
         ----------
-        inflation_radius : int
+        inflation_cells : int
             [cells], as :class:`planners.ThesisInflation`'s ``radius``.
         inscribed_radius : float
             [m], cells this close to an obstacle get 253.
+        inflation : planners.ThesisInflation or planners.Nav2Inflation, optional
+            The inflation itself, instead of ``inflation_cells`` and ``inscribed_radius``.
+        inflation_radius : int, optional
+            Deprecated name of ``inflation_cells``.
         """
         import planners
 
-        inflation = planners.ThesisInflation(
-            radius=inflation_radius, inscribed_radius=inscribed_radius
-        )
+        from .raster import cells_argument
+
+        if inflation is None:
+            inflation = planners.ThesisInflation(
+                radius=cells_argument(inflation_cells, inflation_radius),
+                inscribed_radius=inscribed_radius,
+            )
         return planners.Costmap.from_occupancy(
             self.occupancy, resolution=self.resolution, origin=self.origin[:2],
             inflation=inflation, unknown=self.unknown,
@@ -233,15 +245,7 @@ def _number(path: Path, doc: dict[str, Any], key: str) -> float:
     v = doc[key]
     if isinstance(v, str) and len(v) < 64 and _NUMBER_TEXT.match(v):
         v = float(v)  # yaml-cpp's as<double>() reads a quoted number too
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise MapFormatError(f"{path}: '{key}' must be a number, got {_short(v)}")
-    try:
-        f = float(v)
-    except OverflowError:
-        raise MapFormatError(f"{path}: '{key}' must be finite, got {_short(v)}") from None
-    if not math.isfinite(f):
-        raise MapFormatError(f"{path}: '{key}' must be finite, got {_short(v)}")
-    return f
+    return number(f"{path}: '{key}'", v, error=MapFormatError, show=_short)
 
 
 def _decode(path: Path, raw: bytes) -> str:

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 import planners
+from planners.validation import number
 
 __all__ = ["free_regions", "sample_start_goal"]
 
@@ -246,17 +247,8 @@ def sample_start_goal(
         raise TypeError(f"costmap must be a planners.Costmap, got {type(costmap).__name__}")
     if not isinstance(rng, np.random.Generator):
         raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
-    if isinstance(min_distance, bool) or not isinstance(
-        min_distance, (int, float, np.integer, np.floating)
-    ):
-        raise ValueError(f"min_distance must be a number of metres, got {min_distance!r}")
-    dmin = float(min_distance)
-    if not math.isfinite(dmin) or dmin < 0:
-        raise ValueError(f"min_distance must be finite and >= 0 m, got {min_distance!r}")
-    if isinstance(clearance, bool) or not isinstance(
-        clearance, (int, float, np.integer, np.floating)
-    ) or not math.isfinite(float(clearance)) or float(clearance) < 0:
-        raise ValueError(f"clearance must be a finite number of metres >= 0, got {clearance!r}")
+    dmin = number("min_distance", min_distance, low=0, kind="a number of metres", unit=" m")
+    number("clearance", clearance, low=0, kind="a number of metres", unit=" m")
     fs = _free_space(costmap, float(clearance))
     if fs.n_free == 0:
         raise ValueError(

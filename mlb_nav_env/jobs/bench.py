@@ -125,7 +125,7 @@ class BenchReport:
 
 
 def bench_queries(layouts: Sequence[str] = ("thesis", "open", "corridors"), *,
-                  resolution: float = 0.05, inflation_radius: int = 5,
+                  resolution: float = 0.05, inflation_cells: int = 5,
                   map_path: str | None = None, start: Sequence[float] | None = None,
                   goal: Sequence[float] | None = None) -> list[BenchQuery]:
     """The named queries of ``layouts`` and, with ``map_path``, the query ``start`` ->
@@ -135,13 +135,13 @@ def bench_queries(layouts: Sequence[str] = ("thesis", "open", "corridors"), *,
     out = []
     for name in layouts:
         layout = warehouses.generate(name)
-        cm = layout.to_costmap(resolution=resolution, inflation_radius=inflation_radius)
+        cm = layout.to_costmap(resolution=resolution, inflation_cells=inflation_cells)
         for qname, (s, g) in layout.queries.items():
             out.append(BenchQuery(name, qname, cm, _cell(cm, s), _cell(cm, g)))
     if map_path is not None:
         if start is None or goal is None:
             raise ValueError("--map needs --start X Y and --goal X Y [m]")
-        cm = warehouses.load_map(map_path).to_costmap(inflation_radius=inflation_radius)
+        cm = warehouses.load_map(map_path).to_costmap(inflation_cells=inflation_cells)
         s_cell, g_cell = _cell(cm, start, "start"), _cell(cm, goal, "goal")
         labels, _ = warehouses.free_regions(cm)  # checked now, before any timing runs
         for what, xy, rc in (("start", start, s_cell), ("goal", goal, g_cell)):
@@ -366,7 +366,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
     prepare_out(args.out)  # before the timing runs
     queries = bench_queries(args.layouts, resolution=args.resolution,
-                            inflation_radius=args.inflation_radius, map_path=args.map,
+                            inflation_cells=args.inflation_radius, map_path=args.map,
                             start=args.start, goal=args.goal)
     if not queries:
         raise ValueError("nothing to run: give --layouts or --map")

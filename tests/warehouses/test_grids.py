@@ -88,7 +88,7 @@ def test_bad_resolutions() -> None:
 
 def test_to_costmap_uses_the_thesis_inflation() -> None:
     lay = generate("thesis")
-    cm = lay.to_costmap(0.05, inflation_radius=5)
+    cm = lay.to_costmap(0.05, inflation_cells=5)
     assert isinstance(cm, planners.Costmap)
     assert cm.shape == (600, 1000) and cm.resolution == 0.05 and cm.origin == (0.0, 0.0)
     expected = planners.Costmap.from_occupancy(
@@ -102,6 +102,30 @@ def test_to_costmap_uses_the_thesis_inflation() -> None:
     assert (inscribed.costs[(d > 0) & (d <= 0.3)] == planners.INSCRIBED).all()
     assert (inscribed.costs[d > 0.3 + 1e-9] < planners.INSCRIBED).all()
     with pytest.raises(ValueError, match="inflation radius"):
-        lay.to_costmap(0.05, inflation_radius=2.5)  # type: ignore[arg-type]
+        lay.to_costmap(0.05, inflation_cells=2.5)  # type: ignore[arg-type]
 
 
+
+
+def test_inflation_radius_is_the_deprecated_name_of_inflation_cells():
+    lay = generate("open")
+    want = lay.to_costmap(0.1, inflation_cells=4).costs
+    with pytest.warns(DeprecationWarning, match="inflation_cells"):
+        got = lay.to_costmap(0.1, inflation_radius=4).costs
+    np.testing.assert_array_equal(got, want)
+    given = lay.to_costmap(0.1, inflation=planners.ThesisInflation(4, 0.0)).costs
+    np.testing.assert_array_equal(given, want)
+
+
+def test_rasterising_knows_no_layout_class():
+    """layout imports raster; raster imports nothing of layout (no import cycle)."""
+    import ast
+    from pathlib import Path
+
+    import warehouses.raster as raster
+
+    tree = ast.parse(Path(raster.__file__).read_text())
+    imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert "layout" not in imported and ".layout" not in imported
+    assert not any(isinstance(n, ast.ImportFrom) and n.level and n.module == "layout"
+                   for n in ast.walk(tree))

@@ -61,7 +61,7 @@ def test_turtlebot_maps_load_as_map_server_does(shared_data: Path, name: str) ->
     want = map_server_values(crop, mode="trinary", negate=False, occupied_thresh=0.65,
                              free_thresh=0.196)
     assert np.array_equal(m.values[384 - 256 : 384 - 128, 128:256], want)
-    cm = m.to_costmap(inflation_radius=5, inscribed_radius=0.1)
+    cm = m.to_costmap(inflation_cells=5, inscribed_radius=0.1)
     assert cm.origin == (-10.0, -10.0) and cm.shape == (384, 384)
     slow = planners.Costmap.from_occupancy(
         m.occupancy, resolution=0.05, origin=(-10.0, -10.0), unknown=m.unknown,
@@ -183,7 +183,7 @@ def test_save_a_costmap_a_rosmap_and_a_layout(tmp_path: Path, shared_data: Path)
     assert np.array_equal(again.occupancy, tb.occupancy)
     assert np.array_equal(again.unknown, tb.unknown)
     assert again.origin == tb.origin and again.resolution == tb.resolution
-    cm = tb.to_costmap(inflation_radius=3)
+    cm = tb.to_costmap(inflation_cells=3)
     save_map(cm, tmp_path / "cm.yaml", image_format="png")
     from_cm = load_map(tmp_path / "cm.yaml")
     assert (tmp_path / "cm.png").is_file()
@@ -363,7 +363,7 @@ def test_movingai_maps_load_flipped(movingai_dir: Path) -> None:
     sc = read_scenarios(movingai_dir / "warehouse-10-20-10-2-1-random-1.scen")[0]
     r, c = sc.start
     assert not m.occupancy[m.shape[0] - 1 - r, c]
-    cm = m.to_costmap(inflation_radius=0)
+    cm = m.to_costmap(inflation_cells=0)
     assert cm.resolution == 0.5 and (cm.costs[m.occupancy] == planners.LETHAL).all()
 
 

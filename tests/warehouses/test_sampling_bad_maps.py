@@ -66,7 +66,7 @@ def _disc_clear(cm: planners.Costmap, xy: np.ndarray, radius: float) -> bool:
 
 
 def test_samples_keep_the_disc_inside_the_map_and_off_unknown() -> None:
-    cm = _edge_map().to_costmap(inflation_radius=5, inscribed_radius=0.2)
+    cm = _edge_map().to_costmap(inflation_cells=5, inscribed_radius=0.2)
     radius = 0.3
     # Without the clearance the edge cells are drawn: the reproduction.
     rng = np.random.default_rng(0)

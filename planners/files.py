@@ -1,4 +1,11 @@
-"""Writing files without leaving half-written ones (private)."""
+"""Writing files without leaving half-written ones: the project's one atomic writer
+(planner tables, pictures, warehouse maps and previews all go through it).
+
+>>> import os, tempfile
+>>> p = write_atomic(Path(tempfile.mkdtemp()) / "a.txt", lambda fh: fh.write(b"hi"))
+>>> p.read_bytes(), [n for n in os.listdir(p.parent)]
+(b'hi', ['a.txt'])
+"""
 
 from __future__ import annotations
 
@@ -8,6 +15,8 @@ import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
+
+__all__ = ["write_atomic", "write_temp"]
 
 _UMASK_LOCK = threading.Lock()
 
