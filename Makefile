@@ -30,6 +30,7 @@ demo: install
 
 test: install-test
 	$(PY) -m ruff check .
+	$(PY) -m mypy
 	$(PY) -m pytest -n 2 -q
 
 bench: install

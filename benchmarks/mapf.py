@@ -209,18 +209,17 @@ def compare_heuristics(maps, agents, time_limit: float, seed: int) -> str:
     """The heuristic comparison table (see the module docstring)."""
     import time
 
-    from planners.mapf import problem as mp
 
     rows = []
     tasks = [(m, n) for m in maps for n in agents]
     for name, n in tqdm(tasks, desc="heuristics", unit="instance"):
         grid, starts, goals = instance(name, "random-1", n)
-        mp._CACHE["key"] = None  # time the exact tables from scratch
+        mapf.clear_cache()  # time the exact tables from scratch
         t0 = time.perf_counter()
-        exact = mp.make_problem(grid, starts, goals)
+        exact = mapf.make_problem(grid, starts, goals)
         t_exact = time.perf_counter() - t0
         t0 = time.perf_counter()
-        mp.make_problem(grid, starts, goals, heuristic="landmarks")
+        mapf.make_problem(grid, starts, goals, heuristic="landmarks")
         t_alt = time.perf_counter() - t0
         cells = []
         for h in ("exact", "landmarks"):

@@ -30,8 +30,12 @@ __all__ = [
     "ObservationMode",
     "PurePursuit",
     "evaluate",
+    "jobs",
+    "navigation",
     "rollout",
     "save_frames",
+    "scenes",
+    "viewer",
 ]
 
 ENV_ID = "MLBWarehouse-v0"

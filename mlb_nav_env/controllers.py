@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -94,6 +94,11 @@ class PurePursuit:
     stop_distance: float = 0.0
     safe: bool = False
     safety_margin: float = 0.05
+    # Derived in __post_init__ (not arguments).
+    _rays: NDArray[np.float64] = field(init=False, repr=False, compare=False)
+    _ray_gap: float = field(init=False, repr=False, compare=False)
+    _memory: dict[str, Any] = field(init=False, repr=False, compare=False)
+    _parts: tuple[slice, slice, slice, slice] = field(init=False, repr=False, compare=False)
 
     @classmethod
     def for_env(cls, env: Any, **params: Any) -> PurePursuit:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -200,7 +200,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
     - v0: initial version; the dynamic options are off by default and leave it as it was.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    metadata: dict[str, Any] = {"render_modes": ["human", "rgb_array"],  # noqa: RUF012
+                                "render_fps": 10}
 
     def __init__(self, render_mode: str | None = None, config: EnvConfig | None = None,
                  **kwargs: Any) -> None:
@@ -217,7 +218,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         self.world = World(cfg)
         self.observation_layout = self.world.observation_layout
         self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.observation_space = self.observation_layout.space(cfg.observation)
+        self.observation_space = self.observation_layout.space(ObservationMode(cfg.observation))
         self._dict_obs = cfg.observation is ObservationMode.DICT
         self._status: int | None = None
         self._steps = 0
@@ -226,7 +227,7 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         self._renderer: Any = None
         #: The navigation stack (its local costmap, plans and replanning statistics) when
         #: ``config.navigated``, else None.
-        self.navigator = Navigator(cfg) if cfg.navigated else None
+        self.navigator: Navigator | None = Navigator(cfg) if cfg.navigated else None
         self._tables_seconds = 0.0
 
     # -- gymnasium API ------------------------------------------------------------------
@@ -409,6 +410,8 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         """Hand the navigator this step's sensing; follow its new plan, if it made one."""
         world = self.world
         nav = self.navigator
+        if nav is None:  # the static env has no navigation stack
+            return
         path = nav.update(self._steps * self.config.dt, world.pose, world.ranges,
                           world.ray_angles, world.arc_length, world.agents,
                           world.cross_track_error)

@@ -19,8 +19,9 @@ from numpy.typing import NDArray
 import planners
 from planners import Band, LocalCostmap
 
-from .config import MapKnowledge
-from .reference import reference_from_result
+from .config import EnvConfig, MapKnowledge
+from .reference import ReferencePath, reference_from_result
+from .scenes import Scene
 
 __all__ = ["RECOVERIES", "NavStats", "Navigator"]
 
@@ -99,7 +100,7 @@ class Navigator:
         settings.
     """
 
-    def __init__(self, config: Any) -> None:
+    def __init__(self, config: EnvConfig) -> None:
         self.config = config
         self.local: LocalCostmap | None = None
         self.stats = NavStats()
@@ -130,9 +131,9 @@ class Navigator:
         #: Time [s] of the last update.
         self.time = 0.0
 
-    def reset(self, scene: Any, base: planners.Costmap, landmarks: planners.Landmarks | None,
+    def reset(self, scene: Scene, base: planners.Costmap, landmarks: planners.Landmarks | None,
               start: NDArray[np.float64], goal: NDArray[np.float64],
-              known_cells: NDArray[np.int64] | None = None) -> Any:
+              known_cells: NDArray[np.int64] | None = None) -> ReferencePath:
         """Start an episode: the local costmap on ``base`` (the floor map, with
         ``landmarks`` for it), with ``known_cells`` ((N, 2) row, col: the pallets the robot
         knows of) added in the inscribed band and never cleared, and the first plan (a
@@ -182,7 +183,7 @@ class Navigator:
 
     def update(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
                angles: NDArray[np.float64], arc: float, agents: Any = None,
-               cross: float = 0.0) -> Any:
+               cross: float = 0.0) -> ReferencePath | None:
         """Fold in the sensing of time ``t`` [s]; return a new ReferencePath when it
         replanned, else None. ``arc``: the robot's arc length on the current path [m];
         ``agents``: the true agents (used only with full knowledge); ``cross``: the

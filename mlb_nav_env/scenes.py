@@ -68,7 +68,7 @@ class Scene:
     costmap: planners.Costmap
     occupancy: NDArray[np.uint8]
     clearance: NDArray[np.float64]
-    layout: Any = None
+    layout: warehouses.Layout | None = None
 
     @property
     def resolution(self) -> float:
@@ -96,7 +96,8 @@ class Scene:
         return self.layout.queries if self.layout is not None else {}
 
 
-def scene_from_costmap(costmap: planners.Costmap, name: str, layout: Any = None) -> Scene:
+def scene_from_costmap(costmap: planners.Costmap, name: str,
+                       layout: warehouses.Layout | None = None) -> Scene:
     """Build a scene around ``costmap``; cells of cost >= 254 (lethal, unknown) are blocked."""
     if not isinstance(costmap, planners.Costmap):
         raise TypeError(f"expected a planners.Costmap, got {type(costmap).__name__}")
@@ -201,7 +202,7 @@ class SceneSource:
         self._keys.append(key)
         self._builders.append(build)
 
-    def _layout_scene(self, layout: Any, name: str) -> Scene:
+    def _layout_scene(self, layout: warehouses.Layout, name: str) -> Scene:
         cfg = self._config
         cm = layout.to_costmap(resolution=cfg.resolution,
                                inflation=cfg.inflation_at(cfg.resolution))

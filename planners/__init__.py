@@ -10,7 +10,16 @@ from . import files, measure, pictures, validation
 from .batch import plan_many
 from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
-from .costmap import FREE, INSCRIBED, LETHAL, UNKNOWN, Costmap, Nav2Inflation, ThesisInflation
+from .costmap import (
+    FREE,
+    INSCRIBED,
+    LETHAL,
+    UNKNOWN,
+    Costmap,
+    Nav2Inflation,
+    ThesisInflation,
+    cost_name,
+)
 from .dstar_lite import DStarLite, dstar_lite
 from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
 from .graphs import distance_field, to_csgraph
@@ -70,6 +79,7 @@ __all__ = [
     "astar",
     "bidirectional_astar",
     "cell_to_world",
+    "cost_name",
     "default_landmarks",
     "dijkstra",
     "distance_field",

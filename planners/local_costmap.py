@@ -222,8 +222,9 @@ class LocalCostmap:
             navigation stack that owns those arrays).
         """
         if checked:
-            return self._scan(float(pose[0]), float(pose[1]), float(pose[2]), ranges,
-                              angles, float(max_range), float(t))
+            x0, y0, th0 = pose  # type: ignore[misc, str-unpack]
+            return self._scan(float(x0), float(y0), float(th0), ranges,  # type: ignore[arg-type]
+                              angles, float(max_range), float(t))  # type: ignore[arg-type]
         x, y, th = (float(v) for v in np.asarray(pose, dtype=np.float64).reshape(3))
         r = np.ascontiguousarray(ranges, dtype=np.float64).ravel()
         a = np.ascontiguousarray(angles, dtype=np.float64).ravel()
@@ -338,10 +339,10 @@ class LocalCostmap:
             key = key[order]
             starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
             parts = [self._reinflate_box(p, h, w) for p in np.split(changed[order], starts[1:])]
-        parts = [p for p in parts if p is not None]
-        if not parts:
+        found = [p for p in parts if p is not None]
+        if not found:
             return
-        self._tell(np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]))
+        self._tell(np.concatenate([p[0] for p in found]), np.concatenate([p[1] for p in found]))
 
     def _reinflate_box(self, changed: NDArray[np.int64], h: int,
                        w: int) -> tuple[NDArray[np.int64], NDArray[np.uint8]] | None:
@@ -372,7 +373,8 @@ class LocalCostmap:
              planner: str = "mlb_astar") -> PlanResult:
         """Plan on the map as the robot knows it now (start and goal in metres)."""
         self.flush()
-        return self.replanner.plan(start_xy, goal_xy, planner, frame="world")
+        return self.replanner.plan(np.asarray(start_xy, dtype=np.float64),
+                                   np.asarray(goal_xy, dtype=np.float64), planner, frame="world")
 
     def blocked(self, path: ArrayLike) -> bool:
         """True when a cell of ``path`` ((N, 2) cells) is impassable now."""

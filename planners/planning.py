@@ -178,7 +178,7 @@ def _cached_landmarks(costmap: Costmap, model: CostModel, graph: _graph.GridGrap
     """The tables cached on ``graph`` under ``key`` (built now if missing), and the build
     seconds spent by this call."""
     with graph.lock:
-        lm = graph.landmarks.get(key)
+        lm: Landmarks | None = graph.landmarks.get(key)  # type: ignore[assignment]
         if lm is None:
             strategy, count = key
             lm = Landmarks.build(costmap, model, count=count, strategy=strategy)

@@ -156,10 +156,11 @@ def planner_spec(planner: str | PlannerSpec, *, incremental: bool = True) -> Pla
     if isinstance(planner, PlannerSpec):
         spec = planner
     else:
-        spec = _REGISTRY.get(planner) if isinstance(planner, str) else None
-        if spec is None:
+        found = _REGISTRY.get(planner) if isinstance(planner, str) else None
+        if found is None:
             names = planner_names(incremental=incremental)
             raise ValueError(f"unknown planner {planner!r}; choose one of {sorted(names)}")
+        spec = found
     if not incremental and spec.incremental is not None:
         names = planner_names(incremental=False)
         raise ValueError(f"unknown planner {spec.name!r}; choose one of {sorted(names)}")

@@ -10,17 +10,19 @@ the Moving AI benchmark's grids and scenarios.
 >>> start, goal = warehouses.sample_start_goal(cm, np.random.default_rng(0), min_distance=5.0)
 """
 
+from . import movingai
 from .export import ExportedMap, export_layout
 from .generators import LAYOUT_NAMES, generate
 from .layout import Layout, Place, PlaceKind, Shelf, ShelfKind
 from .movingai import MovingAIFormatError, Scenario, read_movingai_map, read_scenarios
-from .preview import render, save_preview
-from .raster import grid_shape
+from .preview import SHELF_COLORS, render, save_preview
+from .raster import grid_shape, shelf_cells
 from .rosmap import MapFormatError, RosMap, load_map, load_movingai, save_map
 from .sampling import free_regions, sample_start_goal
 
 __all__ = [
     "LAYOUT_NAMES",
+    "SHELF_COLORS",
     "ExportedMap",
     "Layout",
     "MapFormatError",
@@ -37,10 +39,12 @@ __all__ = [
     "grid_shape",
     "load_map",
     "load_movingai",
+    "movingai",
     "read_movingai_map",
     "read_scenarios",
     "render",
     "sample_start_goal",
     "save_map",
     "save_preview",
+    "shelf_cells",
 ]

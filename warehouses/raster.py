@@ -113,7 +113,7 @@ def shelf_cells(shelf: Rect, resolution: float) -> tuple[slice, slice]:
     (slice(130, 173, None), slice(50, 405, None))
     """
     res = _check_resolution(resolution)
-    c0, c1, r0, r1 = (int(v) for v in _edge([shelf.x, shelf.x1, shelf.y, shelf.y1], res))
+    c0, c1, r0, r1 = (int(v) for v in _edge(np.array([shelf.x, shelf.x1, shelf.y, shelf.y1]), res))
     return slice(r0, r1), slice(c0, c1)
 
 

@@ -21,7 +21,7 @@ from typing import Any
 
 from ._common import ENV_ID, int_arg, parse_kv
 
-__all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners"]
+__all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners", "markdown_table", "save_outputs"]
 
 #: Default first seed: away from the training workers' seeds (0..n_envs-1) and the
 #: checkpoint-selection seeds of ``mlb-nav train``.

@@ -21,8 +21,7 @@ from numpy.typing import NDArray
 
 import planners
 from planners.pictures import costmap_rgb
-from warehouses import ShelfKind
-from warehouses.preview import SHELF_COLORS
+from warehouses import SHELF_COLORS, ShelfKind
 
 from ..world import World
 from ._pygame import import_pygame, rgb_surface, surface_rgb

@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from planners.costmap import LETHAL, UNKNOWN, cost_name
+from planners import LETHAL, UNKNOWN, cost_name
 from planners.pictures import PLANNER_COLOURS, costmap_rgb, draw_polyline
-from warehouses.preview import SHELF_COLORS
+from warehouses import SHELF_COLORS
 
 from ..rendering import COLOURS, Label
 from .layout import BUTTONS, Rect, ScreenLayout

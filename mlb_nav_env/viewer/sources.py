@@ -13,8 +13,7 @@ import planners
 import warehouses
 from planners import Costmap
 from planners.measure import PlannerRow, planner_rows
-from warehouses import ShelfKind
-from warehouses.raster import shelf_cells
+from warehouses import ShelfKind, shelf_cells
 
 __all__ = ["PLANNERS", "MapSource", "PlannerChoice", "warm_up"]
 

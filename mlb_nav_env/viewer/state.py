@@ -14,8 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from planners import INSCRIBED, Costmap, NoPathError, PlanningError
-from planners.costmap import cost_name
+from planners import INSCRIBED, Costmap, NoPathError, PlanningError, cost_name
 
 from . import events as ev
 from .layout import BUTTONS, ScreenLayout

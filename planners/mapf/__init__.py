@@ -17,7 +17,7 @@ from . import lacam as _lacam
 from . import pibt as _pibt
 from . import prioritized as _prioritized
 from .errors import ConflictError, MAPFError, MAPFInputError
-from .problem import Problem, make_problem
+from .problem import Problem, clear_cache, make_problem
 from .result import MAPFResult, arrival_times
 from .solve import solve
 from .solvers import SOLVERS, Outcome, SolverSpec, get_solver, register_solver
@@ -36,6 +36,7 @@ __all__ = [
     "Problem",
     "SolverSpec",
     "arrival_times",
+    "clear_cache",
     "get_solver",
     "make_problem",
     "register_solver",

@@ -159,6 +159,12 @@ _CACHE: dict[str, Any] = {"key": None, "rows": {}}
 _CACHE_ROWS = 4096
 
 
+def clear_cache() -> None:
+    """Forget the cached exact distance rows (to time building them from scratch)."""
+    _CACHE["key"] = None
+    _CACHE["rows"] = {}
+
+
 def _grid_key(grid: NDArray[np.bool_]) -> str:
     return f"{grid.shape}:" + hashlib.sha1(np.packbits(grid).tobytes()).hexdigest()
 
