@@ -68,6 +68,39 @@ class Cell:
     replan_seconds: list[float] = field(default_factory=list)
     #: Recovery behaviours run, by name (clear, rotate, backup, wait), over the episodes.
     recoveries: dict[str, int] = field(default_factory=dict)
+    #: What a results file keeps of the lists above (their raw values go to its ``.npz``):
+    #: goal_time_mean [s], replans_mean, replan_median [s], replan_p95 [s] (None: none).
+    stats: dict[str, float | None] | None = None
+
+    def _stat(self, name: str, values: list, fn) -> float:
+        if values:
+            return float(fn(values))
+        got = (self.stats or {}).get(name)
+        return np.nan if got is None else float(got)
+
+    def goal_time_mean(self) -> float:
+        """Mean time to goal [s] of the successful episodes (nan without one)."""
+        return self._stat("goal_time_mean", self.goal_times, np.mean)
+
+    def replans_mean(self) -> float:
+        """Replans per episode (nan without episodes)."""
+        return self._stat("replans_mean", self.replans, np.mean)
+
+    def replan_median(self) -> float:
+        """Median replanning time [s] (nan without replans)."""
+        return self._stat("replan_median", self.replan_seconds, np.median)
+
+    def replan_p95(self) -> float:
+        """95th percentile of the replanning times [s] (nan without replans)."""
+        return self._stat("replan_p95", self.replan_seconds, lambda v: np.percentile(v, 95))
+
+    def summary_stats(self) -> dict[str, float | None]:
+        """:attr:`stats` of this cell (None for what it has none of)."""
+        def v(x: float) -> float | None:
+            return None if np.isnan(x) else x
+
+        return {"goal_time_mean": v(self.goal_time_mean()), "replans_mean": v(self.replans_mean()),
+                "replan_median": v(self.replan_median()), "replan_p95": v(self.replan_p95())}
 
     def add(self, other: Cell) -> None:
         for name, n in other.recoveries.items():
@@ -81,18 +114,22 @@ class Cell:
 
     def row(self) -> list[str]:
         n = max(self.episodes, 1)
-        t = np.array(self.replan_seconds) * 1e3
+        med, p95 = self.replan_median() * 1e3, self.replan_p95() * 1e3
         return [
             str(self.agents), self.knowledge, self.setting, str(self.episodes),
             f"{100 * self.success / n:.1f} %",
             f"{100 * self.collisions / n:.1f} % ({self.agent_collisions})",
-            f"{np.mean(self.goal_times):.1f}" if self.goal_times else "-",
-            f"{np.mean(self.replans):.1f}" if self.replans else "-",
-            f"{np.median(t):.2f}" if len(t) else "-",
-            f"{np.percentile(t, 95):.2f}" if len(t) else "-",
+            _num(self.goal_time_mean(), ".1f"),
+            _num(self.replans_mean(), ".1f"),
+            "-" if np.isnan(med) else f"{med:.2f}",
+            "-" if np.isnan(p95) else f"{p95:.2f}",
             f"{100 * self.truncated / n:.1f} %",
             " / ".join(f"{self.recoveries.get(k, 0) / n:.2f}" for k in RECOVERIES),
         ]
+
+
+def _num(x: float, fmt: str) -> str:
+    return "-" if np.isnan(x) else format(x, fmt)
 
 
 HEADER = ["agents", "knowledge", "controller", "episodes", "success", "collisions (agent)",
@@ -173,10 +210,10 @@ def summary(cells: list[Cell]) -> list[list[str]]:
         return f"{100 * n / max(c.episodes, 1):.1f} %"
 
     def goal(c: Cell) -> str:
-        return f"{np.mean(c.goal_times):.1f}" if c.goal_times else "-"
+        return _num(c.goal_time_mean(), ".1f")
 
     def med(c: Cell | None) -> float:
-        return float(np.median(c.replan_seconds)) * 1e3 if c and c.replan_seconds else np.nan
+        return c.replan_median() * 1e3 if c else np.nan
 
     rows = []
     for a, k in dict.fromkeys((c.agents, c.knowledge) for c in cells):
@@ -187,7 +224,7 @@ def summary(cells: list[Cell]) -> list[list[str]]:
         rows.append([
             str(a), k, f"{rate(none, none.success)} / {rate(mlb, mlb.success)}",
             f"{rate(none, none.collisions)} / {rate(mlb, mlb.collisions)}",
-            f"{goal(none)} / {goal(mlb)}", f"{np.mean(mlb.replans):.1f}",
+            f"{goal(none)} / {goal(mlb)}", f"{mlb.replans_mean():.1f}",
             " / ".join(f"{t:.2f}" for t in times),
             f"{times[3] / times[0]:.1f}x" if times[0] > 0 else "-",
         ])
@@ -206,12 +243,13 @@ def targets(cells: list[Cell]) -> list[str]:
             rate = mlb.success / mlb.episodes
             lines.append(check(f"10 agents, {k}: success with MLB A* replanning >= 90 %",
                                rate >= 0.9, f"{100 * rate:.1f} %"))
-        if mlb is not None and dij is not None and mlb.replan_seconds and dij.replan_seconds:
-            ratio = float(np.median(dij.replan_seconds) / np.median(mlb.replan_seconds))
+        if (mlb is not None and dij is not None and np.isfinite(mlb.replan_median())
+                and np.isfinite(dij.replan_median())):
+            ratio = dij.replan_median() / mlb.replan_median()
             lines.append(check(f"10 agents, {k}: MLB A* replans >= 10x faster than Dijkstra",
                                ratio >= 10.0, f"{ratio:.1f}x (medians "
-                               f"{1e3 * np.median(mlb.replan_seconds):.2f} vs "
-                               f"{1e3 * np.median(dij.replan_seconds):.2f} ms)"))
+                               f"{1e3 * mlb.replan_median():.2f} vs "
+                               f"{1e3 * dij.replan_median():.2f} ms)"))
     return lines
 
 
@@ -226,6 +264,45 @@ def print_tables(cells: list[Cell]) -> None:
     if lines:
         print()
         print("\n".join(lines))
+
+
+def save_cells(cells: list[Cell], out: str | Path, meta: dict) -> list[Path]:
+    """A small JSON summary (every figure the tables print) at ``out``, and the raw
+    per-replan times [s], compressed, in ``out`` with ``.npz`` for its suffix."""
+    path = Path(out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    rows, raw_lists = [], {}
+    for i, c in enumerate(cells):
+        d = asdict(c)
+        d["stats"] = c.summary_stats()
+        for name, dtype in _RAW.items():
+            raw_lists[f"{name}_{i}"] = np.asarray(d.pop(name), dtype=dtype)
+        rows.append(d)
+    path.write_text(json.dumps({**meta, "cells": rows}, indent=0))
+    raw = path.with_suffix(".npz")
+    np.savez_compressed(raw, **raw_lists)
+    return [path, raw]
+
+
+#: The per-episode and per-replan lists a results file keeps in its .npz (and their types).
+_RAW = {"goal_times": np.float64, "replans": np.int64, "replan_seconds": np.float64}
+
+
+def load_cells(path: str | Path, *, raw: bool = False) -> list[Cell]:
+    """The cells of a file of :func:`save_cells`: the figures of the tables (from the
+    JSON alone), and with ``raw=True`` the per-episode and per-replan lists of the
+    ``.npz`` beside it. Older files with the lists in the JSON load as they are."""
+    path = Path(path)
+    data = json.loads(path.read_text())
+    lists = np.load(path.with_suffix(".npz")) if raw else None
+    cells = []
+    for i, d in enumerate(data["cells"]):
+        d = dict(d)
+        if lists is not None:
+            for name in _RAW:
+                d[name] = lists[f"{name}_{i}"].tolist()
+        cells.append(Cell(**d))
+    return cells
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -246,9 +323,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="print the tables of a JSON file written by --out, run nothing")
     args = ap.parse_args(argv)
     if args.report:
-        data = json.loads(Path(args.report).read_text())
-        cells = [Cell(**c) for c in data["cells"]]
-        print_tables(cells)
+        print_tables(load_cells(args.report))
         return 0
     if args.seed < 0 or args.episodes < 1 or args.workers < 1:
         ap.error("--seed must be >= 0, --episodes and --workers >= 1")
@@ -264,11 +339,8 @@ def main(argv: list[str] | None = None) -> int:
           f"{args.seed + args.episodes - 1}), {wall:.0f} s\n")
     print_tables(cells)
     if args.out:
-        path = Path(args.out)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps({"args": vars(args), "seconds": wall,
-                                    "cells": [asdict(c) for c in cells]}, indent=1))
-        print(f"\nwrote {path}")
+        for path in save_cells(cells, args.out, {"args": vars(args), "seconds": wall}):
+            print(f"\nwrote {path}")
     return 0
 
 

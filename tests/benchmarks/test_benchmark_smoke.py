@@ -37,3 +37,28 @@ def test_dynamic_benchmark_smoke_run(tmp_path):
         assert f"| 3 | partial | {setting} | 1 |" in out
     again = run("-m", "benchmarks.dynamic", "--report", str(out_json))
     assert "Dijkstra / MLB A*" in again
+
+
+def test_results_in_the_repository_are_small_summaries():
+    """docs/results keeps small JSON summaries (what the docs quote); raw per-replan times
+    go to a compressed .npz beside them, and the tables read from either are the same."""
+    import json
+
+    from benchmarks.dynamic import load_cells, print_tables
+
+    for path in sorted((ROOT / "docs" / "results").glob("dynamic_*.json")):
+        assert path.stat().st_size < 100_000, path.name
+        assert "replan_seconds" not in json.loads(path.read_text())["cells"][0]
+        assert path.with_suffix(".npz").is_file()
+    path = ROOT / "docs" / "results" / "dynamic_thesis_0.05.json"
+    import contextlib
+    import io
+
+    tables = []
+    for raw in (False, True):
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            print_tables(load_cells(path, raw=raw))
+        tables.append(buf.getvalue())
+    assert tables[0] == tables[1] and "| mlb_astar |" in tables[0]
+    assert load_cells(path, raw=True)[0].goal_times
