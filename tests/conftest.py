@@ -12,10 +12,13 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 
 # pytest (default "prepend" import mode) puts tests/ on sys.path because of this file, and
-# tests/planners, tests/warehouses and tests/mlb_nav_env (folders without __init__.py, named
-# like the packages they test) would then shadow the real packages as empty namespace
-# packages whenever the repository root is not on sys.path (e.g. `.venv/bin/pytest`, where
-# the editable install uses an import hook). Put the root first so the real packages win.
+# tests/planners, tests/warehouses, tests/mlb_nav_env and tests/benchmarks (folders without
+# __init__.py, named like the packages they test, as the tests mirror the packages) would
+# then shadow the real packages as empty namespace packages whenever the repository root
+# is not on sys.path (e.g. `.venv/bin/pytest`, where the editable install uses an import
+# hook, and `benchmarks` is not installed at all). Putting the root first also makes every
+# git worktree test its own tree's code while the one shared venv's editable install points
+# at another checkout. So it stays.
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 #: ../shared/data beside the repository; CI always has it there.

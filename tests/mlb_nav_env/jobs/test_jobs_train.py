@@ -13,7 +13,7 @@ from mlb_nav_env.cli import main
 from mlb_nav_env.jobs._common import ENV_ID, load_policy
 from mlb_nav_env.jobs.evaluate import evaluate_planners
 
-POLICY = Path(__file__).resolve().parents[2] / "policies" / "ppo_mlb_warehouse.zip"
+POLICY = Path(__file__).resolve().parents[3] / "policies" / "ppo_mlb_warehouse.zip"
 
 
 def test_train_tiny_with_normalisation(tmp_path, capsys):

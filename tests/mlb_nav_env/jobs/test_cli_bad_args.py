@@ -156,7 +156,7 @@ def test_record_episode_checks_its_sizes(tmp_path: Path) -> None:
 
 
 def test_a_real_process_prints_one_line_and_exits_2(tmp_path: Path) -> None:
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     env = {**os.environ, "PYTHONPATH": str(root)}
     run = subprocess.run([sys.executable, "-m", "mlb_nav_env.cli", "record", "--scripted",
                           "--frame-every", "0"], capture_output=True, text=True, env=env,
