@@ -10,7 +10,7 @@
 from gymnasium.envs.registration import register, registry
 
 from .agents import Agents
-from .config import EnvConfig, ObservationMode
+from .config import EnvConfig, MapKnowledge, ObservationMode
 from .controllers import PurePursuit
 from .env import MLBWarehouseEnv
 from .episodes import Episode, Evaluation, evaluate, rollout, save_frames
@@ -26,6 +26,7 @@ __all__ = [
     "Episode",
     "Evaluation",
     "MLBWarehouseEnv",
+    "MapKnowledge",
     "Navigator",
     "ObservationMode",
     "PurePursuit",
