@@ -37,4 +37,4 @@ bench: install
 	$(PY) -m benchmarks.planners
 
 clean:
-	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) build *.egg-info .pytest_cache .ruff_cache .mypy_cache
