@@ -98,7 +98,7 @@ class PurePursuit:
     _rays: NDArray[np.float64] = field(init=False, repr=False, compare=False)
     _ray_gap: float = field(init=False, repr=False, compare=False)
     _memory: dict[str, Any] = field(init=False, repr=False, compare=False)
-    _parts: tuple[slice, slice, slice, slice] = field(init=False, repr=False, compare=False)
+    _parts: tuple[int, int, int, int, int] = field(init=False, repr=False, compare=False)
 
     @classmethod
     def for_env(cls, env: Any, **params: Any) -> PurePursuit:
@@ -120,9 +120,10 @@ class PurePursuit:
                else 2 * math.pi / self.config.n_rays)
         object.__setattr__(self, "_ray_gap", gap)  # [rad] between neighbouring rays
         object.__setattr__(self, "_memory", {})  # the last scan and speed (approach rates)
-        parts = ObservationLayout.of(self.config)  # the flat observation's slices
-        object.__setattr__(self, "_parts", (parts.waypoints, parts.lidar, parts.velocity,
-                                            parts.goal))
+        parts = ObservationLayout.of(self.config)  # the flat observation's parts, as bounds
+        object.__setattr__(self, "_parts", (parts.waypoints.stop, parts.lidar.start,
+                                            parts.lidar.stop, parts.velocity.start,
+                                            parts.goal.start))
 
     def _gap_ahead(self, lidar: NDArray[np.float64], angle: float = 0.0) -> float:
         """Distance [m] from the robot's front to the nearest lidar hit in the corridor of
@@ -147,11 +148,11 @@ class PurePursuit:
             goal = np.asarray(obs["goal"], dtype=np.float64)
         else:
             o = np.asarray(obs, dtype=np.float64)
-            waypoints, rays, velocity, to_goal = self._parts
-            wp = o[waypoints].reshape(k, 2)
-            lidar = o[rays]
-            speed, turn = o[velocity]
-            goal = o[to_goal]
+            w1, l0, l1, v0, g0 = self._parts
+            wp = o[:w1].reshape(k, 2)
+            lidar = o[l0:l1]
+            speed, turn = o[v0], o[v0 + 1]
+            goal = o[g0 : g0 + 2]
         wp = wp * (k * cfg.waypoint_spacing + cfg.cross_track_range)
         v_now = speed * cfg.max_speed
         goal_dist = math.hypot(goal[0], goal[1]) * cfg.goal_range

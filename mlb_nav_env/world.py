@@ -199,7 +199,7 @@ class World:
     @property
     def step_terms(self) -> StepTerms:
         """The reward terms and path figures of the last step (or of the start)."""
-        return StepTerms._make(self.terms.tolist())
+        return tuple.__new__(StepTerms, self.terms.tolist())  # StepTerms._make, minus a call
 
     @property
     def reward(self) -> float:
