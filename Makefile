@@ -30,6 +30,7 @@ demo: install
 
 test: install-test
 	$(PY) -m ruff check .
+	$(PY) -m mypy
 	$(PY) -m pytest -n 2 -q
 	$(MAKE) test-rllib
 
@@ -57,4 +58,4 @@ bench: install
 	$(PY) -m benchmarks.planners
 
 clean:
-	rm -rf $(VENV) $(RLLIB_VENV) build *.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) $(RLLIB_VENV) build *.egg-info .pytest_cache .ruff_cache .mypy_cache

@@ -32,7 +32,7 @@ from tqdm import tqdm
 
 from benchmarks._report import check, markdown
 from planners import mapf
-from planners.movingai import read_map, read_scenarios
+from warehouses import read_movingai_map, read_scenarios
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"
@@ -75,7 +75,7 @@ class Row:
 
 def instance(name: str, scen: str, n: int):
     """Grid, starts and goals of the first ``n`` agents of ``name-scen.scen`` (0: all)."""
-    grid = read_map(DATA / f"{name}.map")
+    grid = read_movingai_map(DATA / f"{name}.map")
     sc = read_scenarios(DATA / f"{name}-{scen}.scen")
     sc = sc[:n] if n else sc
     return grid, np.array([s.start for s in sc]), np.array([s.goal for s in sc])
@@ -209,18 +209,17 @@ def compare_heuristics(maps, agents, time_limit: float, seed: int) -> str:
     """The heuristic comparison table (see the module docstring)."""
     import time
 
-    from planners.mapf import problem as mp
 
     rows = []
     tasks = [(m, n) for m in maps for n in agents]
     for name, n in tqdm(tasks, desc="heuristics", unit="instance"):
         grid, starts, goals = instance(name, "random-1", n)
-        mp._CACHE["key"] = None  # time the exact tables from scratch
+        mapf.clear_cache()  # time the exact tables from scratch
         t0 = time.perf_counter()
-        exact = mp.make_problem(grid, starts, goals)
+        exact = mapf.make_problem(grid, starts, goals)
         t_exact = time.perf_counter() - t0
         t0 = time.perf_counter()
-        mp.make_problem(grid, starts, goals, heuristic="landmarks")
+        mapf.make_problem(grid, starts, goals, heuristic="landmarks")
         t_alt = time.perf_counter() - t0
         cells = []
         for h in ("exact", "landmarks"):

@@ -115,7 +115,7 @@ def suite_maps(quick: bool = False) -> Iterator[Callable[[], list[SuiteMap]]]:
 
     def movingai(name: str) -> Callable[[], list[SuiteMap]]:
         def build() -> list[SuiteMap]:
-            occ = planners.movingai.read_map(DATA / f"{name}.map")
+            occ = warehouses.read_movingai_map(DATA / f"{name}.map")
             cm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
             return [SuiteMap(f"{name} [uniform]", cm, CostModel.uniform(),
                              pair_distance(cm, CostModel.uniform(), np.inf))]
@@ -123,7 +123,7 @@ def suite_maps(quick: bool = False) -> Iterator[Callable[[], list[SuiteMap]]]:
 
     def ros(name: str) -> Callable[[], list[SuiteMap]]:
         def build() -> list[SuiteMap]:
-            cm = warehouses.load_map(ROS_MAPS / f"{name}.yaml").to_costmap(inflation_radius=5)
+            cm = warehouses.load_map(ROS_MAPS / f"{name}.yaml").to_costmap(inflation_cells=5)
             return list(_ours(name, cm, uniform=False))
         return build
 

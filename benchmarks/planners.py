@@ -28,7 +28,8 @@ from tqdm import tqdm
 import planners
 from benchmarks._report import check, markdown
 from planners import Costmap, CostModel, Landmarks, ThesisInflation
-from planners.movingai import read_map
+from planners.measure import planner_rows, scipy_field, time_row
+from warehouses import read_movingai_map
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "movingai"
@@ -38,7 +39,9 @@ MOVINGAI_MAPS = (
     "warehouse-20-40-10-2-1",
     "warehouse-20-40-10-2-2",
 )
-PLANNER_ROWS = ("mlb_astar", "bidirectional_astar", "astar", "dijkstra", "mlb_astar[thesis]")
+#: The rows: every planner of the registry that plans once, then the thesis's variant.
+ROWS = {r.key: r for r in planner_rows()}
+PLANNER_ROWS = tuple(ROWS)
 
 
 @dataclass
@@ -58,7 +61,7 @@ def warehouse_costmap() -> tuple[
         import warehouses
 
         layout = warehouses.generate("thesis")
-        cm = layout.to_costmap(resolution=0.05, inflation_radius=5)
+        cm = layout.to_costmap(resolution=0.05, inflation_cells=5)
         return "thesis warehouse 600x1000", cm, dict(layout.queries)
     except (ImportError, AttributeError):
         return "shelf-row stand-in 600x1000", Costmap.from_occupancy(standin_occupancy()), {}
@@ -148,7 +151,7 @@ def build_maps(quick: bool) -> list[BenchMap]:
     )
     uniform = CostModel.uniform()
     for m in MOVINGAI_MAPS[:1] if quick else MOVINGAI_MAPS:
-        occ = read_map(DATA / f"{m}.map")
+        occ = read_movingai_map(DATA / f"{m}.map")
         mcm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
         diag = float(np.hypot(*occ.shape))
         mmain = main_region(mcm, uniform)
@@ -165,21 +168,9 @@ def build_maps(quick: bool) -> list[BenchMap]:
 
 
 def time_planner(bm: BenchMap, planner: str, pairs: list, repeats: int, lm: Landmarks | None):
-    times, expansions, costs = [], [], []
-    for s, g in pairs:
-        ts = []
-        for _ in range(repeats):
-            if planner == "mlb_astar[thesis]":
-                r = planners.mlb_astar(bm.costmap, s, g, cost_model=bm.model, variant="thesis")
-            elif planner == "mlb_astar":
-                r = planners.mlb_astar(bm.costmap, s, g, cost_model=bm.model, landmarks=lm)
-            else:
-                r = planners.plan(bm.costmap, s, g, planner, cost_model=bm.model)
-            ts.append(r.seconds)
-        times.append(float(np.median(ts)))
-        expansions.append(r.expansions)
-        costs.append(r.cost)
-    return np.array(times), np.array(expansions), np.array(costs)
+    """Median seconds, expansions and costs of row ``planner`` on ``pairs``."""
+    t = time_row(ROWS[planner], bm.costmap, pairs, repeats, cost_model=bm.model, landmarks=lm)
+    return t.seconds, t.expansions, t.costs
 
 
 def scipy_times(bm: BenchMap, pairs: list, repeats: int):
@@ -187,12 +178,8 @@ def scipy_times(bm: BenchMap, pairs: list, repeats: int):
     w = bm.costmap.shape[1]
     times, costs = [], []
     for s, g in pairs:
-        ts = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            d = scipy_dijkstra(csr, indices=s[0] * w + s[1])
-            ts.append(time.perf_counter() - t0)
-        times.append(float(np.median(ts)))
+        seconds, d = scipy_field(csr, s, w, repeats)
+        times.append(seconds)
         costs.append(float(d[g[0] * w + g[1]]))
     return np.array(times), np.array(costs), csr
 

@@ -68,7 +68,7 @@ class Scene:
     costmap: planners.Costmap
     occupancy: NDArray[np.uint8]
     clearance: NDArray[np.float64]
-    layout: Any = None
+    layout: warehouses.Layout | None = None
 
     @property
     def resolution(self) -> float:
@@ -96,7 +96,8 @@ class Scene:
         return self.layout.queries if self.layout is not None else {}
 
 
-def scene_from_costmap(costmap: planners.Costmap, name: str, layout: Any = None) -> Scene:
+def scene_from_costmap(costmap: planners.Costmap, name: str,
+                       layout: warehouses.Layout | None = None) -> Scene:
     """Build a scene around ``costmap``; cells of cost >= 254 (lethal, unknown) are blocked."""
     if not isinstance(costmap, planners.Costmap):
         raise TypeError(f"expected a planners.Costmap, got {type(costmap).__name__}")
@@ -201,13 +202,10 @@ class SceneSource:
         self._keys.append(key)
         self._builders.append(build)
 
-    def _layout_scene(self, layout: Any, name: str) -> Scene:
+    def _layout_scene(self, layout: warehouses.Layout, name: str) -> Scene:
         cfg = self._config
-        cm = layout.to_costmap(
-            resolution=cfg.resolution,
-            inflation_radius=cfg.inflation_cells,
-            inscribed_radius=cfg.inscribed_radius,
-        )
+        cm = layout.to_costmap(resolution=cfg.resolution,
+                               inflation=cfg.inflation_at(cfg.resolution))
         return scene_from_costmap(cm, name, layout)
 
     def _layout_builder(self, name: str, seed: int | None, params: dict[str, Any],
@@ -221,8 +219,7 @@ class SceneSource:
         cfg = self._config
         ros = warehouses.load_map(path)
         res = float(ros.resolution)  # the map's own grid, not cfg.resolution
-        cm = ros.to_costmap(inflation_radius=cfg.inflation_cells_at(res),
-                            inscribed_radius=cfg.inscribed_radius_at(res))
+        cm = ros.to_costmap(inflation=cfg.inflation_at(res))
         return scene_from_costmap(cm, os.path.basename(path))
 
     def __len__(self) -> int:
@@ -242,21 +239,12 @@ class SceneSource:
         n = len(self)
         return self.scene(int(rng.integers(n)) if n > 1 else 0)
 
-    def preload(self, planner: str | None = None) -> list[Scene]:
-        """Build every scene now and, with ``planner="mlb_astar"``, its landmark tables."""
+    def preload(self, planner: planners.PlannerSpec | None = None) -> list[Scene]:
+        """Build every scene now and, for a ``planner`` that needs landmark tables, its
+        default tables (cached on the costmap object)."""
         scenes = [self.scene(i) for i in range(len(self))]
-        if planner == "mlb_astar":
+        if planner is not None and planner.needs_landmarks:
             for s in scenes:
-                # One query builds the tables and caches them on the costmap object.
-                _warm_landmarks(s.costmap)
+                if np.count_nonzero(s.costmap.costs == 0) >= 2:
+                    planners.default_landmarks(s.costmap)
         return scenes
-
-
-def _warm_landmarks(costmap: planners.Costmap) -> None:
-    cells = np.argwhere(costmap.costs == 0)
-    if len(cells) < 2:
-        return
-    try:
-        planners.mlb_astar(costmap, cells[0], cells[-1])
-    except planners.NoPathError:
-        pass

@@ -6,16 +6,26 @@
 (20, 2)
 """
 
+from . import files, measure, pictures, validation
 from .batch import plan_many
 from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
-from .costmap import FREE, INSCRIBED, LETHAL, UNKNOWN, Costmap, Nav2Inflation, ThesisInflation
-from .dstar_lite import DStarLite
+from .costmap import (
+    FREE,
+    INSCRIBED,
+    LETHAL,
+    UNKNOWN,
+    Costmap,
+    Nav2Inflation,
+    ThesisInflation,
+    cost_name,
+)
+from .dstar_lite import DStarLite, dstar_lite
 from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
 from .graphs import distance_field, to_csgraph
 from .landmarks import Landmarks
+from .local_costmap import Band, LocalCostmap
 from .planning import (
-    PLANNERS,
     astar,
     bidirectional_astar,
     default_landmarks,
@@ -23,39 +33,71 @@ from .planning import (
     mlb_astar,
     plan,
 )
-from .replanning import Replanner
+from .registry import (
+    DEFAULT_PLANNER,
+    PLANNERS,
+    Heuristic,
+    PlannerSpec,
+    Search,
+    planner_names,
+    planner_spec,
+    planner_specs,
+    register_planner,
+    unregister_planner,
+)
+from .replanning import TABLES, Replanner, Tables
 from .result import PlanResult
 from .smoothing import smooth_path
 
 __all__ = [
+    "DEFAULT_PLANNER",
     "FREE",
     "INSCRIBED",
     "LETHAL",
     "PLANNERS",
+    "TABLES",
     "UNKNOWN",
+    "Band",
     "CostModel",
     "Costmap",
     "CostmapError",
     "DStarLite",
+    "Heuristic",
     "InvalidCellError",
     "LandmarkError",
     "Landmarks",
+    "LocalCostmap",
     "Nav2Inflation",
     "NoPathError",
     "PlanResult",
+    "PlannerSpec",
     "PlanningError",
     "Replanner",
+    "Search",
+    "Tables",
     "ThesisInflation",
     "astar",
     "bidirectional_astar",
     "cell_to_world",
+    "cost_name",
     "default_landmarks",
     "dijkstra",
     "distance_field",
+    "dstar_lite",
+    "files",
+    "mapf",
+    "measure",
     "mlb_astar",
+    "pictures",
     "plan",
     "plan_many",
+    "planner_names",
+    "planner_spec",
+    "planner_specs",
+    "register_planner",
     "smooth_path",
     "to_csgraph",
+    "unregister_planner",
+    "validation",
     "world_to_cell",
 ]

@@ -22,7 +22,7 @@ from typing import Any
 from ._backends import add_backend_args, run_tasks
 from ._common import ENV_ID, int_arg, parse_kv
 
-__all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners"]
+__all__ = ["EpisodeRecord", "EvalReport", "evaluate_planners", "markdown_table", "save_outputs"]
 
 #: Default first seed: away from the training workers' seeds (0..n_envs-1) and the
 #: checkpoint-selection seeds of ``mlb-nav train``.
@@ -253,7 +253,7 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     >>> [s.successes for s in rep.summaries()]
     [2, 2]
     """
-    from ..navigation import NAV_PLANNERS
+    from planners import planner_spec
 
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
@@ -262,8 +262,7 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
     for p in planners:
-        if p not in NAV_PLANNERS:  # the four of planners.PLANNERS and D* Lite
-            raise ValueError(f"unknown planner {p!r}; choose from {sorted(NAV_PLANNERS)}")
+        planner_spec(p)  # raises for an unknown planner
     if not planners:
         raise ValueError("give at least one planner")
     kwargs = dict(env_kwargs or {})

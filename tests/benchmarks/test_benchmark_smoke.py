@@ -1,4 +1,5 @@
-"""The examples and the benchmark run headless (smoke tests, small sizes)."""
+"""The benchmark scripts run (smoke tests, small sizes): ``python -m benchmarks.<name>``
+from the repository root, which imports this tree's packages."""
 
 from __future__ import annotations
 
@@ -18,35 +19,11 @@ def run(*args, timeout=600):
     return out.stdout
 
 
-def test_scripted_controller_example(tmp_path):
-    png = tmp_path / "frame.png"
-    out = run("examples/scripted_controller.py", "--episodes", "3", "--layout", "thesis",
-              "--query", "short", "--snapshot", str(png), "--snapshot-step", "10")
-    assert "success 100.0%" in out
-    assert png.stat().st_size > 10_000
-
-
-def test_sb3_training_example(tmp_path):
-    model = tmp_path / "ppo.zip"
-    out = run("examples/train_sb3.py", "--timesteps", "256", "--n-envs", "2",
-              "--eval-episodes", "1", "--layout", "open", "--save", str(model))
-    assert "PPO: success" in out and "pure pursuit: success" in out
-    assert model.exists()
-
-
-def test_benchmark_quick_run():
+def test_env_benchmark_quick_run():
     out = run("-m", "benchmarks.env", "--quick", "--skip-fine")
     for key in ("CartPole-v1 steps/s", "MLBWarehouse-v0 / CartPole-v1", "reset, random pool",
                 "rgb_array frames/s", "RSS growth"):
         assert key in out, key
-
-
-def test_dynamic_warehouse_example(tmp_path):
-    png = tmp_path / "dynamic.png"
-    out = run("examples/dynamic_warehouse.py", "--episodes", "2", "--layout", "open",
-              "--agents", "4", "--snapshot", str(png), "--snapshot-step", "20")
-    assert out.count("seed ") == 2 and "replans" in out
-    assert png.stat().st_size > 10_000
 
 
 def test_dynamic_benchmark_smoke_run(tmp_path):
@@ -60,3 +37,28 @@ def test_dynamic_benchmark_smoke_run(tmp_path):
         assert f"| 3 | partial | {setting} | 1 |" in out
     again = run("-m", "benchmarks.dynamic", "--report", str(out_json))
     assert "Dijkstra / MLB A*" in again
+
+
+def test_results_in_the_repository_are_small_summaries():
+    """docs/results keeps small JSON summaries (what the docs quote); raw per-replan times
+    go to a compressed .npz beside them, and the tables read from either are the same."""
+    import json
+
+    from benchmarks.dynamic import load_cells, print_tables
+
+    for path in sorted((ROOT / "docs" / "results").glob("dynamic_*.json")):
+        assert path.stat().st_size < 100_000, path.name
+        assert "replan_seconds" not in json.loads(path.read_text())["cells"][0]
+        assert path.with_suffix(".npz").is_file()
+    path = ROOT / "docs" / "results" / "dynamic_thesis_0.05.json"
+    import contextlib
+    import io
+
+    tables = []
+    for raw in (False, True):
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):
+            print_tables(load_cells(path, raw=raw))
+        tables.append(buf.getvalue())
+    assert tables[0] == tables[1] and "| mlb_astar |" in tables[0]
+    assert load_cells(path, raw=True)[0].goal_times
