@@ -7,7 +7,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-from ..config import EnvConfig, _count, _number
+from planners.validation import number as _number
+
+from ..config import EnvConfig, _count
 from .tasks import ASSIGNERS
 
 __all__ = ["COORDINATIONS", "CoordinationSpec", "FleetConfig", "register_coordination"]

@@ -101,7 +101,8 @@ class FleetEnv(ParallelEnv):
                              f"{self.metadata['render_modes']}, got {render_mode!r}")
         self.config = cfg
         self.render_mode = render_mode
-        self.metadata = {**type(self).metadata, "render_fps": 1.0 / cfg.env.dt}
+        # per instance: the frame rate follows this env's dt
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / cfg.env.dt}  # type: ignore[misc]
         self.possible_agents = [f"robot_{i}" for i in range(cfg.robots)]
         self.agents: list[str] = []
         self.world = FleetWorld(cfg)
@@ -156,7 +157,7 @@ class FleetEnv(ParallelEnv):
         self.scene = scene
         spec = self.spec_
         self.coordinator = None
-        self._released = None
+        self._released: list[NDArray[np.float64]] | None = None
         self.directives = None
         self._arrive = cfg.env.goal_tolerance  # [m] to a task spot that counts as there
         if spec.coordinator is not None:
@@ -320,12 +321,12 @@ class FleetEnv(ParallelEnv):
         travel = _IS_TRAVEL[ph]
         if travel.any():
             d = np.hypot(*(w.positions - self.targets).T)
-            for i in np.flatnonzero(travel & (d <= self._arrive)):
+            for i in np.flatnonzero(travel & (d <= self._arrive)).tolist():
                 ph[i] += 1
                 self.dwell[i] = (cfg.pick_dwell if ph[i] == PICKING else
                                  cfg.drop_dwell if ph[i] == DROPPING else 0.0)
                 self._stay(i)
-        for i in np.flatnonzero(_IS_DWELL[ph]):
+        for i in np.flatnonzero(_IS_DWELL[ph]).tolist():
             if ph[i] == CHARGING:
                 self.battery[i] = min(1.0, self.battery[i] + cfg.charge_rate * dt)
                 if self.battery[i] >= 1.0:
@@ -454,7 +455,8 @@ class FleetEnv(ParallelEnv):
 
         cfg = self.config
         self._fleet_map = FleetMap(blocked=scene.occupancy.astype(bool),
-                                   resolution=scene.resolution, origin=tuple(scene.origin),
+                                   resolution=scene.resolution,
+                                   origin=(float(scene.origin[0]), float(scene.origin[1])),
                                    robot_radius=cfg.env.robot_radius, costmap=scene.costmap)
         coord = make_coordinator(self.spec_.coordinator, **dict(cfg.coordination_options or {}))
         coord.prepare(self._fleet_map)  # the coarse grid, for snapping spawns and spots

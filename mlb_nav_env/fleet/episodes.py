@@ -70,7 +70,7 @@ def run_fleet_episode(env: Any, seed: int, *, frame_every: int | None = None,
     callable env -> actions dict); every ``frame_every`` steps a frame is rendered
     (``render_mode="rgb_array"``). ``on_step(k)`` is called after step k."""
     env.reset(seed=seed)
-    ctrl = controller if controller is not None else FleetController(env)
+    ctrl: Any = controller if controller is not None else FleetController(env)
     fast = isinstance(ctrl, FleetController)
     frames = []
     steps = 0

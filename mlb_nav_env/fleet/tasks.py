@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 from scipy.optimize import linear_sum_assignment
 
 import planners
@@ -144,7 +144,7 @@ def task_spots(costmap: planners.Costmap, layout: warehouses.Layout | None = Non
     drops: list[NDArray[np.float64]] = []
     chargers: list[NDArray[np.float64]] = []
 
-    def keep(out: list, xy: tuple[float, float]) -> None:
+    def keep(out: list, xy: ArrayLike) -> None:
         p = np.asarray(xy, dtype=np.float64)
         q = _cell_centre(costmap, p) if _passable(costmap, p) else _nearest_passable(costmap, p)
         if q is not None and not any(np.allclose(q, o) for o in out):

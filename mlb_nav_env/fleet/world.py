@@ -165,13 +165,13 @@ class FleetWorld:
         column: a reverse speed [m/s]); returns the number of new robot-robot contacts.
 
         Raises ValueError for a non-finite action."""
-        a = self.action
-        a[:, 2] = 0.0
-        a[:, : actions.shape[1]] = actions
-        a = self.agents
+        act = self.action
+        act[:, 2] = 0.0
+        act[:, : actions.shape[1]] = actions
+        ag = self.agents
         pairs = FK.fleet_step(self.state, self.action, self.params, self.fparams,
                               self.occupancy, self.clearance, self.pts, self.arc, self.off,
-                              self.terms, a.state, a.route_points, a.route_pauses,
+                              self.terms, ag.state, ag.route_points, ag.route_pauses,
                               self.contact, self._old)
         if pairs < 0:
             i = -1 - pairs

@@ -8,6 +8,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from planners import Costmap
+
 from .errors import CoordinationError
 
 __all__ = ["Coordinator", "Directives", "FleetMap"]
@@ -27,7 +29,7 @@ class FleetMap:
         World ``(x, y)`` [m] of the outer corner of fine cell ``(0, 0)``.
     robot_radius : float
         [m].
-    costmap : ndarray of float64, shape (H, W), optional
+    costmap : planners.Costmap, optional
         The env's planning costmap (unused by ``"mapf"``, whose distances are on the
         coarse graph).
     """
@@ -36,7 +38,7 @@ class FleetMap:
     resolution: float
     origin: tuple[float, float]
     robot_radius: float
-    costmap: NDArray[np.float64] | None = None
+    costmap: Costmap | None = None
 
     def __post_init__(self) -> None:
         b = np.asarray(self.blocked)
@@ -93,6 +95,8 @@ class Coordinator(Protocol):
     def set_goal(self, robot: int, goal: NDArray[np.float64] | None) -> None: ...
 
     def update(self, positions: NDArray[np.float64], t: float) -> Directives: ...
+
+    def prepare(self, fleet_map: FleetMap) -> object: ...
 
     def cell_of(self, position: NDArray[np.float64]) -> tuple[int, int] | None: ...
 
