@@ -163,17 +163,22 @@ class MapFigures:
     gap: float
 
 
-def measure(sm: SuiteMap, repeats: int, pairs: int = PAIRS, seed: int = 0) -> MapFigures:
-    """Every figure of one map: default planner, default options, JIT warm."""
+def measure(sm: SuiteMap, repeats: int, pairs: int = PAIRS, seed: int = 0,
+            landmarks: tuple[str, int] | None = None) -> MapFigures:
+    """Every figure of one map: default planner, default options, JIT warm; with
+    ``landmarks`` (strategy, count) MLB A* gets those tables instead of its default ones."""
     cm, model = sm.costmap, sm.model
     main = main_region(cm, model)
     qs = random_pairs(cm, model, pairs, sm.min_cells, seed=seed, main=main)
-    planners.plan(cm, qs[0][0], qs[0][1], cost_model=model)  # graph, tables, JIT
+    strategy, count = landmarks or (planners.planning.DEFAULT_STRATEGY,
+                                    planners.planning.DEFAULT_LANDMARKS)
+    Landmarks.build(cm, model, count=count, strategy=strategy)  # graph and JIT warm
     # the landmark build of this map, timed on a fresh build
     t0 = time.perf_counter()
-    lm = Landmarks.build(cm, model, count=planners.planning.DEFAULT_LANDMARKS,
-                         strategy=planners.planning.DEFAULT_STRATEGY)
+    lm = Landmarks.build(cm, model, count=count, strategy=strategy)
     lm_seconds = time.perf_counter() - t0
+    given = {} if landmarks is None else {"landmarks": lm}
+    planners.plan(cm, qs[0][0], qs[0][1], cost_model=model, **given)  # default tables, JIT
     csr = planners.to_csgraph(cm, model)
     w = cm.shape[1]
     exp, wall, search, speed, gaps = [], [], [], [], []
@@ -181,7 +186,7 @@ def measure(sm: SuiteMap, repeats: int, pairs: int = PAIRS, seed: int = 0) -> Ma
         ts, ss = [], []
         for _ in range(repeats):
             t0 = time.perf_counter()
-            r = planners.plan(cm, s, g, cost_model=model)
+            r = planners.plan(cm, s, g, cost_model=model, **given)
             ts.append(time.perf_counter() - t0)
             ss.append(r.seconds)
         t0 = time.perf_counter()
@@ -239,21 +244,25 @@ def targets(f: MapFigures) -> dict[str, bool]:
     }
 
 
-def run_suite(quick: bool = False, repeats: int = 3) -> list[MapFigures]:
-    """Every map's figures; each map's row goes to stderr as soon as it is measured."""
+def run_suite(quick: bool = False, repeats: int = 3,
+              landmarks: tuple[str, int] | None = None) -> list[MapFigures]:
+    """Every map's figures (with ``landmarks``: see :func:`measure`); each map's row goes to
+    stderr as soon as it is measured."""
     builders = list(suite_maps(quick))
     figures: list[MapFigures] = []
     with tqdm(total=len(builders), desc="planner suite", leave=False) as bar:
         for build in builders:
             for sm in build():
-                figures.append(measure(sm, repeats))
+                figures.append(measure(sm, repeats, landmarks=landmarks))
                 bar.write("| " + " | ".join(row(figures[-1])) + " |", file=sys.stderr)
             bar.update(1)
     return figures
 
 
-def report(figures: list[MapFigures]) -> str:
-    lines = ["## Planner suite: mlb_astar, default options, 30 random pairs per map\n",
+def report(figures: list[MapFigures], landmarks: tuple[str, int] | None = None) -> str:
+    what = ("default options" if landmarks is None else
+            f"default options but {landmarks[1]} {landmarks[0]!r} landmarks")
+    lines = [f"## Planner suite: mlb_astar, {what}, 30 random pairs per map\n",
              markdown(HEADER, [row(f) for f in figures]), ""]
     met = {f.name: targets(f) for f in figures}
     lines.append("### Targets: maps meeting each\n")

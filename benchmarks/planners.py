@@ -300,6 +300,16 @@ def landmark_sweep(bm: BenchMap, repeats: int) -> list[list[str]]:
     return rows
 
 
+def _landmark_spec(text: str) -> tuple[str, int]:
+    """``STRATEGY:COUNT`` (``coverage:24``) for ``--landmarks``."""
+    strategy, _, count = text.partition(":")
+    if strategy not in planners.LANDMARK_STRATEGIES or not count.isdigit() or int(count) < 1:
+        raise argparse.ArgumentTypeError(
+            f"expected STRATEGY:COUNT with a strategy of {planners.LANDMARK_STRATEGIES} and "
+            f"a count >= 1, got {text!r}")
+    return strategy, int(count)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one Moving AI map, fewer repeats")
@@ -309,12 +319,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sweep", action="store_true", help="also sweep landmark count and strategy")
     ap.add_argument("--suite", action="store_true",
                     help="only the suite of maps of many structures (benchmarks/planner_suite.py)")
+    ap.add_argument("--landmarks", type=_landmark_spec, default=None, metavar="STRATEGY:COUNT",
+                    help="the suite with these landmark tables instead of MLB A*'s default "
+                         "(e.g. coverage:24)")
     args = ap.parse_args(argv)
     if args.suite:
         from benchmarks.planner_suite import report, run_suite
 
-        print(report(run_suite(quick=args.quick, repeats=args.repeats or 3)))
+        figures = run_suite(quick=args.quick, repeats=args.repeats or 3,
+                            landmarks=args.landmarks)
+        print(report(figures, args.landmarks))
         return 0
+    if args.landmarks is not None:
+        ap.error("--landmarks goes with --suite")
     repeats = args.repeats or (3 if args.quick else 7)
     maps = build_maps(args.quick)
     all_rows, all_facts = [], []

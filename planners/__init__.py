@@ -23,6 +23,7 @@ from .costmap import (
 from .dstar_lite import DStarLite, dstar_lite
 from .errors import CostmapError, InvalidCellError, LandmarkError, NoPathError, PlanningError
 from .graphs import distance_field, to_csgraph
+from .landmarks import STRATEGIES as LANDMARK_STRATEGIES
 from .landmarks import Landmarks
 from .local_costmap import Band, LocalCostmap
 from .planning import (
@@ -53,6 +54,7 @@ __all__ = [
     "DEFAULT_PLANNER",
     "FREE",
     "INSCRIBED",
+    "LANDMARK_STRATEGIES",
     "LETHAL",
     "PLANNERS",
     "TABLES",

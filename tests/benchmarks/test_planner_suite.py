@@ -39,3 +39,23 @@ def test_measure_and_report_on_a_small_map(movingai_dir):
     assert f.gap <= 1e-9 and np.all(f.wall >= f.search) and np.all(f.speedup > 0)
     text = report([f])
     assert "room-32-32-4 [uniform]" in text and "exact: cost equals scipy's" in text
+
+
+def test_measure_with_given_landmarks_uses_them(movingai_dir):
+    import planners
+    from benchmarks.planner_suite import random_pairs
+    from benchmarks.planners import main_region
+    from planners import Landmarks
+    from warehouses import read_movingai_map
+
+    occ = read_movingai_map(movingai_dir / "room-32-32-4.map")
+    cm = Costmap.from_occupancy(occ, inflation=ThesisInflation(radius=0))
+    model = CostModel.uniform()
+    sm = SuiteMap("room-32-32-4 [uniform]", cm, model, pair_distance(cm, model, np.inf))
+    f = measure(sm, repeats=1, pairs=5, landmarks=("farthest", 3))
+    assert f.landmark_count == 3 and f.gap <= 1e-9
+    lm = Landmarks.build(cm, model, count=3, strategy="farthest")
+    qs = random_pairs(cm, model, 5, sm.min_cells, seed=0, main=main_region(cm, model))
+    want = [planners.mlb_astar(cm, s, g, cost_model=model, landmarks=lm) for s, g in qs]
+    np.testing.assert_allclose(f.exp_per_cell, [r.expansions / len(r.path) for r in want])
+    assert "3 'farthest' landmarks" in report([f], ("farthest", 3))
