@@ -36,7 +36,6 @@ from mlb_nav_env.fleet.coordination import (
     coverage,
     make_coordinator,
 )
-from warehouses.raster import rasterize
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "mlb_nav_env" / "fleet"))
@@ -52,7 +51,7 @@ PROFILES = {
 
 def fleet_map(name: str, seed: int | None = None) -> FleetMap:
     lay = warehouses.generate(name, seed=seed)
-    return FleetMap(rasterize(lay, RESOLUTION), RESOLUTION, (0.0, 0.0), RADIUS)
+    return FleetMap(lay.to_occupancy(RESOLUTION), RESOLUTION, (0.0, 0.0), RADIUS)
 
 
 def run(fm: FleetMap, n: int, seed: int, seconds: float, profile: str,

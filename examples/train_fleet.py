@@ -64,7 +64,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from mlb_nav_env import fleet
     from mlb_nav_env.fleet.episodes import run_fleet_episode
-    from mlb_nav_env.jobs._plot import line_charts
+    from mlb_nav_env.jobs import line_charts
 
     torch.set_num_threads(1)
     set_random_seed(args.seed)

@@ -72,6 +72,12 @@ def main(argv: list[str] | None = None) -> int:
             args.num_env_runners < 0:
         ap.error("--iterations, --num-envs-per-env-runner and --threads must be >= 1, "
                  "--num-env-runners >= 0")
+    try:
+        import ray.rllib
+    except ImportError as e:
+        ap.exit(2, f"train_rllib.py needs Ray with RLlib ({e}). RLlib pins its own gymnasium: "
+                   "install it in a venv of its own (make install-rllib), then run "
+                   ".venv-rllib/bin/python examples/train_rllib.py\n")
     os.environ.setdefault("RAY_AUTH_MODE", "disabled")
     # every process (driver, runners) inherits these: one torch / BLAS thread each
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS"):

@@ -135,7 +135,7 @@ def task_spots(costmap: planners.Costmap, layout: warehouses.Layout | None = Non
     --------
     >>> import warehouses
     >>> lay = warehouses.generate("thesis")
-    >>> cm = lay.to_costmap(resolution=0.1, inflation_radius=8, inscribed_radius=0.5)
+    >>> cm = lay.to_costmap(resolution=0.1, inflation_cells=8, inscribed_radius=0.5)
     >>> spots = task_spots(cm, lay)
     >>> len(spots.picks) > 20, len(spots.drops)
     (True, 9)

@@ -10,5 +10,6 @@ by ``eval`` / ``record`` with ``--policy``.
 
 from . import bench, demo, evaluate, record, train
 from ._common import markdown
+from ._plot import line_charts
 
-__all__ = ["bench", "demo", "evaluate", "markdown", "record", "train"]
+__all__ = ["bench", "demo", "evaluate", "line_charts", "markdown", "record", "train"]

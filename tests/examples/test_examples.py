@@ -74,3 +74,29 @@ def test_train_ppo(tmp_path):
                       "--out", str(tmp_path))
     assert "| policy ppo.zip |" in out
     assert (tmp_path / "ppo.zip").is_file()
+
+
+def test_train_fleet(tmp_path):
+    out = run_example("train_fleet", "--timesteps", "1024", "--robots", "2", "--minutes", "0.3",
+                      "--eval-episodes", "1", "--out", str(tmp_path))
+    assert "| scripted | 1 |" in out and "| PPO | 1 |" in out
+    assert (tmp_path / "fleet_ppo.zip").is_file() and (tmp_path / "curve.png").is_file()
+
+
+def test_train_rllib(tmp_path):
+    # RLlib pins its own gymnasium: in the main venv the example must say how to get it;
+    # the PPO iteration itself runs in make test-rllib (tests/rllib, .venv-rllib).
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT),
+                                                        os.environ.get("PYTHONPATH", "")])}
+    probe = subprocess.run([sys.executable, "-c", "import ray.rllib"], capture_output=True,
+                           env=env)
+    if probe.returncode == 0:
+        out = run_example("train_rllib", "--iterations", "1", "--num-env-runners", "0",
+                          "--train-batch-size", "256", "--minibatch-size", "64",
+                          "--epochs", "1", "--net", "16", "--layout", "open",
+                          "--max-episode-steps", "40", "--num-cpus", "2")
+        assert out
+        return
+    ran = subprocess.run([sys.executable, "examples/train_rllib.py", "--iterations", "1"],
+                         cwd=ROOT, capture_output=True, text=True, timeout=300, env=env)
+    assert ran.returncode == 2 and "make install-rllib" in ran.stderr, ran.stderr[-2000:]

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+__all__ = ["bfs_tables"]  # the fleet's coordinator calls it from its own kernels
+
 
 @njit(cache=True, nogil=True)
 def bfs_tables(nbr, deg, sources, out):  # pragma: no cover - compiled

@@ -12,6 +12,10 @@ from numba import njit
 
 from .clock import now, rand_float
 
+# Compiled callers elsewhere (the fleet's lifelong coordinator) call these from their own
+# kernels, which numba needs as direct references: they are this module's public face.
+__all__ = ["initial_priorities", "order_of", "pibt", "pibt_solve", "update_priorities"]
+
 
 @njit(cache=True, nogil=True)
 def _pinned(w, deg, occ_now, goal_v):  # pragma: no cover - compiled

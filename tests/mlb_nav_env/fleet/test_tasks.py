@@ -74,7 +74,7 @@ def test_spots_and_pick_costs_on_the_thesis_warehouse():
     import warehouses
 
     lay = warehouses.generate("thesis")
-    cm = lay.to_costmap(resolution=0.1, inflation_radius=8, inscribed_radius=0.5)
+    cm = lay.to_costmap(resolution=0.1, inflation_cells=8, inscribed_radius=0.5)
     spots = task_spots(cm, lay)
     assert len(spots.picks) >= 20 and len(spots.drops) == 9 and len(spots.chargers) == 4
     for p in np.vstack([spots.picks, spots.drops]):

@@ -13,7 +13,7 @@ import pytest
 from mlb_nav_env.cli import main
 from mlb_nav_env.jobs._common import load_policy, policy_env_kwargs, require
 
-POLICY = Path(__file__).resolve().parents[2] / "policies" / "ppo_mlb_warehouse.zip"
+POLICY = Path(__file__).resolve().parents[3] / "policies" / "ppo_mlb_warehouse.zip"
 TINY = ["--n-envs", "2", "--net", "16", "--hyper", "n_steps=64", "--hyper", "batch_size=64",
         "--eval-episodes", "1", "--no-progress"]
 
