@@ -24,6 +24,7 @@ from numba import njit
 
 from mlb_nav_env import _agent_kernels as AK
 from mlb_nav_env import _kernels as K
+from mlb_nav_env._kernels.robot import _put_vector
 
 # Extra slots of a robot's state row (after the single robot's K.N_STATE slots).
 FS_PAUSE = K.N_STATE  # [s] left of the stop after a contact
@@ -176,8 +177,8 @@ def fleet_observe(st, pr, fp, occ, clearance, pts, arc, off, rays, obs, ranges, 
                 continue
             near_d[best] = math.inf
             obs[i, o] = 1.0
-            K._put_vector(obs[i], o + 1, st[best, K.S_X] - x, st[best, K.S_Y] - y, c, s, nrange)
-            K._put_vector(obs[i], o + 3, st[best, FS_VX] - vx, st[best, FS_VY] - vy, c, s,
+            _put_vector(obs[i], o + 1, st[best, K.S_X] - x, st[best, K.S_Y] - y, c, s, nrange)
+            _put_vector(obs[i], o + 3, st[best, FS_VX] - vx, st[best, FS_VY] - vy, c, s,
                           vscale)
         o = base + kn * NEIGHBOUR_WIDTH
         nph = int(fp[FP_PHASES])

@@ -13,6 +13,9 @@ from dataclasses import asdict
 
 import pytest
 
+# a private local cluster: no auth token (Ray reads this when it is imported; 2.61 turns
+# token authentication on by default)
+os.environ.setdefault("RAY_AUTH_MODE", "disabled")
 ray = pytest.importorskip("ray")
 
 from mlb_nav_env.cli import main  # noqa: E402
