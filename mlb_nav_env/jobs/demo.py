@@ -4,7 +4,7 @@ quick settings, then one scripted episode of ``MLBWarehouse-v0`` and one of
 
 Writes ``<out>/planners.png`` (every planner's path over the warehouse, the thesis's
 figure, on Test 1), ``<out>/episode.gif``, ``<out>/dynamic.gif``, ``<out>/fleet.gif``
-(a minute of a 12-robot fleet under ``"mapf"`` coordination) and ``<out>/demo.md`` (the
+(two minutes of a 12-robot fleet under ``"mapf"`` coordination) and ``<out>/demo.md`` (the
 table).
 """
 
@@ -21,7 +21,7 @@ __all__ = ["DemoResult", "run_demo"]
 DYNAMIC_SEED = 3
 #: The demo's fleet episode (out/fleet.gif): robots and simulated minutes.
 FLEET_ROBOTS = 12
-FLEET_MINUTES = 1.0
+FLEET_MINUTES = 2.0  # the first tasks end after about a minute
 
 
 @dataclass(frozen=True)
