@@ -35,22 +35,48 @@ def cell_mask(u, H, W, passable, corner_cutting):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting):  # pragma: no cover
-    """Give ``cells`` their new cost values and passability and redo the moves of the
-    3 x 3 block around each (the only cells whose moves depend on them)."""
-    for i in range(cells.shape[0]):
-        cval[cells[i]] = values[i]
-        passable[cells[i]] = ok[i]
-    done = np.zeros(H * W, np.bool_)  # each cell's moves once, however many blocks hold it
-    for i in range(cells.shape[0]):
+def block_cells(cells, H, W):  # pragma: no cover - compiled
+    """The cells of the 3 x 3 blocks around ``cells``, each once however many blocks hold
+    it (flat, int64), found with a scratch grid over the blocks' bounding box only."""
+    n = cells.shape[0]
+    if n == 0:
+        return np.empty(0, np.int64)
+    r0, r1, c0, c1 = H, -1, W, -1
+    for i in range(n):
+        r = cells[i] // W
+        c = cells[i] - r * W
+        r0, r1, c0, c1 = min(r0, r), max(r1, r), min(c0, c), max(c1, c)
+    r0, c0 = max(r0 - 1, 0), max(c0 - 1, 0)
+    r1, c1 = min(r1 + 1, H - 1), min(c1 + 1, W - 1)
+    bw = c1 - c0 + 1
+    seen = np.zeros((r1 - r0 + 1) * bw, np.bool_)
+    out = np.empty(min(9 * n, seen.shape[0]), np.int64)
+    k = 0
+    for i in range(n):
         r = cells[i] // W
         c = cells[i] - r * W
         for rr in range(max(r - 1, 0), min(r + 2, H)):
             for cc in range(max(c - 1, 0), min(c + 2, W)):
-                u = rr * W + cc
-                if not done[u]:
-                    done[u] = True
-                    nbr[u] = cell_mask(u, H, W, passable, corner_cutting)
+                j = (rr - r0) * bw + (cc - c0)
+                if not seen[j]:
+                    seen[j] = True
+                    out[k] = rr * W + cc
+                    k += 1
+    return out[:k]
+
+
+@njit(cache=True, nogil=True)
+def set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting):  # pragma: no cover
+    """Give ``cells`` their new cost values and passability and redo the moves of the
+    3 x 3 block around each (the only cells whose moves depend on them); returns those
+    blocks' cells (:func:`block_cells`)."""
+    for i in range(cells.shape[0]):
+        cval[cells[i]] = values[i]
+        passable[cells[i]] = ok[i]
+    around = block_cells(cells, H, W)
+    for u in around:
+        nbr[u] = cell_mask(u, H, W, passable, corner_cutting)
+    return around
 
 
 @njit(cache=True, nogil=True)
@@ -92,22 +118,13 @@ def edit_tracking_cheaper(
     changed cell (every move whose weight or existence can change starts there) into
     ``bits``, once per cell however many blocks hold it. Returns the change of the total
     number of set bits."""
-    set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting)
+    around = set_cells(cells, values, ok, cval, passable, nbr, H, W, corner_cutting)
     ha = 0.5 * alpha
     delta = 0
-    done = np.zeros(H * W, np.bool_)  # each cell's bits once, however many blocks hold it
-    for i in range(cells.shape[0]):
-        r = cells[i] // W
-        c = cells[i] - r * W
-        for rr in range(max(r - 1, 0), min(r + 2, H)):
-            for cc in range(max(c - 1, 0), min(c + 2, W)):
-                u = rr * W + cc
-                if done[u]:
-                    continue
-                done[u] = True
-                b = cheaper_bits(u, cval, nbr, cval0, nbr0, offs, steps, ha, beta)
-                delta += popcount8(b) - popcount8(bits[u])
-                bits[u] = b
+    for u in around:
+        b = cheaper_bits(u, cval, nbr, cval0, nbr0, offs, steps, ha, beta)
+        delta += popcount8(b) - popcount8(bits[u])
+        bits[u] = b
     return delta
 
 
