@@ -37,7 +37,6 @@ _MOTION_WINDOW = 10.0  # [s] a cell seen free this recently and then hit: someth
 
 _ONE_BOX = 96  # [cells] changes spread wider are re-inflated tile by tile
 _TILE = 64  # [cells]
-_MAX_PENDING = 64  # cost edits kept for the replanner before they are handed over
 
 
 class Band(str, Enum):
@@ -134,10 +133,14 @@ class LocalCostmap:
         if (self.occupancy & ~self.known).any():
             raise ValueError("base has obstacles that known lacks")
         self._costs = np.array(base.costs)
+        self._costs_all = self._costs.reshape(-1)
         self.replanner = Replanner(base, cost_model=cost_model, landmarks=landmarks,
                                             tables=tables)
+        # With the inscribed band every edit of the replanner's map makes cells impassable
+        # or gives them back their cost in ``base``: tables built on ``base`` cannot go
+        # stale, and the replanner need not track cheaper moves.
+        self.replanner._rises_only = band is Band.INSCRIBED and landmarks is not None
         self.listeners: list[Any] = []
-        self._pending: list[tuple[NDArray[np.int64], NDArray[np.uint8]]] = []
         reach_cells = max(float(self._added.radius),
                           self._added.inscribed_radius / self.resolution)
         self._reach = math.ceil(reach_cells) + 1
@@ -165,6 +168,10 @@ class LocalCostmap:
         self._n_tracked = 0
         self._marked = np.zeros(n, np.int64)
         self._cleared = np.zeros(n, np.int64)
+        # The cells whose cost changed since the replanner's last edit, each once.
+        self._dirty = np.zeros(n, np.uint8)
+        self._dirty_list = np.zeros(n, np.int64)
+        self._n_dirty = 0
         self._fast = self._added is not self.inflation  # the inscribed band, compiled
         if self._fast:
             self._cover = np.zeros(n, np.int32)
@@ -300,30 +307,34 @@ class LocalCostmap:
                                self._out_costs)
             if n == 0:
                 return
-            self._tell(self._out_cells[:n].copy(), self._out_costs[:n].copy())
+            self._n_dirty = NK.note_dirty(self._out_cells, n, w, self._dirty, self._dirty_list,
+                                          self._n_dirty)
+            if self.listeners:
+                self._tell(self._out_cells[:n].copy(), self._out_costs[:n].copy())
             return
         flat = np.concatenate([marked, cleared])
         self._reinflate(np.stack(np.divmod(flat, w), axis=1), h, w)
 
     def _tell(self, cells: NDArray[np.int64], values: NDArray[np.uint8]) -> None:
-        """Pass cost changes on: at once to the listeners, to the replanner when it next
-        plans (:meth:`flush`; one edit for many scans, the same costs in the end)."""
-        self._pending.append((cells, values))
-        if len(self._pending) >= _MAX_PENDING:
-            self.flush()
+        """Pass cost changes on to the listeners at once."""
         for listener in self.listeners:
             listener.update_cells(cells, values)
 
     def flush(self) -> None:
-        """Hand the replanner the cost changes not yet given to it, in order."""
-        if not self._pending:
+        """Hand the replanner the cells whose cost changed since its last edit, each once
+        with its cost now: the replanner's graph and its tables' bookkeeping depend only
+        on the costs they end with, so one edit of the net changes leaves them as the
+        edits in turn would (a cell marked and cleared again in between is no edit)."""
+        if self._n_dirty == 0:
             return
-        pending, self._pending = self._pending, []
-        if len(pending) == 1:
-            self.replanner.update_cells(*pending[0])
-            return
-        self.replanner.update_cells(np.concatenate([c for c, _ in pending]),
-                                    np.concatenate([v for _, v in pending]))
+        cells = self._dirty_list[: self._n_dirty].copy()
+        self._n_dirty = 0
+        self._dirty[cells] = 0
+        values = self._costs_all[cells]
+        now = self.replanner._costs.reshape(-1)[cells]
+        moved = values != now
+        if moved.any():
+            self.replanner._edit(cells[moved], values[moved])
 
     def _reinflate(self, changed: NDArray[np.int64], h: int, w: int) -> None:
         """Recompute the costs around ``changed``: one box around them all when they lie
@@ -342,6 +353,9 @@ class LocalCostmap:
         found = [p for p in parts if p is not None]
         if not found:
             return
+        for cells, _ in found:
+            self._n_dirty = NK.note_dirty(cells, len(cells), w, self._dirty, self._dirty_list,
+                                          self._n_dirty)
         self._tell(np.concatenate([p[0] for p in found]), np.concatenate([p[1] for p in found]))
 
     def _reinflate_box(self, changed: NDArray[np.int64], h: int,

@@ -121,6 +121,11 @@ class Replanner(EditableMap):
         self._landmarks: Landmarks | None = None
         self._count = 0  # moves cheaper than in the tables' map, or cells below the floor
         self.rebuilds = 0
+        # Set by an owner whose every edit makes cells impassable or gives them back their
+        # cost in the tables' map (a LocalCostmap with the inscribed band): no move can
+        # get cheaper or appear, so the tables never go stale and the per-move
+        # bookkeeping is skipped (its count would stay 0).
+        self._rises_only = False
         if landmarks is not None:
             try:
                 landmarks.check(cm, self._table_model)
@@ -167,7 +172,7 @@ class Replanner(EditableMap):
         g = self._graph
         h, w = g.shape
         edit = (flat, cval, ok, g.cval, g.passable_flat, g.nbr, h, w, self.model.corner_cutting)
-        if self._landmarks is None:  # nothing to keep valid
+        if self._landmarks is None or self._rises_only:  # nothing to keep valid
             set_cells(*edit)
         elif self.tables is Tables.EXACT:
             self._count += edit_tracking_cheaper(

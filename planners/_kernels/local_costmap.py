@@ -200,6 +200,19 @@ def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, o
     return n
 
 
+@njit(cache=True, nogil=True)
+def note_dirty(cells, n, w, dirty, dirty_list, n_dirty):  # pragma: no cover - compiled
+    """Add the cells ``cells[:n]`` ((row, col)) not yet in ``dirty_list[:n_dirty]`` to it
+    (``dirty`` flags the members); returns its new length."""
+    for i in range(n):
+        k = cells[i, 0] * w + cells[i, 1]
+        if dirty[k] == 0:
+            dirty[k] = 1
+            dirty_list[n_dirty] = k
+            n_dirty += 1
+    return n_dirty
+
+
 def disc_offsets(radius: float, resolution: float) -> tuple[np.ndarray, np.ndarray]:
     """Row and column offsets of the cells whose centres lie within ``radius`` [m] of a
     cell's centre (as :func:`planners.costmap.inflate` measures: sqrt of the squared
