@@ -110,6 +110,9 @@ class EnvConfig:
     replanning: bool = False  # replan on the local costmap (blocked path, replan_period)
     replan_period: float = 1.0  # [s] between periodic replans; 0: only when blocked
     replan_horizon: float = 5.0  # [m] of path ahead checked for new obstacles
+    # Periodic replans only when the path ahead is blocked or a cell that opened since the
+    # last plan could give a cheaper path (False: whenever the map changed).
+    replan_check: bool = True
     obstacle_margin: float = 0.2  # [m] kept beyond the inscribed radius from added obstacles
     mark_persistence: float = 5.0  # [s] a lidar mark unseen this long is cleared; 0: never
     recovery: bool = True  # with replanning: clear, rotate, back up, wait when stuck
@@ -138,9 +141,11 @@ class EnvConfig:
         if not isinstance(self.replanning, (bool, np.bool_)):
             raise ValueError(f"replanning must be True or False, got {self.replanning!r}")
         object.__setattr__(self, "replanning", bool(self.replanning))
-        if not isinstance(self.recovery, (bool, np.bool_)):
-            raise ValueError(f"recovery must be True or False, got {self.recovery!r}")
-        object.__setattr__(self, "recovery", bool(self.recovery))
+        for name in ("recovery", "replan_check"):
+            flag = getattr(self, name)
+            if not isinstance(flag, (bool, np.bool_)):
+                raise ValueError(f"{name} must be True or False, got {flag!r}")
+            object.__setattr__(self, name, bool(flag))
         if self.lidar_fov > 2.0 * math.pi + 1e-9:
             raise ValueError(f"lidar_fov must be <= 2 pi rad, got {self.lidar_fov!r}")
         planners.planner_spec(self.planner)  # raises for an unknown planner

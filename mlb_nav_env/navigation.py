@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 import planners
 from planners import Band, LocalCostmap
 
+from ._kernels import navigation as NK
 from .config import EnvConfig, MapKnowledge
 from .reference import ReferencePath, reference_from_result
 from .scenes import Scene
@@ -110,9 +111,15 @@ class Navigator:
         self._incremental: Any = None
         self._cells: NDArray[np.int64] = np.zeros((0, 2), np.int64)
         self._arc_cells: NDArray[np.float64] = np.zeros(0)
+        #: Cost of the plan from each of its cells to the goal.
+        self._togo: NDArray[np.float64] = np.zeros(0)
+        self._table: NDArray[np.float64] = np.zeros((0, 0))
+        self._values: NDArray[np.float64] = np.zeros(256)
+        self._weights = (0.0, 0.0)
         self._goal: NDArray[np.float64] = np.zeros(2)
         self._last = 0.0
         self._repairs: _Timed | None = None
+        self._checked = 0.0  # [s] when a periodic replan was last found not worth it
         #: The running recovery behaviour's name, or "".
         self.recovery = ""
         #: (speed action, turn action, reverse speed [m/s]) while a recovery drives the
@@ -150,6 +157,13 @@ class Navigator:
                                   landmarks=landmarks,
                                   band=Band.INSCRIBED, margin=cfg.obstacle_margin)
         self.local.persistence = cfg.mark_persistence if cfg.mark_persistence > 0 else None
+        model = self.local.replanner.model
+        self._values = model.cell_values(
+            planners.Costmap(np.arange(256, dtype=np.uint8).reshape(1, -1))).ravel()
+        self._weights = (0.5 * model.alpha, model.beta)
+        table = getattr(landmarks, "table", None)
+        self._table = (table if isinstance(table, np.ndarray) and table.ndim == 2
+                       and table.dtype == np.float64 else np.zeros((0, 0)))
         self.stats = NavStats()
         self.plans = []
         self.recovery = ""
@@ -179,6 +193,7 @@ class Navigator:
         path = reference_from_result(result, start, goal, time.perf_counter() - t0)
         self._adopt(result, path)
         self._last = 0.0
+        self._checked = 0.0
         return path
 
     def update(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
@@ -208,8 +223,11 @@ class Navigator:
         force = cfg.recovery and self._recover(t, pose, ranges, angles)
         since = t - self._last
         blocked = changed > 0 and since >= _BLOCKED_INTERVAL - 1e-9 and self._blocked_ahead(arc)
-        due = (cfg.replan_period > 0 and since >= cfg.replan_period - 1e-9
-               and (self._changes > 0 or abs(cross) > _ON_PATH or self._failing_since is not None))
+        period = cfg.replan_period - 1e-9
+        due = (cfg.replan_period > 0 and since >= period
+               and (abs(cross) > _ON_PATH or self._failing_since is not None
+                    or (self._changes > 0 and (not cfg.replan_check or self._worth(t, pose,
+                                                                                   arc)))))
         if not (blocked or due or force):
             return None
         self._last = t
@@ -284,17 +302,19 @@ class Navigator:
         lc = self.local
         cfg = self.config
         cell = self._passable_near(self._cell(start))
+        lc.flush()  # the replanner's map is that of the last plan (see _worth_replanning)
         if self._incremental is not None:
             self._incremental.move_start(cell)
             return self._incremental.plan()
-        lc.flush()
         return lc.replanner.plan(cell, self._cell(self._goal), cfg.planner,
                                  smoothing_threshold=cfg.smoothing_threshold)
 
     def _cell(self, xy: NDArray[np.float64]) -> tuple[int, int]:
+        """The cell (row, col) holding ``xy`` [m] (as planners.world_to_cell)."""
         lc = self.local
-        r, c = planners.world_to_cell(xy, lc.resolution, lc.origin).tolist()
-        return int(r), int(c)
+        res = lc.resolution
+        return (math.floor((float(xy[1]) - lc.origin[1]) / res),
+                math.floor((float(xy[0]) - lc.origin[0]) / res))
 
     def _repair_seconds(self) -> float:
         """D* Lite's time spent taking in map changes since the last call."""
@@ -323,7 +343,46 @@ class Navigator:
         xy = planners.cell_to_world(self._cells, self.local.resolution, self.local.origin)
         along = np.hypot(*np.diff(xy, axis=0).T) if len(xy) > 1 else np.zeros(0)
         self._arc_cells = np.concatenate([[0.0], np.cumsum(along)])
+        self._togo = NK.path_costs(self._cells, self.local.costs, self._values, *self._weights)
         self.plans = [*self.plans[-7:], path.points]
+
+    def _worth(self, t: float, pose: tuple[float, float, float], arc: float) -> bool:
+        """:meth:`_worth_replanning`, asked at most once a replan period."""
+        if t - self._checked < self.config.replan_period - 1e-9:
+            return False
+        if self._worth_replanning(pose, arc):
+            return True
+        self._checked = t
+        return False
+
+    def _worth_replanning(self, pose: tuple[float, float, float], arc: float) -> bool:
+        """Could a plan now be better than the rest of the current one? Yes when a cell
+        of it ahead is impassable, or when a cell that opened since the last plan lies
+        where a path through it could cost less than the rest of the plan (a lower bound:
+        octile distances and the floor's landmark bounds, to it and from it to the goal;
+        costs never fall below the floor's). Otherwise the map only got costlier
+        elsewhere, and the rest of the plan stays the best path from its cells."""
+        a = self._arc_cells
+        if len(a) == 0:
+            return True
+        i = max(int(np.searchsorted(a, arc)) - 1, 0)
+        lc = self.local
+        costs = lc.costs
+        if NK.blocked_between(self._cells, i, len(a), costs):
+            return True
+        w = costs.shape[1]
+        r, c = self._cell(np.asarray(pose[:2]))
+        h = costs.shape[0]
+        if not (0 <= r < h and 0 <= c < w):
+            return True
+        pr, pc = self._cells[i]
+        # The rest of the plan from the robot: its cost from cell i, and a bound on the
+        # way from the robot's cell to it.
+        rest = float(self._togo[i]) + max(abs(r - int(pr)), abs(c - int(pc))) * math.sqrt(2.0)
+        gr, gc = self._cell(self._goal)
+        cells, before = lc.pending()
+        return bool(NK.cheaper_through(cells, len(cells), costs.reshape(-1), before, w,
+                                       r * w + c, int(gr) * w + int(gc), self._table, rest))
 
     def _blocked_ahead(self, arc: float) -> bool:
         """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""
@@ -332,8 +391,8 @@ class Navigator:
             return False
         i0 = int(np.searchsorted(a, arc - 0.5))
         i1 = int(np.searchsorted(a, arc + self.config.replan_horizon))
-        seg = self._cells[max(i0, 1) : i1 + 1]  # the start cell itself may be in a band
-        return bool(len(seg)) and self.local.blocked(seg)
+        # from cell 1: the start cell itself may be in a band
+        return bool(NK.blocked_between(self._cells, max(i0, 1), i1 + 1, self.local.costs))
 
 
 class _Timed:

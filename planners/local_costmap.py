@@ -320,6 +320,16 @@ class LocalCostmap:
         for listener in self.listeners:
             listener.update_cells(cells, values)
 
+    def pending(self) -> tuple[NDArray[np.int64], NDArray[np.uint8]]:
+        """The flat cells (``row * W + col``) whose cost changed since the replanner's last
+        edit (:meth:`flush`), each once, and the flat costs as the replanner has them
+        (the map of its last plan); both read-only views."""
+        cells = self._dirty_list[: self._n_dirty]
+        before = self.replanner._costs.reshape(-1)
+        cells.flags.writeable = False
+        before.flags.writeable = False
+        return cells, before
+
     def flush(self) -> None:
         """Hand the replanner the cells whose cost changed since its last edit, each once
         with its cost now: the replanner's graph and its tables' bookkeeping depend only

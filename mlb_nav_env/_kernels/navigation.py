@@ -1,0 +1,93 @@
+"""Compiled parts of the navigation stack's replanning decision (private; numba only).
+
+:class:`mlb_nav_env.navigation.Navigator` keeps its plan as flat cells with the cost of
+the path from each cell to the goal, and asks here whether a cell of the path ahead is
+impassable, and whether a cell that opened since the last plan could give a cheaper
+path than the rest of the current one (a lower bound through it, from octile distances
+and landmark tables of the floor map, below the rest of the plan's cost).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+INSCRIBED = 253
+_SQRT2M1 = math.sqrt(2.0) - 1.0
+
+
+@njit(cache=True, nogil=True)
+def path_costs(cells, costs, values, ha, beta):  # pragma: no cover - compiled
+    """Cost of the path ``cells`` ((N, 2) row, col) from each of its cells to its end,
+    under the cost model's edge weight ``step (1 + ha (cu + cv) + beta |cu - cv|)``, the
+    cost values ``values[costs[cell]]`` of the uint8 grid ``costs``."""
+    n = cells.shape[0]
+    out = np.zeros(n)
+    for i in range(n - 2, -1, -1):
+        dr = abs(cells[i + 1, 0] - cells[i, 0])
+        dc = abs(cells[i + 1, 1] - cells[i, 1])
+        step = math.sqrt(float(dr * dr + dc * dc))
+        cu = values[costs[cells[i, 0], cells[i, 1]]]
+        cv = values[costs[cells[i + 1, 0], cells[i + 1, 1]]]
+        out[i] = out[i + 1] + step * (1.0 + ha * (cu + cv) + beta * abs(cu - cv))
+    return out
+
+
+@njit(cache=True, nogil=True)
+def blocked_between(cells, i0, i1, costs):  # pragma: no cover - compiled
+    """True when a cell of ``cells[i0:i1]`` ((N, 2) row, col) costs INSCRIBED or more."""
+    for i in range(max(i0, 0), min(i1, cells.shape[0])):
+        if costs[cells[i, 0], cells[i, 1]] >= INSCRIBED:
+            return True
+    return False
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _octile(r0, c0, r1, c1):  # pragma: no cover - compiled
+    dr = abs(r0 - r1)
+    dc = abs(c0 - c1)
+    if dr > dc:
+        return dr + _SQRT2M1 * dc
+    return dc + _SQRT2M1 * dr
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _table_bound(table, a, b):  # pragma: no cover - compiled
+    """max over landmarks |d(L, a) - d(L, b)| (rows with infinities are skipped)."""
+    best = 0.0
+    for k in range(table.shape[1]):
+        x = abs(table[a, k] - table[b, k])
+        if x > best:  # NaN (both infinite) never is
+            best = x
+    return best
+
+
+@njit(cache=True, nogil=True)
+def cheaper_through(cells, n, costs, before, w, robot, goal, table, bound):  # pragma: no cover
+    """True when one of the flat cells ``cells[:n]`` is passable in ``costs`` and was not
+    in ``before`` (it opened), and a path from ``robot`` to ``goal`` (flat cells) through
+    it could cost less than ``bound``: its lower bound, octile distances or the landmark
+    bounds of ``table`` ((H W, L), or (0, 0) for none) on both legs, is below."""
+    rr = robot // w
+    rc = robot - rr * w
+    gr = goal // w
+    gc = goal - gr * w
+    lm = table.shape[0] > 0
+    for i in range(n):
+        q = cells[i]
+        if costs[q] >= INSCRIBED or before[q] < INSCRIBED:
+            continue
+        qr = q // w
+        qc = q - qr * w
+        a = _octile(rr, rc, qr, qc)
+        b = _octile(qr, qc, gr, gc)
+        if a + b >= bound:
+            continue  # the landmark bounds are no lower
+        if lm:
+            a = max(a, _table_bound(table, q, robot))
+            b = max(b, _table_bound(table, q, goal))
+        if a + b < bound:
+            return True
+    return False
