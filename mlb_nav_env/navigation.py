@@ -113,7 +113,7 @@ class Navigator:
         self._arc_cells: NDArray[np.float64] = np.zeros(0)
         #: Cost of the plan from each of its cells to the goal.
         self._togo: NDArray[np.float64] = np.zeros(0)
-        self._table: NDArray[np.float64] = np.zeros((0, 0))
+        self._table: NDArray[np.float64] = np.zeros((0, 0))  # the floor's, (H W, L)
         self._values: NDArray[np.float64] = np.zeros(256)
         self._weights = (0.0, 0.0)
         self._goal: NDArray[np.float64] = np.zeros(2)
@@ -163,7 +163,7 @@ class Navigator:
         self._weights = (0.5 * model.alpha, model.beta)
         table = getattr(landmarks, "table", None)
         self._table = (table if isinstance(table, np.ndarray) and table.ndim == 2
-                       and table.dtype == np.float64 else np.zeros((0, 0)))
+                       and table.dtype == np.float64 else np.zeros((known.size, 0)))
         self.stats = NavStats()
         self.plans = []
         self.recovery = ""

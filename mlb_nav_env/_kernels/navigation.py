@@ -14,8 +14,9 @@ import math
 import numpy as np
 from numba import njit
 
+from planners._kernels.search import landmark_bound, octile
+
 INSCRIBED = 253
-_SQRT2M1 = math.sqrt(2.0) - 1.0
 
 
 @njit(cache=True, nogil=True)
@@ -44,50 +45,24 @@ def blocked_between(cells, i0, i1, costs):  # pragma: no cover - compiled
     return False
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _octile(r0, c0, r1, c1):  # pragma: no cover - compiled
-    dr = abs(r0 - r1)
-    dc = abs(c0 - c1)
-    if dr > dc:
-        return dr + _SQRT2M1 * dc
-    return dc + _SQRT2M1 * dr
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _table_bound(table, a, b):  # pragma: no cover - compiled
-    """max over landmarks |d(L, a) - d(L, b)| (rows with infinities are skipped)."""
-    best = 0.0
-    for k in range(table.shape[1]):
-        x = abs(table[a, k] - table[b, k])
-        if x > best:  # NaN (both infinite) never is
-            best = x
-    return best
-
-
 @njit(cache=True, nogil=True)
 def cheaper_through(cells, n, costs, before, w, robot, goal, table, bound):  # pragma: no cover
     """True when one of the flat cells ``cells[:n]`` is passable in ``costs`` and was not
     in ``before`` (it opened), and a path from ``robot`` to ``goal`` (flat cells) through
     it could cost less than ``bound``: its lower bound, octile distances or the landmark
-    bounds of ``table`` ((H W, L), or (0, 0) for none) on both legs, is below."""
-    rr = robot // w
-    rc = robot - rr * w
-    gr = goal // w
-    gc = goal - gr * w
-    lm = table.shape[0] > 0
+    bounds of ``table`` ((H W, L); L may be 0) on both legs, is below."""
+    t_robot = table[robot]
+    t_goal = table[goal]
     for i in range(n):
         q = cells[i]
         if costs[q] >= INSCRIBED or before[q] < INSCRIBED:
             continue
-        qr = q // w
-        qc = q - qr * w
-        a = _octile(rr, rc, qr, qc)
-        b = _octile(qr, qc, gr, gc)
+        a = octile(robot, q, w)
+        b = octile(q, goal, w)
         if a + b >= bound:
             continue  # the landmark bounds are no lower
-        if lm:
-            a = max(a, _table_bound(table, q, robot))
-            b = max(b, _table_bound(table, q, goal))
+        a = max(a, landmark_bound(table, q, t_robot))
+        b = max(b, landmark_bound(table, q, t_goal))
         if a + b < bound:
             return True
     return False
