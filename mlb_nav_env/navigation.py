@@ -30,6 +30,7 @@ __all__ = ["RECOVERIES", "NavStats", "Navigator"]
 _START_SEARCH = 1.0  # [m] how far from the robot a passable start cell is looked for
 _BLOCKED_INTERVAL = 0.3  # [s] at least between two replans for a blocked path
 _ON_PATH = 0.3  # [m] closer to its path, a robot on an unchanged map needs no new plan
+_GAIN = 0.01  # a periodic replan must be able to save this share of the rest of the plan
 _PROGRESS_RADIUS = 0.5  # [m] the robot makes progress when it gets this far from where it was
 _FAILING = 2.0  # [s] of replans failing in a row that call for a recovery
 _CLEAR_RADIUS = 2.0  # [m] the first recovery keeps the marks within this of the robot
@@ -358,22 +359,24 @@ class Navigator:
     def _worth_replanning(self, pose: tuple[float, float, float], arc: float) -> bool:
         """Could a plan now be better than the rest of the current one? Yes when a cell
         of it ahead is impassable, or when a cell that opened since the last plan lies
-        where a path through it could cost less than the rest of the plan (a lower bound:
-        octile distances and the floor's landmark bounds, to it and from it to the goal;
-        costs never fall below the floor's). Otherwise the map only got costlier
-        elsewhere, and the rest of the plan stays the best path from its cells."""
+        where a path through it could cost 1 % less than the rest of the plan (a lower
+        bound: octile distances and the floor's landmark bounds, to it and from it to the
+        goal; costs never fall below the floor's). Otherwise no path is 1 % cheaper than
+        the rest of the plan (from its cells): the map only got costlier, or opened where
+        that cannot pay."""
         a = self._arc_cells
         if len(a) == 0:
             return True
-        i = max(int(np.searchsorted(a, arc)) - 1, 0)
         lc = self.local
         costs = lc.costs
-        if NK.blocked_between(self._cells, i, len(a), costs):
-            return True
-        w = costs.shape[1]
+        h, w = costs.shape
         r, c = self._cell(np.asarray(pose[:2]))
-        h = costs.shape[0]
         if not (0 <= r < h and 0 <= c < w):
+            return True
+        # The path cell nearest the robot, from a little behind its arc length on the
+        # reference path (the cells' staircase is longer than the smoothed path).
+        i = int(NK.nearest_from(self._cells, int(np.searchsorted(a, arc - 1.0)), r, c))
+        if NK.blocked_between(self._cells, i, len(a), costs):
             return True
         pr, pc = self._cells[i]
         # The rest of the plan from the robot: its cost from cell i, and a bound on the
@@ -382,7 +385,8 @@ class Navigator:
         gr, gc = self._cell(self._goal)
         cells, before = lc.pending()
         return bool(NK.cheaper_through(cells, len(cells), costs.reshape(-1), before, w,
-                                       r * w + c, int(gr) * w + int(gc), self._table, rest))
+                                       r * w + c, int(gr) * w + int(gc), self._table,
+                                       rest * (1.0 - _GAIN)))
 
     def _blocked_ahead(self, arc: float) -> bool:
         """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""

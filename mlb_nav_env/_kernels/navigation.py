@@ -46,6 +46,24 @@ def blocked_between(cells, i0, i1, costs):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def nearest_from(cells, i0, r, c):  # pragma: no cover - compiled
+    """Index >= ``i0`` of the cell of ``cells`` ((N, 2) row, col) nearest to (r, c), the
+    first of equals (``i0`` clipped to the path)."""
+    n = cells.shape[0]
+    i0 = min(max(i0, 0), n - 1)
+    best = i0
+    best_d = -1
+    for i in range(i0, n):
+        dr = cells[i, 0] - r
+        dc = cells[i, 1] - c
+        d = dr * dr + dc * dc
+        if best_d < 0 or d < best_d:
+            best = i
+            best_d = d
+    return best
+
+
+@njit(cache=True, nogil=True)
 def cheaper_through(cells, n, costs, before, w, robot, goal, table, bound):  # pragma: no cover
     """True when one of the flat cells ``cells[:n]`` is passable in ``costs`` and was not
     in ``before`` (it opened), and a path from ``robot`` to ``goal`` (flat cells) through
