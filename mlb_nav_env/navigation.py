@@ -256,22 +256,23 @@ class Navigator:
                  angles: NDArray[np.float64]) -> bool:
         """Run the recovery behaviours; True when a replan is due now (one just ended, or
         the marks were cleared)."""
-        xy = np.array(pose[:2])
-        if float(np.hypot(*(xy - self._anchor))) > _PROGRESS_RADIUS:
-            self._anchor, self._anchor_t = xy, t
+        ax, ay = self._anchor
+        if float(np.hypot(pose[0] - ax, pose[1] - ay)) > _PROGRESS_RADIUS:
+            self._anchor, self._anchor_t = np.array(pose[:2]), t
             if not self.recovery:
                 self._level = 0
         if self.recovery:
             if t < self._until - 1e-9:
                 return False
             self.recovery, self.command = "", None  # done: replan from here
-            self._anchor, self._anchor_t = xy, t
+            self._anchor, self._anchor_t = np.array(pose[:2]), t
             return True
         stuck = t - self._anchor_t >= self.config.recovery_timeout - 1e-9
         failing = (self._failing_since is not None
                    and t - self._failing_since >= _FAILING - 1e-9)
         if not (stuck or failing):
             return False
+        xy = np.array(pose[:2])
         self._anchor, self._anchor_t = xy, t
         if failing:
             self._failing_since = t
@@ -390,13 +391,8 @@ class Navigator:
 
     def _blocked_ahead(self, arc: float) -> bool:
         """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""
-        a = self._arc_cells
-        if len(a) == 0:
-            return False
-        i0 = int(np.searchsorted(a, arc - 0.5))
-        i1 = int(np.searchsorted(a, arc + self.config.replan_horizon))
-        # from cell 1: the start cell itself may be in a band
-        return bool(NK.blocked_between(self._cells, max(i0, 1), i1 + 1, self.local.costs))
+        return bool(NK.blocked_ahead(self._cells, self._arc_cells, arc - 0.5,
+                                     arc + self.config.replan_horizon, self.local.costs))
 
 
 class _Timed:

@@ -283,11 +283,13 @@ class LocalCostmap:
         """Make ``cells`` ((N, 2) row, col) the obstacles known from outside the lidar (the
         moving agents' footprints, with full map knowledge): marked now, and cleared when
         a later call leaves them out. Returns the number of cells that changed."""
-        new = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
+        new = cells if (type(cells) is np.ndarray and cells.dtype == np.int64
+                        and cells.ndim == 2 and cells.shape[1] == 2) else (
+            np.asarray(cells, dtype=np.int64).reshape(-1, 2))
         w = self.occupancy.shape[1]
         self._stamp += 1
         self._n_tracked, nm, nc = NK.track(
-            np.ascontiguousarray(new[:, 0] * w + new[:, 1]), self._occ, self._known,
+            new, w, self._occ, self._known,
             self._tracked, self._tracked_list, self._n_tracked, self._stamps, self._stamp,
             self._marked, self._cleared)
         if nm == 0 and nc == 0:

@@ -46,6 +46,16 @@ def blocked_between(cells, i0, i1, costs):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def blocked_ahead(cells, arc_cells, lo, hi, costs):  # pragma: no cover - compiled
+    """True when a cell of ``cells`` from the first at arc length >= ``lo`` (but never the
+    start cell, which may lie in a band) through the first at >= ``hi`` (``arc_cells``:
+    the arc length of each, ascending, as numpy's searchsorted left) is impassable."""
+    i0 = np.searchsorted(arc_cells, lo)
+    i1 = np.searchsorted(arc_cells, hi)
+    return blocked_between(cells, max(i0, 1), i1 + 1, costs)
+
+
+@njit(cache=True, nogil=True)
 def nearest_from(cells, i0, r, c):  # pragma: no cover - compiled
     """Index >= ``i0`` of the cell of ``cells`` ((N, 2) row, col) nearest to (r, c), the
     first of equals (``i0`` clipped to the path)."""

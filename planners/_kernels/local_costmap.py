@@ -115,15 +115,16 @@ def expire(occ, lidar, seen, marks_list, n_list, t, persistence, steady_persiste
 
 
 @njit(cache=True, nogil=True)
-def track(new, occ, known, tracked, old, n_old, stamp_grid, stamp, marks,
+def track(new, w, occ, known, tracked, old, n_old, stamp_grid, stamp, marks,
           cleared):  # pragma: no cover - compiled
-    """Make the flat cells ``new`` (duplicates allowed) the tracked obstacles: mark those
-    not occupied, clear the earlier ones ``old[:n_old]`` left out (unless known). Rewrites
-    ``old`` with the new set; returns (its length, n_marked, n_cleared)."""
+    """Make the cells ``new`` ((N, 2) row, col of a W-wide grid; duplicates allowed) the
+    tracked obstacles: mark those not occupied, clear the earlier ones ``old[:n_old]``
+    (flat) left out (unless known). Rewrites ``old`` with the new set; returns (its
+    length, n_marked, n_cleared)."""
     nm = 0
     nn = 0
     for i in range(new.shape[0]):
-        k = new[i]
+        k = new[i, 0] * w + new[i, 1]
         if stamp_grid[k] == stamp:
             continue
         stamp_grid[k] = stamp
@@ -142,7 +143,7 @@ def track(new, occ, known, tracked, old, n_old, stamp_grid, stamp, marks,
                 cleared[nc] = k
                 nc += 1
     for i in range(new.shape[0]):  # the new set, once each
-        k = new[i]
+        k = new[i, 0] * w + new[i, 1]
         if tracked[k] == 1:
             tracked[k] = 2
             old[nn] = k
