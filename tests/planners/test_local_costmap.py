@@ -113,3 +113,44 @@ def test_changes_spread_over_the_map_reinflate_tile_by_tile_like_a_full_rebuild(
             want = np.maximum(base.costs, planners.Costmap.from_occupancy(
                 extra & ~known, resolution=0.1, inflation=added).costs)
         np.testing.assert_array_equal(lc.costmap.costs, want)
+
+
+def test_the_replanner_gets_the_net_changes_and_ends_as_a_fresh_one_on_the_map() -> None:
+    """Scans and tracks between plans reach the replanner as one edit of the net changes
+    (with the inscribed band and the base's tables, without the cheaper-move bookkeeping):
+    its graph then equals one built afresh on the map, and its plans are exact."""
+    rng = np.random.default_rng(16)
+    occ = np.zeros((40, 60), bool)
+    occ[10:13, 8:45] = True
+    occ[25:28, 15:55] = True
+    base = planners.Costmap.from_occupancy(occ, resolution=0.1, inflation=INFL)
+    lm = planners.default_landmarks(base)
+    lc = LocalCostmap(occ, 0.1, (0.0, 0.0), INFL, base=base, landmarks=lm,
+                      band="inscribed", margin=0.1)
+    lc.persistence = lc.steady_persistence = 0.3  # marks expire: the map stays open
+    angles = np.linspace(-math.pi, math.pi, 24, endpoint=False)
+    plans = 0
+    for step in range(30):
+        lc.track(rng.integers([6, 6], [34, 54], size=(int(rng.integers(0, 12)), 2)))
+        ranges = rng.uniform(0.3, 1.2, 24)
+        lc.observe((float(rng.uniform(0.5, 5.5)), 2.0, 0.0), ranges, angles, 4.0, t=0.1 * step)
+        if step % 5 != 4:
+            continue
+        got = _cost_or_none(lc.plan)
+        fresh = planners.Replanner(lc.costmap)
+        want = _cost_or_none(lambda s, g, r=fresh: r.plan(s, g, frame="world"))
+        assert got == pytest.approx(want, rel=1e-12) if want is not None else got is None
+        plans += got is not None
+        np.testing.assert_array_equal(lc.replanner._costs, lc.costs)
+        g, f = lc.replanner._graph, fresh._graph
+        np.testing.assert_array_equal(g.nbr, f.nbr)
+        np.testing.assert_array_equal(g.cval, f.cval)
+        assert not lc.replanner.tables_stale and lc.replanner.landmarks is lm
+    assert plans >= 3
+
+
+def _cost_or_none(plan) -> float | None:
+    try:
+        return plan((0.25, 0.15), (5.75, 3.85)).cost
+    except planners.NoPathError:
+        return None
