@@ -50,12 +50,12 @@ def rss_mb() -> float:
     return float("nan")
 
 
-def steps_per_second(env: gym.Env, actions: np.ndarray, seed: int) -> float:
+def steps_per_second(env: gym.Env, actions: np.ndarray, seed: int,
+                     clock=time.perf_counter) -> float:
     """Steps per second over ``actions`` with the resets' time left out."""
     env.reset(seed=seed)
     step = env.step
     reset = env.reset
-    clock = time.perf_counter
     reset_time = 0.0
     t0 = clock()
     for a in actions:
@@ -68,8 +68,8 @@ def steps_per_second(env: gym.Env, actions: np.ndarray, seed: int) -> float:
     return len(actions) / (total - reset_time)
 
 
-def throughput(n_steps: int, rounds: int,
-               variants: list[tuple[str, dict]]) -> tuple[list[Row], list[float]]:
+def throughput(n_steps: int, rounds: int, variants: list[tuple[str, dict]],
+               clock=time.perf_counter) -> tuple[list[Row], list[float]]:
     """Steps/s of CartPole-v1 and of each MLBWarehouse-v0 variant, round by round."""
     cart = gym.make("CartPole-v1")
     cart.action_space.seed(0)
@@ -87,10 +87,10 @@ def throughput(n_steps: int, rounds: int,
     nav_sps: list[list[float]] = [[] for _ in variants]
     ratios: list[list[float]] = [[] for _ in variants]
     for r in tqdm(range(rounds), desc="step throughput", unit="round", leave=False):
-        c = steps_per_second(cart, cart_actions, r)
+        c = steps_per_second(cart, cart_actions, r, clock)
         cart_sps.append(c)
         for i, (nav, actions) in enumerate(navs):
-            n = steps_per_second(nav, actions, r)
+            n = steps_per_second(nav, actions, r, clock)
             nav_sps[i].append(n)
             ratios[i].append(n / c)
     rows = [Row("CartPole-v1 steps/s (gymnasium.make)", f"{statistics.median(cart_sps):,.0f}")]
@@ -131,10 +131,14 @@ def driving_steps_per_second(n_steps: int, kwargs: dict, cart_sps: float) -> lis
                 "", f"{sps / cart_sps:.2f}x the CartPole-v1 median above (timer per step)")]
 
 
-def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 10) -> Row:
+def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 10,
+                       cart_sps: float | None = None, clock=time.perf_counter) -> Row:
     """Steps/s of ``MLBWarehouseDynamic-v0`` through ``gymnasium.make``: the scripted
     controller's actions are recorded first, episode by episode, then replayed on the same
-    seeds (the env is deterministic, so the same trips) with only ``env.step`` timed."""
+    seeds (the env is deterministic, so the same trips) with only ``env.step`` timed.
+    ``cart_sps``: CartPole-v1's steps/s of the same run, for the ratio in the note;
+    ``clock``: ``time.process_time`` counts this process's CPU time only (a busy machine
+    slows it less than wall clock)."""
     env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
                    map_knowledge=knowledge)
     env.unwrapped.preload()
@@ -153,7 +157,6 @@ def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 
         episodes.append((seed, actions))
         total += len(actions)
         seed += 1
-    clock = time.perf_counter
     sps = []
     for _ in tqdm(range(rounds), desc=f"dynamic {knowledge}", unit="round", leave=False):
         spent, steps = 0.0, 0
@@ -171,7 +174,8 @@ def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 
     return Row(f"{mlb_nav_env.DYNAMIC_ENV_ID} steps/s, {agents} agents, {knowledge} "
                "(scripted actions replayed, gymnasium.make)", f"{statistics.median(sps):,.0f}",
                target, f"median of {rounds} rounds over {len(episodes)} episodes "
-               f"({total:,} steps); min {min(sps):,.0f}, max {max(sps):,.0f}")
+               f"({total:,} steps); min {min(sps):,.0f}, max {max(sps):,.0f}"
+               + (f"; {statistics.median(sps) / cart_sps:.3f}x CartPole-v1" if cart_sps else ""))
 
 
 def dynamic_reset_times(n: int, knowledge: str, agents: int = 10) -> Row:
@@ -305,6 +309,9 @@ def main(argv: list[str] | None = None) -> int:
                    help="only CartPole and the rows of MLBWarehouseDynamic-v0")
     p.add_argument("--dynamic-steps", type=int, default=20_000,
                    help="scripted steps replayed per dynamic throughput round")
+    p.add_argument("--cpu-time", action="store_true",
+                   help="time the steps in this process's CPU time (a shared machine), "
+                        "CartPole-v1 too")
     args = p.parse_args(argv)
     if args.quick:
         args.steps, args.rounds, args.resets, args.frames = 5_000, 3, 30, 30
@@ -314,12 +321,14 @@ def main(argv: list[str] | None = None) -> int:
     variants = [("defaults", kwargs)]
     if not (args.skip_fine or args.only_dynamic):
         variants.append(("thesis at 0.05 m", {"layout": "thesis", "resolution": 0.05}))
-    thr, _ = throughput(args.steps, args.rounds, variants)
+    clock = time.process_time if args.cpu_time else time.perf_counter
+    thr, _ = throughput(args.steps, args.rounds, variants, clock)
     rows += thr
     cart_sps = float(thr[0].value.replace(",", ""))
     if not args.skip_dynamic:
         for knowledge in ("static_only", "full", "partial"):
-            rows.append(dynamic_throughput(args.dynamic_steps, args.rounds, knowledge))
+            rows.append(dynamic_throughput(args.dynamic_steps, args.rounds, knowledge,
+                                           cart_sps=cart_sps, clock=clock))
         for knowledge in ("static_only", "full", "partial"):
             rows.append(dynamic_reset_times(max(args.resets // 3, 10), knowledge))
     if args.only_dynamic:

@@ -245,6 +245,24 @@ class LocalCostmap:
               a: NDArray[np.float64], max_range: float, t: float) -> int:
         """:meth:`observe` on checked input (contiguous float64 arrays, finite)."""
         h, w = self.known.shape
+        if self._fast:  # the whole of it in one compiled call
+            if self.persistence is None:
+                keep, steady = -1.0, -1.0
+            else:
+                keep = float(self.persistence)
+                steady = (STEADY_FACTOR * keep if self.steady_persistence is None
+                          else float(self.steady_persistence))
+            nm, nc, n, self._n_marks, self._n_dirty = NK.sense(
+                x, y, th, r, a, max_range, t, self.resolution, self.origin[0],
+                self.origin[1], h, w, self._occ, self._known, self._lidar, self._seen,
+                self._free_seen, _MOTION_WINDOW, self._stamps, self._stamp + 1, self._marked,
+                self._cleared, self._marks_list, self._n_marks, keep, steady,
+                self._base_flat, self._cover, self._costs_flat, *self._off, self._out_cells,
+                self._out_costs, self._dirty, self._dirty_list, self._n_dirty)
+            self._stamp += 2
+            if n and self.listeners:
+                self._tell(self._out_cells[:n].copy(), self._out_costs[:n].copy())
+            return nm + nc
         self._stamp += 1
         nm, nc = NK.scan(x, y, th, r, a, max_range, self.resolution, self.origin[0],
                          self.origin[1], h, w, self._occ, self._known, self._lidar,

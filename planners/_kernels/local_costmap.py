@@ -214,6 +214,31 @@ def note_dirty(cells, n, w, dirty, dirty_list, n_dirty):  # pragma: no cover - c
     return n_dirty
 
 
+@njit(cache=True, nogil=True)
+def sense(x, y, th, ranges, angles, max_range, t, res, ox, oy, h, w, occ, known, lidar,
+          seen, free_seen, motion_window, stamps, stamp, marked, cleared, marks_list,
+          n_marks, persistence, steady_persistence, base, cover, costs, off_r, off_c,
+          out_cells, out_costs, dirty, dirty_list, n_dirty):  # pragma: no cover - compiled
+    """One scan under the inscribed band in one call: :func:`scan` (with ``stamp``), the
+    new marks appended to ``marks_list``, :func:`expire` (``persistence`` < 0: none),
+    :func:`band_update` (with ``stamp + 1``) and :func:`note_dirty` of its output.
+    Returns (n_marked, n_cleared, n_out, n_marks, n_dirty)."""
+    nm, nc = scan(x, y, th, ranges, angles, max_range, res, ox, oy, h, w, occ, known, lidar,
+                  seen, free_seen, motion_window, t, stamps, stamp, marked, cleared)
+    for i in range(nm):
+        marks_list[n_marks + i] = marked[i]
+    n_marks += nm
+    if persistence >= 0.0:
+        n_marks, nc = expire(occ, lidar, seen, marks_list, n_marks, t, persistence,
+                             steady_persistence, 0.0, 0.0, -1.0, res, ox, oy, w, cleared, nc)
+    n_out = 0
+    if nm > 0 or nc > 0:
+        n_out = band_update(marked, nm, cleared, nc, occ, base, cover, costs, off_r, off_c,
+                            h, w, stamps, stamp + 1, out_cells, out_costs)
+        n_dirty = note_dirty(out_cells, n_out, w, dirty, dirty_list, n_dirty)
+    return nm, nc, n_out, n_marks, n_dirty
+
+
 def disc_offsets(radius: float, resolution: float) -> tuple[np.ndarray, np.ndarray]:
     """Row and column offsets of the cells whose centres lie within ``radius`` [m] of a
     cell's centre (as :func:`planners.costmap.inflate` measures: sqrt of the squared
