@@ -176,13 +176,16 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
       ``"partial"`` (neither the layout's object areas nor the pallets nor the agents,
       until the lidar sees them). ``replanning=False``; ``replan_period=1.0`` [s] (0:
       only when the path is blocked); ``replan_horizon=5.0`` [m] of path checked for new
-      obstacles; ``obstacle_margin=0.2`` [m] kept beyond the inscribed radius from what
-      the robot adds to its map. With any of these (or ``planner="dstar_lite"``) the plans
-      come from ``env.unwrapped.navigator`` (:class:`~mlb_nav_env.navigation.Navigator`):
-      a local costmap the lidar keeps up to date and, with ``replanning``, new plans that
-      replace the reference path (the look-ahead points follow; progress counts along the
-      new path). ``mark_persistence=5`` [s]: a lidar mark not seen again for this long
-      is cleared (0: never; the known map never is). ``recovery=True``,
+      obstacles; ``replan_check=True``: a periodic replan only when the rest of the path
+      is blocked or a cell that opened since the last plan could make a path 1 % cheaper
+      (False: whenever the map changed); ``obstacle_margin=0.2`` [m] kept beyond the
+      inscribed radius from what the robot adds to its map. With any of these (or
+      ``planner="dstar_lite"``) the plans come from ``env.unwrapped.navigator``
+      (:class:`~mlb_nav_env.navigation.Navigator`): a local costmap the lidar keeps up to
+      date and, with ``replanning``, new plans that replace the reference path (the
+      look-ahead points follow; progress counts along the new path).
+      ``mark_persistence=5`` [s]: a lidar mark not seen again for this long is cleared
+      (0: never; the known map never is). ``recovery=True``,
       ``recovery_timeout=5`` [s]: with replanning, a robot that made no progress for that
       long, or whose replans fail, runs recovery behaviours in turn (clear the marks
       beyond 2 m, rotate, back up, wait; see the Navigator), which drive it instead of
