@@ -112,7 +112,7 @@ class EnvConfig:
     replan_horizon: float = 5.0  # [m] of path ahead checked for new obstacles
     # Periodic replans only when the path ahead is blocked or a cell that opened since the
     # last plan could give a cheaper path (False: whenever the map changed).
-    replan_check: bool = True
+    replan_check: bool = False
     obstacle_margin: float = 0.2  # [m] kept beyond the inscribed radius from added obstacles
     mark_persistence: float = 5.0  # [s] a lidar mark unseen this long is cleared; 0: never
     recovery: bool = True  # with replanning: clear, rotate, back up, wait when stuck

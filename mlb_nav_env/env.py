@@ -176,9 +176,9 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
       ``"partial"`` (neither the layout's object areas nor the pallets nor the agents,
       until the lidar sees them). ``replanning=False``; ``replan_period=1.0`` [s] (0:
       only when the path is blocked); ``replan_horizon=5.0`` [m] of path checked for new
-      obstacles; ``replan_check=True``: a periodic replan only when the rest of the path
-      is blocked or a cell that opened since the last plan could make a path 1 % cheaper
-      (False: whenever the map changed); ``obstacle_margin=0.2`` [m] kept beyond the
+      obstacles; ``replan_check=False`` (True: a periodic replan only when the rest of
+      the path is blocked or a cell that opened since the last plan could make a path
+      1 % cheaper; False: whenever the map changed); ``obstacle_margin=0.2`` [m] kept beyond the
       inscribed radius from what the robot adds to its map. With any of these (or
       ``planner="dstar_lite"``) the plans come from ``env.unwrapped.navigator``
       (:class:`~mlb_nav_env.navigation.Navigator`): a local costmap the lidar keeps up to
