@@ -40,18 +40,25 @@ from .result import PlanResult
 #: Heap keys are g + (1 + TIE_BREAK) * h: among equal f the deeper node goes first, which
 #: cuts expansions several-fold on grids; the cost stays within a relative TIE_BREAK of optimal.
 TIE_BREAK = 1e-10
-#: MLB A* runs NBA* for at most NBA_BUDGET x (octile distance + 1) + NBA_BUDGET_FLOOR
-#: expansions, then the one-sided ALT search: NBA* is the better search on most queries but
-#: can wander over plateaus of equal-cost paths that ALT crosses straight (measured on the
-#: thesis warehouse at inflation radii 5, 8 and 12).
-NBA_BUDGET = 5
-NBA_BUDGET_FLOOR = 1000
+#: MLB A* (exact) runs these stages in turn, each exact, each but the last with an expansion
+#: budget of BUDGET x (octile distance + 1) + BUDGET_FLOOR ("uni": the one-sided search,
+#: "nba": NBA*). Measured on the planner suite (30 maps, 16 sector tables, best of 3), the
+#: one-sided search alone is the fastest: with tight bounds it expands about one cell per
+#: path cell, where NBA*'s two sides cross plateaus of equal-cost paths along different
+#: paths and meet late (about 1.8 per path cell); where the bounds are loose NBA* expands
+#: fewer cells but each costs two bounds and two heaps. On the thesis warehouse the median
+#: plan went from 1.44 to 0.62 ms and the p95 from 5.9 to 2.5 ms (load 10) against the
+#: former ("nba", 5), ("uni", None); a one-sided first stage with a budget, then NBA*, had
+#: worse tails than either alone.
+MLB_STAGES: tuple[tuple[Literal["uni", "nba"], int | None], ...] = (("uni", None),)
+BUDGET_FLOOR = 1000
 
 Cell = Sequence[float] | NDArray[Any]
 Frame = Literal["cell", "world"]
 _EMPTY_TABLE = np.zeros((1, 1))
 _EMPTY_ROW = np.zeros(1)
 _NO_CLEAR = np.zeros((1, 1), np.int32)
+_UNBOUNDED = 2**62
 
 
 def as_costmap(costmap: Costmap | NDArray[np.uint8]) -> Costmap:
@@ -264,9 +271,12 @@ def run(
     ws = graph.workspace
     with ws.lock:
         t0 = time.perf_counter()
-        budget = -1
+        stages: list[tuple[Literal["uni", "bi", "nba", "thesis"], int]] = [(kind, _UNBOUNDED)]
         if kind == "nba" and mode == MODE_LANDMARKS:
-            budget = NBA_BUDGET * int(octile(s, t, graph.width) + 1) + NBA_BUDGET_FLOOR
+            span = int(octile(s, t, graph.width) + 1)
+            stages = [(k, _UNBOUNDED if b is None else b * span + BUDGET_FLOOR)
+                      for k, b in MLB_STAGES]
+        kind, budget = stages.pop(0)
         expansions_before = 0
         while True:
             qid = ws.next_qid()
@@ -285,6 +295,7 @@ def run(
                     ws.closed[0],
                     qid,
                     *heaps[:2],
+                    budget,
                 )
             elif kind == "nba":
                 _, meet, expansions, status = nba_search(
@@ -303,14 +314,8 @@ def run(
                     ws.closed[0],
                     qid,
                     *heaps,
-                    budget if budget > 0 else 2**62,
+                    budget,
                 )
-                if status == STATUS_BUDGET:
-                    # NBA* met a plateau it searches badly: the one-sided ALT search
-                    # finishes the query (both are exact; the budget bounds the waste).
-                    expansions_before += expansions
-                    kind = "uni"
-                    continue
             elif kind == "bi":
                 _, meet, expansions, status = bidir_search(
                     *gargs,
@@ -342,6 +347,12 @@ def run(
                     qid,
                     *heaps,
                 )
+            if status == STATUS_BUDGET:
+                # this stage's search does badly on this query: the next one takes over
+                # (all are exact; the budget bounds the waste)
+                expansions_before += expansions
+                kind, budget = stages.pop(0)
+                continue
             if status != STATUS_HEAP_FULL:
                 break
             ws.grow_heaps(2 * ws.heap_capacity)

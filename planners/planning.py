@@ -224,7 +224,10 @@ def mlb_astar(
     ``max_L |d(L, v) - d(L, t)|`` (ALT); it is admissible and consistent because the edge
     weights are symmetric and the tables exact.
 
-    Bidirectional search, NBA* (Pijls & Post, 2009): the forward search orders cells by
+    The search runs in the stages of ``planners._core.MLB_STAGES``, each exact. By default
+    that is the one-sided search on this heuristic alone (cells ordered by g + h, ties to
+    the deeper cell), measured the fastest on the planner suite. The bidirectional stage is
+    NBA* (Pijls & Post, 2009): the forward search orders cells by
     f_f = g_f + pi_t (pi_t the heuristic to the goal), the backward search by
     f_r = g_r + pi_s (pi_s the heuristic from the start), and the side with fewer open cells
     expands next. L is the cheapest start-goal cost found where the two searches' labels
@@ -234,12 +237,11 @@ def mlb_astar(
     left; L is then optimal**, since every cheaper start-goal path would run through a cell
     that neither test could reject. Ties go to the deeper cell (heuristics scaled by
     1 + 1e-10 in the heap keys, the rejection tests use the true values), which keeps the
-    cost within a relative 1e-10 of optimal. NBA* can wander over plateaus of equal-cost
-    paths that a one-sided search crosses straight; after 5 x (octile distance + 1) + 1000
-    expansions it hands the query to the one-sided ALT search (same heuristic, same
-    exactness), which bounds that waste. With ``heuristic_weight=w > 1`` the search
-    switches to consistent average potentials ``p = (pi_t - pi_s) / 2`` scaled by w, which
-    stop when ``top_f + top_r >= mu`` and give a cost of at most w x optimum.
+    cost within a relative 1e-10 of optimal. A stage with a budget hands the query to the
+    next one after budget x (octile distance + 1) + 1000 expansions. With
+    ``heuristic_weight=w > 1`` the search switches to consistent average potentials
+    ``p = (pi_t - pi_s) / 2`` scaled by w, which stop when ``top_f + top_r >= mu`` and give
+    a cost of at most w x optimum.
 
     Parameters
     ----------

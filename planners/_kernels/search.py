@@ -94,6 +94,7 @@ def uni_search(
     qid,
     hk,
     hv,
+    budget,
 ):  # pragma: no cover - compiled
     """Best-first search from s to t with keys g + factor * h (factor >= 1).
 
@@ -101,7 +102,8 @@ def uni_search(
     (``closed[v] == qid`` after): with a consistent h and no re-expansions the cost is at
     most factor * optimum (weighted A*'s bound), and the tiny inconsistency of the tie-break
     factor cannot set off waves of re-expansions. ``st[v] == qid`` marks v's g, par and hc
-    as set this query. Returns (g[t], expansions, status).
+    as set this query. After ``budget`` expansions it gives up with STATUS_BUDGET.
+    Returns (g[t], expansions, status).
     """
     ha = 0.5 * alpha
     cap = hk.shape[0]
@@ -123,6 +125,8 @@ def uni_search(
             return gu, expansions, STATUS_FOUND
         closed[u] = qid
         expansions += 1
+        if expansions > budget:
+            return np.inf, expansions, STATUS_BUDGET
         cu = cval[u]
         m = nbr[u]
         for d in range(8):

@@ -191,12 +191,18 @@ def test_result_is_frozen_and_read_only():
     np.testing.assert_allclose(r.path_xy[0], cm.cell_to_world((0, 0)))
 
 
-def test_mlb_astar_fallback_after_the_nba_budget_is_exact(monkeypatch):
-    """With no NBA* budget at all every MLB A* query finishes in the one-sided ALT search."""
+@pytest.mark.parametrize("stages", [
+    (("uni", None),),
+    (("nba", None),),
+    (("nba", 0), ("uni", None)),  # every query hands over from NBA*
+    (("uni", 0), ("nba", 0), ("uni", None)),  # ... and from the one-sided search
+])
+def test_mlb_astar_is_exact_with_every_stage_plan(monkeypatch, stages):
+    """Each search MLB A* can run, and each hand-over after a budget, gives the optimum."""
     from planners import _core
 
-    monkeypatch.setattr(_core, "NBA_BUDGET", 0)
-    monkeypatch.setattr(_core, "NBA_BUDGET_FLOOR", 1)
+    monkeypatch.setattr(_core, "MLB_STAGES", stages)
+    monkeypatch.setattr(_core, "BUDGET_FLOOR", 1)
     rng = np.random.default_rng(5)
     for _ in range(40):
         occ = rng.random((30, 40)) < 0.25

@@ -78,12 +78,14 @@ def test_obstacles_keep_the_tables_and_openings_rebuild_them() -> None:
     cm = Costmap.from_occupancy(occ, inflation=None)
     rp = Replanner(cm, cost_model="uniform")
     first = rp.plan((30, 5), (30, 84))
-    wall = [(r, 45) for r in range(1, 50)]
+    # a new wall open at the top, where the old one is open at the bottom: a real detour
+    # (a wall with the old one's gap would leave a path of the same cost)
+    wall = [(r, 45) for r in range(10, 59)]
     rp.update_cells(wall, 254)  # only removes moves: the tables stay lower bounds
     assert not rp.tables_stale
     kept = rp.plan((30, 5), (30, 84))
     assert kept.preprocessing_seconds == 0.0 and rp.rebuilds == 0
-    assert kept.cost > first.cost
+    assert kept.cost > first.cost + 10
     fresh = planners.dijkstra(rp.costmap, (30, 5), (30, 84), cost_model="uniform")
     assert kept.cost == pytest.approx(fresh.cost, rel=1e-12)
     rp.update_cells(wall[20:25], 0)  # a door in the new wall: back to the tables' map
