@@ -259,9 +259,11 @@ def run_suite(quick: bool = False, repeats: int = 3,
     return figures
 
 
-def report(figures: list[MapFigures], landmarks: tuple[str, int] | None = None) -> str:
-    what = ("default options" if landmarks is None else
-            f"default options but {landmarks[1]} {landmarks[0]!r} landmarks")
+def report(figures: list[MapFigures], landmarks: tuple[str, int] | None = None,
+           stages: tuple[tuple[str, int | None], ...] | None = None) -> str:
+    but = ([] if landmarks is None else [f"{landmarks[1]} {landmarks[0]!r} landmarks"]) + (
+        [] if stages is None else [f"stages {stages}"])
+    what = "default options" + (f" but {' and '.join(but)}" if but else "")
     lines = [f"## Planner suite: mlb_astar, {what}, 30 random pairs per map\n",
              markdown(HEADER, [row(f) for f in figures]), ""]
     met = {f.name: targets(f) for f in figures}

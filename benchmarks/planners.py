@@ -27,7 +27,7 @@ from tqdm import tqdm
 
 import planners
 from benchmarks._report import check, markdown
-from planners import Costmap, CostModel, Landmarks, ThesisInflation
+from planners import Costmap, CostModel, Landmarks, ThesisInflation, _core
 from planners.measure import planner_rows, scipy_field, time_row
 from warehouses import read_movingai_map
 
@@ -310,6 +310,21 @@ def _landmark_spec(text: str) -> tuple[str, int]:
     return strategy, int(count)
 
 
+def _stages_spec(text: str) -> tuple[tuple[str, int | None], ...]:
+    """``KIND[:BUDGET],...`` (``nba:5,uni``) for ``--stages``: MLB A*'s search stages."""
+    stages: list[tuple[str, int | None]] = []
+    for part in text.split(","):
+        kind, _, budget = part.partition(":")
+        if kind not in ("uni", "nba") or (budget and not budget.isdigit()):
+            raise argparse.ArgumentTypeError(
+                f"expected KIND[:BUDGET],... with kinds 'uni' or 'nba' and whole budgets "
+                f"(the last without one), got {text!r}")
+        stages.append((kind, int(budget) if budget else None))
+    if stages[-1][1] is not None:
+        raise argparse.ArgumentTypeError(f"the last stage takes no budget, got {text!r}")
+    return tuple(stages)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one Moving AI map, fewer repeats")
@@ -322,16 +337,26 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--landmarks", type=_landmark_spec, default=None, metavar="STRATEGY:COUNT",
                     help="the suite with these landmark tables instead of MLB A*'s default "
                          "(e.g. coverage:24)")
+    ap.add_argument("--stages", type=_stages_spec, default=None, metavar="KIND[:BUDGET],...",
+                    help="the suite with these MLB A* search stages instead of the default "
+                         f"{_core.MLB_STAGES} (e.g. nba:5,uni: NBA* for 5 x octile, then "
+                         "the one-sided search)")
     args = ap.parse_args(argv)
     if args.suite:
         from benchmarks.planner_suite import report, run_suite
 
-        figures = run_suite(quick=args.quick, repeats=args.repeats or 3,
-                            landmarks=args.landmarks)
-        print(report(figures, args.landmarks))
+        default_stages = _core.MLB_STAGES
+        if args.stages is not None:
+            _core.MLB_STAGES = args.stages
+        try:
+            figures = run_suite(quick=args.quick, repeats=args.repeats or 3,
+                                landmarks=args.landmarks)
+        finally:
+            _core.MLB_STAGES = default_stages
+        print(report(figures, args.landmarks, args.stages))
         return 0
-    if args.landmarks is not None:
-        ap.error("--landmarks goes with --suite")
+    if args.landmarks is not None or args.stages is not None:
+        ap.error("--landmarks and --stages go with --suite")
     repeats = args.repeats or (3 if args.quick else 7)
     maps = build_maps(args.quick)
     all_rows, all_facts = [], []

@@ -35,7 +35,9 @@ def test_measure_and_report_on_a_small_map(movingai_dir):
     model = CostModel.uniform()
     sm = SuiteMap("room-32-32-4 [uniform]", cm, model, pair_distance(cm, model, np.inf))
     f = measure(sm, repeats=1, pairs=5)
-    assert len(f.exp_per_cell) == 5 and np.all(f.exp_per_cell >= 1.0)
+    # the one-sided search expands every path cell but the goal; a path of cost >= min_cells
+    # has more than min_cells / sqrt(2) cells (no move costs more than sqrt(2) here)
+    assert len(f.exp_per_cell) == 5 and np.all(f.exp_per_cell >= 1.0 - np.sqrt(2) / sm.min_cells)
     assert f.gap <= 1e-9 and np.all(f.wall >= f.search) and np.all(f.speedup > 0)
     text = report([f])
     assert "room-32-32-4 [uniform]" in text and "exact: cost equals scipy's" in text
@@ -59,3 +61,26 @@ def test_measure_with_given_landmarks_uses_them(movingai_dir):
     want = [planners.mlb_astar(cm, s, g, cost_model=model, landmarks=lm) for s, g in qs]
     np.testing.assert_allclose(f.exp_per_cell, [r.expansions / len(r.path) for r in want])
     assert "3 'farthest' landmarks" in report([f], ("farthest", 3))
+
+
+def test_stages_option_parses_and_names_the_stages():
+    import argparse
+
+    import pytest
+
+    from benchmarks.planners import _stages_spec
+
+    assert _stages_spec("nba:5,uni") == (("nba", 5), ("uni", None))
+    assert _stages_spec("uni") == (("uni", None),)
+    for bad in ("dfs", "nba:5", "uni:x,nba", "uni:2,nba:5"):
+        with pytest.raises(argparse.ArgumentTypeError, match="got"):
+            _stages_spec(bad)
+    f = _small_figures()
+    assert "stages (('nba', 5), ('uni', None))" in report([f], None, (("nba", 5), ("uni", None)))
+
+
+def _small_figures():
+    from benchmarks.planner_suite import MapFigures
+
+    one = np.ones(3)
+    return MapFigures("tiny", 10, one, one, one, one, 0.1, 1.0, 4, 0.0)
