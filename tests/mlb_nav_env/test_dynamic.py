@@ -398,7 +398,18 @@ def test_frames_show_agents_pallets_and_discoveries():
     colours = {tuple(c) for c in frame.reshape(-1, 3)[::7].tolist()}
     for name in ("person", "forklift", "pallet"):
         assert COLOURS[name] in colours, name
+    # A discovery where nothing is drawn over it (a real one may lie under the agent the
+    # lidar saw): a free cell far from the robot and every agent, marked as an obstacle.
     lc = env.unwrapped.navigator.local
-    if (lc.occupancy & ~lc.known).any():
-        assert COLOURS["discovered"] in {tuple(c) for c in frame.reshape(-1, 3).tolist()}
+    world = env.unwrapped.world
+    free = np.argwhere(~lc.occupancy & ~lc.known)
+    xy = planners.cell_to_world(free, lc.resolution, lc.origin)
+    others = np.vstack([np.array(world.pose[:2])[None, :], world.agents.xy])
+    far = np.min(np.linalg.norm(xy[:, None, :] - others[None, :, :], axis=2), axis=1)
+    cell = free[np.argmax(far)]
+    assert far.max() > 3.0
+    lc.occupancy[cell[0], cell[1]] = True
+    frame = env.render()
+    (px, py), = env.unwrapped._renderer.to_px(xy[np.argmax(far)][None, :])
+    assert tuple(frame[round(py), round(px)]) == COLOURS["discovered"]
     assert K.N_STATE > K.S_AGENT_HIT

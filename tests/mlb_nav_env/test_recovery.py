@@ -31,12 +31,23 @@ def study_episode(agents, knowledge, seed, env_kw=None, policy_kw=None):
 
 
 # -- the seeded failures ----------------------------------------------------------------
+@pytest.fixture
+def former_search(monkeypatch):
+    """MLB A*'s search as it was when these seeds were found: NBA*, then the one-sided
+    search. The one-sided default picks other paths among equal-cost ones, so the same
+    seeds are other episodes."""
+    from planners import _core
+
+    monkeypatch.setattr(_core, "MLB_STAGES", (("nba", 5), ("uni", None)))
+
+
 # The issue's seeds (777017, 777035, 777023, 777043) were episodes of the agents' routes
 # as they were then (planned at every reset); the routes now come from legs planned once
 # per scene, so the same seeds are other episodes. These are the held-out seeds where
 # the stack as it was (marks kept for good, no recoveries, no safety check) fails the
 # same ways in today's episodes; the original contact cases are replayed from saved
 # states below.
+@pytest.mark.usefixtures("former_search")
 @pytest.mark.parametrize("seed", [777013, 777026])
 def test_stale_marks_no_longer_keep_the_robot_from_the_goal(seed):
     old = study_episode(10, "partial", seed, OLD_STACK, {"safe": False})
@@ -45,6 +56,7 @@ def test_stale_marks_no_longer_keep_the_robot_from_the_goal(seed):
     assert new.success == 1 and new.collisions == 0
 
 
+@pytest.mark.usefixtures("former_search")
 @pytest.mark.parametrize("seed", [777005, 777052])
 def test_no_more_contact_where_the_old_controller_touched_an_agent(seed):
     old = study_episode(10, "partial", seed, OLD_STACK, {"safe": False})
