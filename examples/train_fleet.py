@@ -1,13 +1,27 @@
-"""Parameter-shared PPO for the fleet: one policy drives every robot along its coordinated
-waypoints (SB3 through SuperSuit's ``pettingzoo_env_to_vec_env_v1`` and
-``concat_vec_envs_v1``: each robot is one entry of the vector env), then a comparison
-with the scripted controller on the same seeded episodes (headless, CPU, one torch thread).
+"""A fleet policy shared by every robot, driving each along its coordinated waypoints, then
+a comparison with the scripted controller on the same seeded episodes (headless, CPU, one
+torch thread). Two methods:
+
+``--method dagger`` (the shipped policy): behaviour cloning of the scripted controller
+into an SB3 PPO ``MlpPolicy`` (128 x 128), then DAgger rounds
+(:mod:`mlb_nav_env.fleet.imitation`); after each round the policy alone is scored on
+validation seeds (500 ..), and the best round is kept.
+
+    python examples/train_fleet.py --method dagger --card policies/fleet_dagger_mapf.json \
+        --save policies/fleet_dagger_mapf.zip            # the shipped policy
+    python examples/train_fleet.py --method dagger --bc-episodes 1 --rounds 1 --minutes 0.3
+
+``--method ppo``: parameter-shared PPO from scratch (SB3 through SuperSuit's
+``pettingzoo_env_to_vec_env_v1`` and ``concat_vec_envs_v1``: each robot is one entry of
+the vector env).
 
     python examples/train_fleet.py --timesteps 200000        # tens of minutes on 2 cores
     python examples/train_fleet.py --timesteps 2048 --robots 2 --minutes 0.5
 
-Writes ``<out>/fleet_ppo.zip``, ``<out>/curve.csv`` (robot-steps, mean episode return per
-robot, tasks per robot-hour of the finished episodes) and ``<out>/curve.png``.
+PPO writes ``<out>/fleet_ppo.zip``, ``<out>/curve.csv`` (robot-steps, mean episode return
+per robot, tasks per robot-hour of the finished episodes) and ``<out>/curve.png``; DAgger
+writes ``<out>/fleet_dagger.zip``, ``<out>/curve.csv`` (one row per round) and
+``<out>/curve.png``.
 """
 
 from __future__ import annotations
@@ -45,6 +59,7 @@ class _Policy:
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--method", choices=("ppo", "dagger"), default="ppo")
     p.add_argument("--timesteps", type=int, default=200_000, help="robot-steps of training")
     p.add_argument("--robots", type=int, default=6)
     p.add_argument("--coordination", default="mapf")
@@ -54,7 +69,30 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--eval-episodes", type=int, default=3)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="out/train_fleet")
+    g = p.add_argument_group("dagger")
+    g.add_argument("--train-robots", default="6,10,14", help="fleet sizes of the episodes")
+    g.add_argument("--bc-episodes", type=int, default=6, help="expert episodes first")
+    g.add_argument("--rounds", type=int, default=5, help="DAgger rounds")
+    g.add_argument("--episodes-per-round", type=int, default=3)
+    g.add_argument("--noise", type=float, default=0.3,
+                   help="noise on the expert's driven actions in the first episodes")
+    g.add_argument("--beta", type=float, default=0.25,
+                   help="first DAgger round's share of expert actions (halved each round)")
+    g.add_argument("--epochs", type=int, default=10, help="epochs of each fit")
+    g.add_argument("--val-episodes", type=int, default=3,
+                   help="validation episodes per round (seeds 500 ..), policy alone")
+    g.add_argument("--val-minutes", type=float, default=5.0)
+    g.add_argument("--eval-robots", type=int, default=10,
+                   help="fleet size of the validation and final comparison")
+    g.add_argument("--eval-minutes", type=float, default=10.0,
+                   help="simulated minutes of each final comparison episode")
+    g.add_argument("--eval-seed", type=int, default=1000,
+                   help="first held-out seed of the final comparison")
+    g.add_argument("--save", default=None, help="also copy the model here")
+    g.add_argument("--card", default=None, help="write the policy card (JSON) here")
     args = p.parse_args(argv)
+    if args.method == "dagger":
+        return _imitate(args, argv)
 
     import torch
     from stable_baselines3 import PPO
@@ -125,6 +163,165 @@ def main(argv: list[str] | None = None) -> int:
               f"{sum(e.deadlocks for e in eps)} |")
     print(f"wrote {out / 'fleet_ppo.zip'}, {out / 'curve.csv'}, {out / 'curve.png'}")
     return 0
+
+
+def _imitate(args: argparse.Namespace, argv: list[str] | None) -> int:
+    """Behaviour cloning + DAgger; the best round on the validation seeds is kept."""
+    import copy
+    import json
+    import shutil
+    import sys
+    import time
+
+    import torch
+    from PIL import Image
+
+    from mlb_nav_env import fleet
+    from mlb_nav_env.fleet.episodes import run_fleet_episode
+    from mlb_nav_env.fleet.imitation import (
+        DaggerConfig,
+        FleetPolicy,
+        compare,
+        comparison_table,
+        dagger,
+    )
+    from mlb_nav_env.jobs import line_charts
+
+    torch.set_num_threads(1)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    coord = {"coordination": args.coordination, "layout": args.layout}
+    val_seeds = range(500, 500 + args.val_episodes)
+    val_kwargs = dict(robots=args.eval_robots, time_limit=args.val_minutes * 60.0, **coord)
+
+    def score(ctrl: Any) -> dict[str, float]:
+        eps = [run_fleet_episode(fleet.parallel_env(**val_kwargs), s, controller=ctrl)
+               for s in val_seeds]
+        hours = sum(e.robots * e.seconds for e in eps) / 3600.0
+        return {"tasks": sum(e.tasks for e in eps), "tasks_per_robot_hour":
+                sum(e.tasks for e in eps) / hours,
+                "collisions": sum(e.robot_pairs + e.collisions_shelf for e in eps),
+                "deadlocks": sum(e.deadlocks for e in eps)}
+
+    scripted_val = score(None)
+    kept: list[dict[str, Any]] = []
+
+    def evaluate(policy: Any) -> dict[str, float]:
+        r = score(policy)
+        kept.append(copy.deepcopy(policy.model.policy.state_dict()))
+        print(f"round {len(kept) - 1}: validation {r}", flush=True)
+        return r
+
+    cfg = DaggerConfig(
+        env_kwargs={**coord, "time_limit": args.minutes * 60.0},
+        robots=tuple(int(r) for r in args.train_robots.split(",")),
+        bc_episodes=args.bc_episodes, rounds=args.rounds,
+        episodes_per_round=args.episodes_per_round, noise=args.noise, beta=args.beta,
+        epochs=args.epochs, seed=args.seed)
+    t0 = time.perf_counter()
+    model, curve = dagger(cfg, evaluate=evaluate)
+    train_s = time.perf_counter() - t0
+
+    def rank(k: int) -> tuple[float, float]:  # clean rounds first, then throughput
+        e = curve[k].eval
+        return (-(e["collisions"] + e["deadlocks"]), e["tasks"])
+
+    best = max(range(len(curve)), key=rank)
+    model.policy.load_state_dict(kept[best])
+    path = out / "fleet_dagger.zip"
+    model.save(path)
+    if args.save:
+        Path(args.save).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(path, args.save)
+
+    rows = [[c.round, c.samples, f"{c.loss:.5f}", c.beta, f"{c.rollout_tasks_per_robot_hour:.2f}",
+             c.rollout_collisions, c.eval["tasks"], f"{c.eval['tasks_per_robot_hour']:.2f}",
+             c.eval["collisions"], c.eval["deadlocks"], f"{c.seconds:.0f}"] for c in curve]
+    with (out / "curve.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["round", "samples", "loss", "beta", "rollout_tasks_per_robot_hour",
+                    "rollout_collisions", "val_tasks", "val_tasks_per_robot_hour",
+                    "val_collisions", "val_deadlocks", "seconds"])
+        w.writerows(rows)
+    xs = [c.samples for c in curve]
+    img = line_charts([
+        ("validation throughput (policy alone)", "tasks per robot-hour",
+         [("policy", xs, [c.eval["tasks_per_robot_hour"] for c in curve], (30, 90, 200)),
+          ("scripted", [xs[0], xs[-1]], [scripted_val["tasks_per_robot_hour"]] * 2,
+           (120, 120, 120))]),
+        ("imitation loss", "mean squared error",
+         [("fit", xs, [c.loss for c in curve], (200, 60, 30))]),
+    ], "robot-steps of expert-labelled data")
+    Image.fromarray(img).save(out / "curve.png")
+    print(f"scripted on the validation seeds: {scripted_val}; kept round {best}")
+
+    pol = FleetPolicy(model)
+    seeds = range(args.eval_seed, args.eval_seed + args.eval_episodes)
+    rows_cmp = compare(pol, seeds, robots=args.eval_robots, minutes=args.eval_minutes, **coord)
+    table = comparison_table(rows_cmp)
+    print(table)
+    short = run_fleet_episode(fleet.parallel_env(robots=10, time_limit=120.0, **coord),
+                              args.eval_seed, controller=pol)
+    if args.card:
+        card = _card(args, argv, cfg, curve, best, scripted_val, rows_cmp, short, train_s,
+                     table)
+        Path(args.card).write_text(json.dumps(card, indent=2) + "\n")
+        print(f"wrote {args.card}")
+    print(f"wrote {path}, {out / 'curve.csv'}, {out / 'curve.png'}", file=sys.stderr)
+    return 0
+
+
+def _card(args: argparse.Namespace, argv: list[str] | None, cfg: Any, curve: list[Any],
+          best: int, scripted_val: dict[str, float], rows: Any, short: Any, train_s: float,
+          table: str) -> dict[str, Any]:
+    import dataclasses
+    import sys
+
+    import stable_baselines3
+    import torch
+
+    sc, po = rows
+    return {
+        "model": Path(args.save).name if args.save else "fleet_dagger.zip",
+        "algorithm": (f"behaviour cloning of the scripted controller, then DAgger; an SB3 "
+                      f"PPO MlpPolicy 128x128 (stable-baselines3 {stable_baselines3.__version__},"
+                      f" torch {torch.__version__} CPU, one thread)"),
+        "observation": "one robot's fleet observation (65 floats at the defaults)",
+        "env": {"factory": "mlb_nav_env.fleet.parallel_env",
+                "kwargs": {"coordination": args.coordination, "layout": args.layout},
+                "note": "every other argument at its default; any fleet size"},
+        "training_command": "python examples/train_fleet.py " + " ".join(
+            argv if argv is not None else sys.argv[1:]),
+        "training": {**{k: v for k, v in dataclasses.asdict(cfg).items()
+                        if k != "env_kwargs"}, "episode_minutes": args.minutes,
+                     "wall_seconds": round(train_s, 1)},
+        "checkpoint": (f"round {best} of {len(curve) - 1}: the cleanest (fewest collisions "
+                       f"and deadlocks), then highest validation throughput"),
+        "learning_curve": {
+            "validation": (f"policy alone, {args.eval_robots} robots, {args.val_minutes:g} "
+                           f"min, seeds 500..{499 + args.val_episodes}"),
+            "scripted_on_validation": scripted_val,
+            "rounds": [dataclasses.asdict(c) for c in curve]},
+        "evaluation_command": (f"mlb-nav fleet --policy policies/"
+                               f"{Path(args.save).name if args.save else 'fleet_dagger.zip'} "
+                               f"--robots {args.eval_robots} --minutes {args.eval_minutes:g} "
+                               f"--episodes {args.eval_episodes} --seed {args.eval_seed}"),
+        "evaluation": {
+            "robots": args.eval_robots, "minutes": args.eval_minutes,
+            "seeds": [args.eval_seed, args.eval_seed + args.eval_episodes - 1],
+            **{r.controller: {**dataclasses.asdict(r),
+                              "tasks_per_robot_hour": round(r.tasks_per_robot_hour, 2),
+                              "collisions_per_10_robot_hours":
+                                  round(r.collisions_per_10_robot_hours, 3)}
+               for r in (sc, po)},
+            "throughput_of_scripted": round(po.tasks_per_robot_hour / sc.tasks_per_robot_hour,
+                                            4) if sc.tasks else None,
+            "table": table},
+        "short_run": {"robots": 10, "minutes": 2.0, "seed": args.eval_seed,
+                      "tasks": short.tasks, "robot_pairs": short.robot_pairs,
+                      "collisions_shelf": short.collisions_shelf,
+                      "note": "tests/mlb_nav_env/fleet/test_imitation.py replays this"},
+    }
 
 
 if __name__ == "__main__":

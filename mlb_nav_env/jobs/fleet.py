@@ -2,7 +2,10 @@
 
 ``mlb-nav fleet --robots N --minutes M --coordination C --seed S --out DIR`` runs the
 fleet env (:mod:`mlb_nav_env.fleet`) for M simulated minutes, prints the episode's
-figures and writes ``DIR/fleet.gif``.
+figures and writes ``DIR/fleet.gif``. ``--policy FILE`` drives the robots with a learned
+fleet policy (:class:`mlb_nav_env.fleet.imitation.FleetPolicy`) instead; with
+``--episodes K`` it runs the scripted controller and the policy on the same seeds
+``S .. S+K-1`` and prints their totals side by side (no GIF).
 """
 
 from __future__ import annotations
@@ -44,8 +47,10 @@ def fleet_table(rows: list[tuple[str, Any]]) -> str:
 def run_fleet(out: str | Path = "out", *, robots: int = 10, minutes: float = 2.0,
               coordination: str = "mapf", seed: int = 0, layout: str = "thesis",
               dynamic_obstacles: int = 0, gif: bool = True, gif_name: str = "fleet.gif",
-              render_size: tuple[int, int] = (750, 450)) -> FleetJob:
-    """Run one episode and write ``out/<gif_name>`` (at most 150 frames).
+              render_size: tuple[int, int] = (750, 450), policy: str | Path | None = None
+              ) -> FleetJob:
+    """Run one episode and write ``out/<gif_name>`` (at most 150 frames); ``policy``: a
+    learned fleet policy's file drives the robots instead of the scripted controller.
 
     Examples
     --------
@@ -61,10 +66,16 @@ def run_fleet(out: str | Path = "out", *, robots: int = 10, minutes: float = 2.0
                        coordination=coordination, time_limit=minutes * 60.0, layout=layout,
                        dynamic_obstacles=dynamic_obstacles, render_size=render_size)
     every = max(1, -(-env.config.steps // MAX_FRAMES)) if gif else None
-    ep = run_fleet_episode(env, seed, frame_every=every)
+    ctrl = None
+    if policy is not None:
+        from ..fleet.imitation import FleetPolicy
+
+        ctrl = FleetPolicy.load(policy)
+    ep = run_fleet_episode(env, seed, frame_every=every, controller=ctrl)
     path = (save_frames(ep.frames, folder / gif_name, fps=env.metadata["render_fps"] / every)
             if gif and ep.frames else None)
-    table = fleet_table([(f"{layout} {coordination} seed {seed}", ep)])
+    label = f"{layout} {coordination} seed {seed}" + (" policy" if policy is not None else "")
+    table = fleet_table([(label, ep)])
     return FleetJob(ep, table, path)
 
 
@@ -87,13 +98,34 @@ def _add_fleet(sub: argparse._SubParsersAction) -> None:
                    help="moving people and forklifts (default 0)")
     p.add_argument("--no-gif", action="store_true", help="skip the GIF")
     p.add_argument("--out", default="out/fleet", help="output directory (default out/fleet)")
+    p.add_argument("--policy", default=None,
+                   help="a learned fleet policy (.zip) drives the robots instead of the "
+                        "scripted controller")
+    p.add_argument("--episodes", type=int_arg(1, 1000), default=1,
+                   help="with --policy and more than 1: the scripted controller and the "
+                        "policy on seeds --seed .. --seed+K-1, totals side by side")
     p.set_defaults(func=_cmd_fleet)
 
 
 def _cmd_fleet(args: argparse.Namespace) -> int:
+    if args.policy is not None and args.episodes > 1:
+        from ..fleet.imitation import FleetPolicy, compare, comparison_table
+
+        try:
+            pol = FleetPolicy.load(args.policy)
+        except ValueError as e:
+            raise SystemExit(f"mlb-nav fleet: {e}") from None
+        headless()
+        rows = compare(pol, range(args.seed, args.seed + args.episodes), robots=args.robots,
+                       minutes=args.minutes, coordination=args.coordination,
+                       layout=args.layout, dynamic_obstacles=args.people)
+        print(comparison_table(rows))
+        return 0
+    if args.policy is not None and not Path(args.policy).is_file():
+        raise SystemExit(f"mlb-nav fleet: no fleet policy file {args.policy!r}")
     job = run_fleet(args.out, robots=args.robots, minutes=args.minutes,
                     coordination=args.coordination, seed=args.seed, layout=args.layout,
-                    dynamic_obstacles=args.people, gif=not args.no_gif)
+                    dynamic_obstacles=args.people, gif=not args.no_gif, policy=args.policy)
     print(job.table)
     if job.gif is not None:
         print(f"wrote {job.gif}")
