@@ -79,6 +79,9 @@ def main(argv: list[str] | None = None) -> int:
     g.add_argument("--beta", type=float, default=0.25,
                    help="first DAgger round's share of expert actions (halved each round)")
     g.add_argument("--epochs", type=int, default=10, help="epochs of each fit")
+    g.add_argument("--lr", type=float, default=1e-3, help="Adam learning rate of each fit")
+    g.add_argument("--lr-decay", action="store_true",
+                   help="learning rate falls linearly to 0 over each fit")
     g.add_argument("--val-episodes", type=int, default=3,
                    help="validation episodes per round (seeds 500 ..), policy alone")
     g.add_argument("--val-minutes", type=float, default=5.0)
@@ -217,7 +220,7 @@ def _imitate(args: argparse.Namespace, argv: list[str] | None) -> int:
         robots=tuple(int(r) for r in args.train_robots.split(",")),
         bc_episodes=args.bc_episodes, rounds=args.rounds,
         episodes_per_round=args.episodes_per_round, noise=args.noise, beta=args.beta,
-        epochs=args.epochs, seed=args.seed)
+        epochs=args.epochs, learning_rate=args.lr, lr_decay=args.lr_decay, seed=args.seed)
     t0 = time.perf_counter()
     model, curve = dagger(cfg, evaluate=evaluate)
     train_s = time.perf_counter() - t0
@@ -260,9 +263,9 @@ def _imitate(args: argparse.Namespace, argv: list[str] | None) -> int:
     rows_cmp = compare(pol, seeds, robots=args.eval_robots, minutes=args.eval_minutes, **coord)
     table = comparison_table(rows_cmp)
     print(table)
-    short = run_fleet_episode(fleet.parallel_env(robots=10, time_limit=120.0, **coord),
-                              args.eval_seed, controller=pol)
-    if args.card:
+    if args.card:  # a short run the tests replay
+        short = run_fleet_episode(fleet.parallel_env(robots=10, time_limit=120.0, **coord),
+                                  args.eval_seed, controller=pol)
         card = _card(args, argv, cfg, curve, best, scripted_val, rows_cmp, short, train_s,
                      table)
         Path(args.card).write_text(json.dumps(card, indent=2) + "\n")

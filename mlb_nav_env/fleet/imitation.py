@@ -182,9 +182,10 @@ def new_model(env_kwargs: dict[str, Any], *, net: Sequence[int] = (128, 128),
 
 def fit(model: Any, obs: NDArray[np.float32], actions: NDArray[np.float32], *,
         epochs: int = 5, batch_size: int = 1024, learning_rate: float = 1e-3,
-        seed: int = 0, progress: bool = False) -> list[float]:
-    """Fit the policy's action mean to ``actions`` on ``obs`` (mean squared error, Adam);
-    the value network is left alone. Returns the mean loss of each epoch."""
+        lr_decay: bool = False, seed: int = 0, progress: bool = False) -> list[float]:
+    """Fit the policy's action mean to ``actions`` on ``obs`` (mean squared error, Adam;
+    with ``lr_decay`` the learning rate falls linearly to 0 over the epochs); the value
+    network is left alone. Returns the mean loss of each epoch."""
     import torch
 
     if len(obs) != len(actions) or len(obs) == 0:
@@ -198,7 +199,10 @@ def fit(model: Any, obs: NDArray[np.float32], actions: NDArray[np.float32], *,
     gen = torch.Generator().manual_seed(seed)
     pol.set_training_mode(True)
     losses = []
-    bar = _bar(epochs * ((len(x) + batch_size - 1) // batch_size), "fit", progress)
+    per_epoch = (len(x) + batch_size - 1) // batch_size
+    sched = torch.optim.lr_scheduler.LambdaLR(
+        opt, (lambda k: 1.0 - k / (epochs * per_epoch)) if lr_decay else (lambda k: 1.0))
+    bar = _bar(epochs * per_epoch, "fit", progress)
     for _ in range(epochs):
         order = torch.randperm(len(x), generator=gen)
         total = 0.0
@@ -210,6 +214,7 @@ def fit(model: Any, obs: NDArray[np.float32], actions: NDArray[np.float32], *,
             opt.zero_grad()
             loss.backward()
             opt.step()
+            sched.step()
             total += float(loss.detach()) * len(idx)
             bar.update(1)
         losses.append(total / len(x))
@@ -237,7 +242,7 @@ class DaggerConfig:
     beta : float
         First round's probability of the expert's action; halved every round (0: the
         policy alone drives).
-    epochs, batch_size, learning_rate :
+    epochs, batch_size, learning_rate, lr_decay :
         Of each :func:`fit` (on all the data gathered so far).
     seed : int
         Training episodes use seeds ``seed * 10_000 + k``; keep them away from the
@@ -254,6 +259,7 @@ class DaggerConfig:
     epochs: int = 8
     batch_size: int = 1024
     learning_rate: float = 1e-3
+    lr_decay: bool = False
     seed: int = 0
 
     def __post_init__(self) -> None:
@@ -320,7 +326,8 @@ def dagger(config: DaggerConfig, *, model: Any = None,
         x = np.concatenate(data_x)
         y = np.concatenate(data_y)
         losses = fit(model, x, y, epochs=cfg.epochs, batch_size=cfg.batch_size,
-                     learning_rate=cfg.learning_rate, seed=cfg.seed + rnd, progress=progress)
+                     learning_rate=cfg.learning_rate, lr_decay=cfg.lr_decay,
+                     seed=cfg.seed + rnd, progress=progress)
         policy = FleetPolicy(model)
         hours = sum(r.robots * r.seconds for r in rolls) / 3600.0
         curve.append(DaggerRound(
@@ -352,6 +359,9 @@ class Comparison:
     robot_pairs: int  # robot-robot contacts, once per pair
     collisions_shelf: int
     deadlocks: int
+    beyond_tolerance: float = float("nan")  # share of robot-steps off the released
+    # polyline by more than the coordinator's tracking tolerance (nan without one)
+    max_cross_track: float = float("nan")  # [m], over every robot-step
 
     @property
     def tasks_per_robot_hour(self) -> float:
@@ -381,14 +391,40 @@ def compare(policy: FleetPolicy, seeds: Sequence[int], *, robots: int = 10,
     out = []
     for name, ctrl in (("scripted", None), ("policy", policy)):
         eps = []
+        track = _Tracking()
         for s in _bar(seeds, f"{name} episodes", progress):
-            env = parallel_env(robots=robots, time_limit=minutes * 60.0, **env_kwargs)
-            eps.append(run_fleet_episode(env, s, controller=ctrl))
+            track.env = parallel_env(robots=robots, time_limit=minutes * 60.0, **env_kwargs)
+            eps.append(run_fleet_episode(track.env, s, controller=ctrl, on_step=track))
         out.append(Comparison(
             name, len(eps), sum(e.robots * e.seconds for e in eps) / 3600.0,
             sum(e.tasks for e in eps), sum(e.robot_pairs for e in eps),
-            sum(e.collisions_shelf for e in eps), sum(e.deadlocks for e in eps)))
+            sum(e.collisions_shelf for e in eps), sum(e.deadlocks for e in eps),
+            track.beyond / track.steps if track.tolerance and track.steps else float("nan"),
+            track.max))
     return out[0], out[1]
+
+
+class _Tracking:
+    """Counts |cross-track| of every robot-step against the coordinator's tracking
+    tolerance (an ``on_step`` of :func:`run_fleet_episode`; set :attr:`env` first)."""
+
+    def __init__(self) -> None:
+        self.env: Any = None
+        self.steps = 0
+        self.beyond = 0
+        self.max = 0.0
+        self.tolerance = False
+
+    def __call__(self, _step: int) -> None:
+        from .._kernels.robot import S_CROSS
+
+        cross = np.abs(self.env.world.state[:, S_CROSS])
+        self.steps += len(cross)
+        tol = getattr(self.env.coordinator, "tolerance", None)  # made at reset
+        if tol is not None:
+            self.tolerance = True
+            self.beyond += int((cross > tol).sum())
+        self.max = max(self.max, float(cross.max()))
 
 
 def comparison_table(rows: Sequence[Comparison]) -> str:
@@ -396,12 +432,14 @@ def comparison_table(rows: Sequence[Comparison]) -> str:
     first row's."""
     base = rows[0].tasks_per_robot_hour if rows else 0.0
     lines = ["| controller | episodes | robot-hours | tasks | tasks / robot-h | of scripted "
-             "| robot-robot | robot-shelf | collisions / 10 robot-h | deadlocks |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| robot-robot | robot-shelf | collisions / 10 robot-h | deadlocks "
+             "| robot-steps beyond tolerance | max cross-track m |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         share = f"{100 * r.tasks_per_robot_hour / base:.1f} %" if base else "-"
         lines.append(f"| {r.controller} | {r.episodes} | {r.robot_hours:.2f} | {r.tasks} | "
                      f"{r.tasks_per_robot_hour:.1f} | {share} | {r.robot_pairs} | "
                      f"{r.collisions_shelf} | {r.collisions_per_10_robot_hours:.2f} | "
-                     f"{r.deadlocks} |")
+                     f"{r.deadlocks} | {100 * r.beyond_tolerance:.2f} % | "
+                     f"{r.max_cross_track:.3f} |")
     return "\n".join(lines)

@@ -81,6 +81,16 @@ def test_train_fleet(tmp_path):
                       "--eval-episodes", "1", "--out", str(tmp_path))
     assert "| scripted | 1 |" in out and "| PPO | 1 |" in out
     assert (tmp_path / "fleet_ppo.zip").is_file() and (tmp_path / "curve.png").is_file()
+    dag = tmp_path / "dagger"
+    out = run_example("train_fleet", "--method", "dagger", "--train-robots", "2",
+                      "--bc-episodes", "1", "--rounds", "1", "--episodes-per-round", "1",
+                      "--minutes", "0.2", "--epochs", "1", "--val-episodes", "1",
+                      "--val-minutes", "0.1", "--eval-robots", "2", "--eval-episodes", "1",
+                      "--eval-minutes", "0.1", "--out", str(dag), "--card",
+                      str(dag / "card.json"))
+    assert "| scripted | 1 |" in out and "| policy | 1 |" in out and "kept round" in out
+    assert (dag / "fleet_dagger.zip").is_file() and (dag / "curve.png").is_file()
+    assert len((dag / "curve.csv").read_text().splitlines()) == 3  # header, 2 rounds
 
 
 def test_train_rllib(tmp_path):
