@@ -111,18 +111,13 @@ def _cmd_fleet(args: argparse.Namespace) -> int:
     if args.policy is not None and args.episodes > 1:
         from ..fleet.imitation import FleetPolicy, compare, comparison_table
 
-        try:
-            pol = FleetPolicy.load(args.policy)
-        except ValueError as e:
-            raise SystemExit(f"mlb-nav fleet: {e}") from None
+        pol = FleetPolicy.load(args.policy)  # a ValueError says what is wrong
         headless()
         rows = compare(pol, range(args.seed, args.seed + args.episodes), robots=args.robots,
                        minutes=args.minutes, coordination=args.coordination,
                        layout=args.layout, dynamic_obstacles=args.people)
         print(comparison_table(rows))
         return 0
-    if args.policy is not None and not Path(args.policy).is_file():
-        raise SystemExit(f"mlb-nav fleet: no fleet policy file {args.policy!r}")
     job = run_fleet(args.out, robots=args.robots, minutes=args.minutes,
                     coordination=args.coordination, seed=args.seed, layout=args.layout,
                     dynamic_obstacles=args.people, gif=not args.no_gif, policy=args.policy)

@@ -151,3 +151,19 @@ def test_compare_counts_both_controllers():
     assert sc.robot_hours == pytest.approx(2 * 6.0 / 3600.0)
     table = comparison_table([sc, po])
     assert table.count("\n") == 3 and "| policy | 1 |" in table
+
+
+def test_cli_fleet_policy(tmp_path, capsys):
+    from mlb_nav_env.cli import main
+
+    with pytest.raises(SystemExit) as ex:
+        main(["fleet", "--policy", str(tmp_path / "nope.zip"), "--no-gif"])
+    assert ex.value.code == 2
+    assert "no fleet policy file" in capsys.readouterr().err
+    assert main(["fleet", "--policy", str(SHIPPED), "--robots", "3", "--minutes", "0.1",
+                 "--episodes", "2", "--seed", "5"]) == 0
+    out = capsys.readouterr().out
+    assert "| scripted | 2 |" in out and "| policy | 2 |" in out
+    assert main(["fleet", "--policy", str(SHIPPED), "--robots", "3", "--minutes", "0.1",
+                 "--no-gif", "--out", str(tmp_path)]) == 0
+    assert "seed 0 policy" in capsys.readouterr().out
