@@ -225,7 +225,8 @@ def fit(model: Any, obs: NDArray[np.float32], actions: NDArray[np.float32], *,
 
 @dataclass(frozen=True)
 class DaggerConfig:
-    """A behaviour-cloning-then-DAgger run.
+    """A behaviour-cloning-then-DAgger run (the defaults: the shipped policy's recipe, but
+    ``env_kwargs``' ``time_limit``, 300 s there).
 
     Attributes
     ----------
@@ -252,11 +253,11 @@ class DaggerConfig:
     env_kwargs: dict[str, Any] = field(default_factory=lambda: {"coordination": "mapf"})
     robots: tuple[int, ...] = (6, 10, 14)
     bc_episodes: int = 6
-    rounds: int = 4
+    rounds: int = 5
     episodes_per_round: int = 3
-    noise: float = 0.0
-    beta: float = 0.5
-    epochs: int = 8
+    noise: float = 0.3
+    beta: float = 0.25
+    epochs: int = 10
     batch_size: int = 1024
     learning_rate: float = 1e-3
     lr_decay: bool = False

@@ -83,7 +83,7 @@ def test_fit_clones_the_labels():
 def test_dagger_runs_its_rounds_and_mixes_in_the_policy():
     seen = []
     cfg = DaggerConfig(env_kwargs={"coordination": "mapf", "time_limit": 3.0}, robots=(2, 3),
-                       bc_episodes=1, rounds=2, episodes_per_round=1, epochs=1)
+                       bc_episodes=1, rounds=2, episodes_per_round=1, epochs=1, beta=0.5)
     model, curve = dagger(cfg, evaluate=lambda p: seen.append(p) or {"x": 1.0},
                           progress=False)
     assert [c.round for c in curve] == [0, 1, 2] and len(seen) == 3
