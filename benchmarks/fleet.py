@@ -13,7 +13,9 @@ coordination included, resets excluded). ``--out FILE`` appends one JSON line pe
 as it goes and skips the episodes already in it (resume); ``--report FILE`` prints the
 tables of a saved run; ``--speed`` measures robot-steps/s at N = 20 (mapf) against
 CartPole-v1 in the same process (a loaded machine shows in the ratio). The targets are
-checked at the end.
+checked at the end. ``--workers K`` runs K episodes side by side in worker processes;
+``--backend ray`` runs each episode as a Ray task (``--address`` joins a cluster), with
+the same records seed by seed (only ``wall`` and ``planning_ms`` are clock readings).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ import numpy as np
 from tqdm import tqdm
 
 from benchmarks._report import check, markdown
+from mlb_nav_env.jobs._backends import add_backend_args, run_tasks
 
 ROBOTS = (1, 5, 10, 20, 40)
 MODES = ("mapf", "reactive", "none")
@@ -50,6 +53,12 @@ def _episode(layout: str, robots: int, mode: str, seed: int, minutes: float,
             "robot_pairs": e.robot_pairs, "shelf": e.collisions_shelf,
             "agent": e.collisions_agent, "deadlocks": e.deadlocks, "seconds": e.seconds,
             "wall": e.wall, "steps": e.steps, "planning_ms": env.stats.planning_ms}
+
+
+def _episode_task(job: tuple) -> dict:
+    """:func:`_episode` of ``job = (layout, robots, mode, seed, minutes, people,
+    drop_slots)``: one task of ``run_tasks`` (a local worker process or a Ray task)."""
+    return _episode(*job[:6], drop_slots=job[6])
 
 
 def _key(r: dict) -> tuple:
@@ -176,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--report", type=Path, help="print the tables of a saved run and stop")
     ap.add_argument("--speed", action="store_true",
                     help="only the speed at N = 20 (mapf) against CartPole-v1, and stop")
+    ap.add_argument("--workers", type=int, default=1,
+                    help="episodes run side by side (default 1: in this process)")
+    add_backend_args(ap)
     args = ap.parse_args(argv)
     if args.speed:
         print(speed())
@@ -185,6 +197,8 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.episodes < 1 or args.minutes <= 0 or any(n < 1 for n in args.robots):
         ap.error("--episodes, --minutes and --robots must be positive")
+    if args.workers < 1:
+        ap.error("--workers must be >= 1")
     jobs = [("thesis", n, m, 0) for m in args.modes for n in args.robots]
     if args.random_robots:
         jobs += [("random", args.random_robots, m, 0) for m in args.modes]
@@ -199,10 +213,13 @@ def main(argv: list[str] | None = None) -> int:
     results = [r for r in _load(args.out) if _key(r) in wanted]
     done = {_key(r) for r in results}
     todo = [j for j in todo if (label(j[0]), *j[1:]) not in done]
-    with tqdm(todo, desc="fleet episodes", unit="ep", file=sys.stderr) as bar:
-        for job in bar:
-            bar.set_postfix_str(f"{job[0]} N={job[1]} {job[2]} seed {job[3]}")
-            r = _episode(*job, drop_slots=args.drop_slots)
+    # in this process, --workers local processes, or Ray tasks (--backend ray): the same
+    # records seed by seed but for the clock fields (wall, planning_ms)
+    with tqdm(total=len(todo), desc="fleet episodes", unit="ep", file=sys.stderr) as bar:
+        for r in run_tasks(_episode_task, [(*j, args.drop_slots) for j in todo],
+                           backend=args.backend, workers=args.workers, address=args.address):
+            bar.update(1)
+            bar.set_postfix_str(f"{r['layout']} N={r['robots']} {r['mode']} seed {r['seed']}")
             results.append(r)
             if args.out is not None:
                 with args.out.open("a") as f:

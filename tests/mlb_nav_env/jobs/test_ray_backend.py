@@ -1,5 +1,6 @@
 """--backend ray (issue 17): the same records as the local pool, seed by seed, for
-mlb-nav eval, mlb-nav bench and benchmarks.dynamic; a killed worker's task is retried.
+mlb-nav eval, mlb-nav bench, benchmarks.dynamic and benchmarks.fleet; a killed worker's
+task is retried.
 
 One local Ray (``ray.init(num_cpus=2)``) for the whole module."""
 
@@ -79,6 +80,31 @@ def test_bench_paths_are_the_same_on_ray():
 
     assert key(local) == key(remote) and len(key(remote)) == 3 * 6
     assert set(remote.landmark_seconds) == {"open"}
+
+
+def test_fleet_benchmark_episodes_are_the_same_on_ray(tmp_path, capsys):
+    import json
+
+    from benchmarks import fleet
+
+    def records(path):
+        rs = [json.loads(x) for x in path.read_text().splitlines()]
+        # the clock readings are the only fields allowed to differ; the ticks are the same
+        return sorted(({**{k: v for k, v in r.items() if k not in ("wall", "planning_ms")},
+                        "ticks": len(r["planning_ms"])} for r in rs),
+                      key=lambda r: (r["mode"], r["seed"]))
+
+    argv = ["--episodes", "2", "--robots", "3", "--modes", "mapf", "none", "--minutes",
+            "1.5", "--random-robots", "0"]
+    assert fleet.main([*argv, "--out", str(tmp_path / "local.jsonl")]) == 0
+    assert fleet.main([*argv, "--backend", "ray", "--workers", "2",
+                       "--out", str(tmp_path / "ray.jsonl")]) == 0
+    local, remote = records(tmp_path / "local.jsonl"), records(tmp_path / "ray.jsonl")
+    assert [(r["mode"], r["seed"]) for r in local] == [
+        ("mapf", 1000), ("mapf", 1001), ("none", 1000), ("none", 1001)]
+    assert local == remote
+    assert sum(r["tasks"] for r in local) > 0  # the episodes did something to compare
+    assert "| thesis | mapf | 3 | 2 |" in capsys.readouterr().out
 
 
 def _die_once(task: tuple[int, str]) -> int:
