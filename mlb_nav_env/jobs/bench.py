@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-__all__ = ["THESIS_SECONDS", "BenchQuery", "BenchRow", "bench", "bench_planners",
+__all__ = ["PARTIAL", "THESIS_SECONDS", "BenchQuery", "BenchRow", "bench", "bench_planners",
            "bench_queries", "markdown_report", "save_overlays"]
 
 def bench_planners() -> tuple[str, ...]:
@@ -49,6 +49,8 @@ THESIS_SECONDS: dict[tuple[str, str], dict[str, float]] = {
     ("corridors", "long"): {"mlb_astar": 0.165, "astar": 0.431, "dijkstra": 0.185,
                             "bidirectional_astar": 0.470},
 }
+#: Where ``mlb-nav bench`` writes each query's rows as it finishes (``--resume`` reads it).
+PARTIAL = "bench.partial.jsonl"
 _TEST_NAMES = {("thesis", "long"): "Test 1", ("thesis", "medium"): "Test 2",
                ("thesis", "short"): "Test 3", ("open", "long"): "Env 2",
                ("corridors", "long"): "Env 3"}
@@ -168,13 +170,18 @@ def _cell(cm: Any, xy: Sequence[float], what: str = "point") -> tuple[int, int]:
 
 
 def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = False,
-          backend: str = "local", address: str | None = None) -> BenchReport:
+          backend: str = "local", address: str | None = None,
+          partial: str | Path | None = None, resume: bool = False) -> BenchReport:
     """Time every row of :func:`bench_planners` on every query.
 
     ``backend="ray"`` times the maps as Ray tasks (one per map, at ``address`` or on a
     local Ray): the paths, costs and expansions are the same as here; the times are those
     of the node each map ran on (on one shared machine, maps timed side by side slow each
     other down: use it on a cluster).
+
+    With ``partial``, each query's rows (paths included) are appended to that JSON-lines
+    file as the query finishes; with ``resume`` too, the queries already in it (the same
+    map costs, cells and ``repeats``) are taken from it and not run again.
 
     Examples
     --------
@@ -188,18 +195,117 @@ def bench(queries: Sequence[BenchQuery], *, repeats: int = 5, progress: bool = F
 
     if repeats < 1:
         raise ValueError(f"repeats must be >= 1, got {repeats}")
+    from ._partial import open_partial, read_partial
+
     model = planners.CostModel.thesis()
     landmark_seconds: dict[str, float] = {}
-    bar = tqdm(total=len(queries) * len(bench_planners()), desc="bench", unit="run",
-               disable=not progress, leave=False)
+    keys = _query_keys(queries)
+    header = {"repeats": repeats, "cost_model": "thesis"}
+    done: dict[str, dict[str, Any]] = {}
+    if partial is not None and resume:
+        done = {_key_text(rec["query"]): rec
+                for rec in read_partial(partial, header, "another --repeats")}
+    kept = [done[k] for k in keys if k in done]
+    todo = [q for q, k in zip(queries, keys, strict=True) if k not in done]
+    per_query = len(bench_planners())
+    bar = tqdm(total=len(queries) * per_query, initial=len(kept) * per_query, desc="bench",
+               unit="run", disable=not progress, leave=False)
+    log = open_partial(partial, header, kept) if partial is not None else None
+
+    def arrived(rows: list[BenchRow], seconds: dict[str, float]) -> None:
+        if log is not None:
+            _log_rows(log, rows, seconds)
+
     try:
         if backend == "local":
-            rows = _bench_rows(queries, repeats, model, bar, landmark_seconds)
+            rows = _bench_rows(todo, repeats, model, bar, landmark_seconds, arrived)
         else:
-            rows = _bench_remote(queries, repeats, bar, landmark_seconds, backend, address)
+            rows = _bench_remote(todo, repeats, bar, landmark_seconds, backend, address,
+                                 arrived)
     finally:
         bar.close()
+        if log is not None:
+            log.close()
+    if kept:
+        by_key = dict(zip(keys, queries, strict=True))
+        for rec in kept:
+            q = by_key[_key_text(rec["query"])]
+            rows += [_row_from_json(q, d) for d in rec["rows"]]
+            if rec["landmark_seconds"] is not None:
+                landmark_seconds.setdefault(q.map, rec["landmark_seconds"])
+        order = {(q.map, q.name): i for i, q in enumerate(queries)}
+        rows.sort(key=lambda r: order[(r.query.map, r.query.name)])  # planner order kept
+        landmark_seconds = {q.map: landmark_seconds[q.map] for q in queries
+                            if q.map in landmark_seconds}
     return BenchReport(tuple(rows), landmark_seconds, repeats)
+
+
+def _query_keys(queries: Sequence[BenchQuery]) -> list[str]:
+    """What makes a query's rows reusable: its names, cells and costmap (a digest of the
+    costs, the shape and the resolution), as JSON text."""
+    import hashlib
+
+    import numpy as np
+
+    digests: dict[int, str] = {}
+    out = []
+    for q in queries:
+        cm = q.costmap
+        if id(cm) not in digests:
+            h = hashlib.sha1(np.ascontiguousarray(cm.costs).tobytes())
+            h.update(repr((cm.costs.shape, float(cm.resolution))).encode())
+            digests[id(cm)] = h.hexdigest()
+        out.append(_key_text([q.map, q.name, list(q.start), list(q.goal), digests[id(cm)]]))
+    return out
+
+
+def _key_text(key: Any) -> str:
+    import json
+
+    return json.dumps(key)
+
+
+_RESULT_FIELDS = ("planner", "cost", "length", "max_cost", "expansions", "seconds",
+                  "smoothing_seconds", "preprocessing_seconds", "resolution")
+
+
+def _log_rows(log: Any, rows: list[BenchRow], seconds: dict[str, float]) -> None:
+    """One partial-file line per query of ``rows`` (its rows, in order, paths included)."""
+    import json
+
+    from ._partial import write_lines
+
+    groups: dict[int, list[BenchRow]] = {}
+    for r in rows:
+        groups.setdefault(id(r.query), []).append(r)
+    records = []
+    for rs in groups.values():
+        q = rs[0].query
+        records.append({"query": json.loads(_query_keys([q])[0]),
+                        "landmark_seconds": seconds.get(q.map),
+                        "rows": [_row_json(r) for r in rs]})
+    write_lines(log, records)
+
+
+def _row_json(r: BenchRow) -> dict[str, Any]:
+    res = r.result
+    return {"planner": r.planner, "seconds": r.seconds, "expansions": r.expansions,
+            "cost": r.cost, "length": r.length, "max_cost": r.max_cost, "gap": r.gap,
+            "speedup": r.speedup,
+            "result": None if res is None else {
+                **{k: getattr(res, k) for k in _RESULT_FIELDS},
+                "path": res.path.tolist(), "waypoints": res.waypoints.tolist(),
+                "origin": list(res.origin)}}
+
+
+def _row_from_json(q: BenchQuery, d: dict[str, Any]) -> BenchRow:
+    from planners import PlanResult
+
+    res = d["result"]
+    if res is not None:
+        res = PlanResult(**{**res, "origin": tuple(res["origin"])})
+    return BenchRow(q, d["planner"], d["seconds"], d["expansions"], d["cost"], d["length"],
+                    d["max_cost"], d["gap"], d["speedup"], res)
 
 
 def _bench_map(task: tuple[list[BenchQuery], int]) -> tuple[list[BenchRow], dict[str, float]]:
@@ -212,8 +318,8 @@ def _bench_map(task: tuple[list[BenchQuery], int]) -> tuple[list[BenchRow], dict
 
 
 def _bench_remote(queries: Sequence[BenchQuery], repeats: int, bar: Any,
-                  landmark_seconds: dict[str, float], backend: str, address: str | None
-                  ) -> list[BenchRow]:
+                  landmark_seconds: dict[str, float], backend: str, address: str | None,
+                  arrived: Any = None) -> list[BenchRow]:
     from ._backends import run_tasks
 
     groups: dict[int, list[BenchQuery]] = {}
@@ -226,12 +332,14 @@ def _bench_remote(queries: Sequence[BenchQuery], repeats: int, bar: Any,
         rows += part
         landmark_seconds.update(seconds)
         bar.update(len(part))
+        if arrived is not None:
+            arrived(part, seconds)
     rows.sort(key=lambda r: order[(r.query.map, r.query.name)])  # stable: planner order kept
     return rows
 
 
 def _bench_rows(queries: Sequence[BenchQuery], repeats: int, model: Any, bar: Any,
-                landmark_seconds: dict[str, float]) -> list[BenchRow]:
+                landmark_seconds: dict[str, float], arrived: Any = None) -> list[BenchRow]:
     import numpy as np
 
     import planners
@@ -266,11 +374,13 @@ def _bench_rows(queries: Sequence[BenchQuery], repeats: int, model: Any, bar: An
                                       thesis[p] / t if p in thesis else math.nan, r))
             if bar is not None:
                 bar.update(1)
+        per_query.append(BenchRow(q, "scipy", scipy_seconds, int(np.isfinite(d).sum()),
+                                  optimum, math.nan, -1, 0.0, math.nan))
         rows += per_query
-        rows.append(BenchRow(q, "scipy", scipy_seconds, int(np.isfinite(d).sum()),
-                             optimum, math.nan, -1, 0.0, math.nan))
         if bar is not None:
             bar.update(1)
+        if arrived is not None:  # the query's rows, as they are done
+            arrived(per_query, landmark_seconds)
     return rows
 
 
@@ -398,6 +508,10 @@ def _add_bench(sub: argparse._SubParsersAction) -> None:
     from ._backends import add_backend_args
 
     add_backend_args(p)
+    p.add_argument("--resume", action="store_true",
+                   help=f"take the queries already in <out>/{PARTIAL} (written as each "
+                        "query finishes; an interrupted run leaves it) instead of timing "
+                        "them again")
     p.add_argument("--out", default="out")
     p.set_defaults(func=_cmd_bench)
 
@@ -411,8 +525,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
                             start=args.start, goal=args.goal)
     if not queries:
         raise ValueError("nothing to run: give --layouts or --map")
+    partial = Path(args.out) / PARTIAL
     report = bench(queries, repeats=args.repeats, progress=True, backend=args.backend,
-                   address=args.address)
+                   address=args.address, partial=partial, resume=args.resume)
     text = markdown_report(report)
     print(text)
     from ._common import out_dir
@@ -422,4 +537,5 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     print(f"\nwrote {out / 'bench.md'}")
     for path in save_overlays(report, out):
         print(f"wrote {path}")
+    partial.unlink(missing_ok=True)  # all in bench.md now
     return 0

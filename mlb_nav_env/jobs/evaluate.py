@@ -306,41 +306,19 @@ def evaluate_planners(planners: Sequence[str] = ("mlb_astar",), *, episodes: int
     return EvalReport(tuple(results), tuple(a for a, _, _ in agents))
 
 
-def _record_json(r: EpisodeRecord) -> str:
-    import json
-
-    return json.dumps(asdict(r))
-
-
 def _write_records(f: Any, records: list[EpisodeRecord]) -> None:
-    f.write("".join(_record_json(r) + "\n" for r in records))
-    f.flush()
+    from ._partial import write_lines
+
+    write_lines(f, [asdict(r) for r in records])
 
 
 def _read_partial(path: Path, header: dict[str, Any]) -> dict[tuple[str, int], EpisodeRecord]:
     """The records of a partial results file written for ``header`` (else ValueError); a
     cut last line (the run was killed while writing it) is dropped."""
-    import json
+    from ._partial import read_partial
 
-    if not path.is_file():
-        return {}
-    lines = path.read_text().splitlines()
-    if not lines:
-        return {}
-    try:
-        theirs = json.loads(lines[0]).get("header")
-    except ValueError:
-        theirs = None
-    if json.dumps(theirs, sort_keys=True) != json.dumps(
-            json.loads(json.dumps(header)), sort_keys=True):
-        raise ValueError(f"--resume: {path.name} was written for other agents or env "
-                         f"arguments ({lines[0][:200]}); delete it or run without --resume")
     out = {}
-    for line in lines[1:]:
-        try:
-            d = json.loads(line)
-        except ValueError:
-            continue  # a line cut by the interruption
+    for d in read_partial(path, header, "other agents or env arguments"):
         d["replan_times"] = tuple(d.get("replan_times", ()))
         r = EpisodeRecord(**d)
         out[(r.agent, r.seed)] = r
@@ -349,12 +327,9 @@ def _read_partial(path: Path, header: dict[str, Any]) -> dict[tuple[str, int], E
 
 def _open_partial(path: Path, header: dict[str, Any], kept: list[EpisodeRecord]) -> Any:
     """The partial results file, started afresh with the header and the records kept."""
-    import json
+    from ._partial import open_partial
 
-    f = path.open("w")
-    f.write(json.dumps({"header": header}) + "\n")
-    _write_records(f, kept)
-    return f
+    return open_partial(path, header, [asdict(r) for r in kept])
 
 
 def markdown_table(report: EvalReport) -> str:
