@@ -3,7 +3,9 @@
 Run ``python -m benchmarks.dynamic`` (the study of issue 7: 200 seeded episodes for each
 number of moving agents, each ``map_knowledge`` and each controller setting; about an
 hour on two cores). ``--episodes``, ``--agents``, ``--knowledge``, ``--layout`` and
-``--resolution`` shrink or move it; ``--quick`` is a smoke run.
+``--resolution`` shrink or move it; ``--quick`` is a smoke run. With ``--out``, each batch
+of episodes goes to ``<out stem>.partial.jsonl`` as it arrives, and ``--resume`` carries
+an interrupted run on from it.
 
 Every episode is ``MLBWarehouseDynamic-v0`` (4 pallets, 32 lidar rays) driven by the
 scripted :class:`mlb_nav_env.PurePursuit`, with the reset seeds S..S+N-1 (``--seed S``,
@@ -34,6 +36,7 @@ from tqdm import tqdm
 
 from benchmarks._report import check, markdown
 from mlb_nav_env.jobs._backends import BACKENDS, run_tasks
+from mlb_nav_env.jobs._partial import open_partial, read_partial, write_lines
 from mlb_nav_env.navigation import RECOVERIES
 
 AGENTS = (0, 5, 10, 20)
@@ -186,20 +189,46 @@ def _run_indexed(item: tuple[int, tuple]) -> tuple[int, Cell]:
 
 def run(agents: tuple[int, ...], knowledge: tuple[str, ...], settings: tuple[str, ...],
         episodes: int, env_kw: dict[str, Any], workers: int, seed: int = 0,
-        backend: str = "local", address: str | None = None) -> list[Cell]:
+        backend: str = "local", address: str | None = None,
+        partial: str | Path | None = None, resume: bool = False) -> list[Cell]:
     """Every (agents, knowledge, setting) over the ``episodes`` seeds ``seed``,
     ``seed + 1``, ..., in ``workers`` processes (``backend="local"``) or as Ray tasks
     (``backend="ray"``, on the cluster at ``address`` or a local Ray with ``workers``
-    CPUs). The cells are the same either way but for the replanning times (wall clock)."""
+    CPUs). The cells are the same either way but for the replanning times (wall clock).
+
+    With ``partial``, each batch of episodes is appended to that JSON-lines file as it
+    arrives; with ``resume`` too, the batches already in it (the same ``env_kw``, setting
+    and seeds) are taken from it and not run again."""
     tasks = [(a, k, s, seed + first, min(_CHUNK, episodes - first), env_kw)
              for a in agents for k in knowledge for s in settings
              for first in range(0, episodes, _CHUNK)]
     cells = {(a, k, s): Cell(a, k, s) for a in agents for k in knowledge for s in settings}
+    header = {"env_kw": env_kw}
+    done: dict[str, dict] = {}
+    if partial is not None and resume:
+        done = {json.dumps(rec["task"]): rec
+                for rec in read_partial(partial, header, "other --layout or --resolution")}
     parts: list[tuple[int, Cell]] = []
-    for part in tqdm(run_tasks(_run_indexed, list(enumerate(tasks)), backend=backend,
-                               workers=workers, address=address), total=len(tasks),
-                     desc="episode batches", unit="batch"):
-        parts.append(part)
+    kept, todo = [], []
+    for i, t in enumerate(tasks):
+        rec = done.get(json.dumps(list(t[:5])))
+        if rec is None:
+            todo.append((i, t))
+        else:
+            kept.append(rec)
+            parts.append((i, Cell(**rec["cell"])))
+    log = open_partial(partial, header, kept) if partial is not None else None
+    try:
+        for part in tqdm(run_tasks(_run_indexed, todo, backend=backend, workers=workers,
+                                   address=address), total=len(tasks), initial=len(kept),
+                         desc="episode batches", unit="batch"):
+            parts.append(part)
+            if log is not None:
+                write_lines(log, [{"task": list(tasks[part[0]][:5]),
+                                   "cell": asdict(part[1])}])
+    finally:
+        if log is not None:
+            log.close()
     # Added in task order, whatever order they arrived in: the pooled lists are the same
     # on every backend and every run.
     for _, part in sorted(parts, key=lambda p: p[0]):
@@ -335,7 +364,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--address", default=None,
                     help="with --backend ray: the cluster (e.g. auto); default: RAY_ADDRESS, "
                          "else a local Ray with --workers CPUs")
-    ap.add_argument("--out", default=None, help="write the cells as JSON here")
+    ap.add_argument("--out", default=None,
+                    help="write the cells as JSON here (and each batch, as it arrives, to "
+                         "the same name with .partial.jsonl for its suffix)")
+    ap.add_argument("--resume", action="store_true",
+                    help="with --out: take the batches already in its .partial.jsonl (an "
+                         "interrupted run leaves it) instead of running them again")
     ap.add_argument("--quick", action="store_true", help="4 episodes, 10 agents, static_only")
     ap.add_argument("--report", default=None,
                     help="print the tables of a JSON file written by --out, run nothing")
@@ -345,12 +379,19 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.seed < 0 or args.episodes < 1 or args.workers < 1:
         ap.error("--seed must be >= 0, --episodes and --workers >= 1")
+    if args.resume and not args.out:
+        ap.error("--resume needs --out (the partial file sits beside it)")
     if args.quick:
         args.episodes, args.agents, args.knowledge = 4, [10], ["static_only"]
     env_kw = {"layout": args.layout, "resolution": args.resolution}
+    partial = Path(args.out).with_suffix(".partial.jsonl") if args.out else None
     t0 = time.perf_counter()
-    cells = run(tuple(args.agents), tuple(args.knowledge), tuple(args.settings),
-                args.episodes, env_kw, args.workers, args.seed, args.backend, args.address)
+    try:
+        cells = run(tuple(args.agents), tuple(args.knowledge), tuple(args.settings),
+                    args.episodes, env_kw, args.workers, args.seed, args.backend,
+                    args.address, partial=partial, resume=args.resume)
+    except ValueError as e:  # a partial file of other settings
+        ap.error(str(e))
     wall = time.perf_counter() - t0
     print(f"MLBWarehouseDynamic-v0, layout {args.layout!r} at {args.resolution} m/cell, "
           f"{args.episodes} episodes per row (seeds {args.seed}.."
@@ -360,6 +401,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.out:
         for path in save_cells(cells, args.out, {"args": vars(args), "seconds": wall}):
             print(f"\nwrote {path}")
+        partial.unlink(missing_ok=True)  # all in --out now
     return 0
 
 
