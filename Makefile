@@ -35,12 +35,14 @@ test: install-test
 	$(MAKE) test-rllib
 
 # RLlib pins its own gymnasium (1.2.2 for Ray 2.60), so its tests run in a venv of their
-# own: the RLlib example, and the env's checker, space and registration tests on that
-# gymnasium. The main suite above (newest gymnasium, Ray core) skips tests/rllib.
+# own: the RLlib example (single robot and the multi-agent fleet), the env's checker,
+# space and registration tests and the fleet's PettingZoo API tests on that gymnasium.
+# The main suite above (newest gymnasium, Ray core) skips tests/rllib.
 RLLIB_VENV := .venv-rllib
 RLLIB_PY   := $(RLLIB_VENV)/bin/python
 RLLIB_TESTS := tests/rllib tests/mlb_nav_env/test_env_checkers.py \
-	tests/mlb_nav_env/test_env_spaces.py tests/mlb_nav_env/test_env_registration.py
+	tests/mlb_nav_env/test_env_spaces.py tests/mlb_nav_env/test_env_registration.py \
+	tests/mlb_nav_env/fleet/test_env_api.py
 
 $(RLLIB_PY):
 	$(PYTHON) -m venv $(RLLIB_VENV)

@@ -1,5 +1,7 @@
 """RLlib (issue 17): one PPO iteration of examples/train_rllib.py on a local Ray with the
-plain id ``MLBWarehouse-v0`` sampled by an env runner process, ``is_success`` logged.
+plain id ``MLBWarehouse-v0`` sampled by an env runner process, ``is_success`` logged; one
+multi-agent iteration on the fleet (``ParallelPettingZooEnv``, one shared policy), and
+the fleet's metrics checked against its own counters.
 
 RLlib pins its own gymnasium, so this runs in the venv ``make test-rllib`` builds
 (``.venv-rllib``); in the main venv, where ``ray.rllib`` does not import, it is skipped."""
@@ -44,3 +46,62 @@ def test_the_env_creator_builds_the_registered_env():
     import pickle
 
     assert pickle.loads(pickle.dumps(_Creator(ENV_IDS[1]))).env_id == ENV_IDS[1]
+
+
+FLEET = {"robots": 3, "coordination": "none", "time_limit": 90.0, "layout": "thesis"}
+
+
+def test_one_multi_agent_iteration_on_the_fleet_with_one_shared_policy(tmp_path,
+                                                                        monkeypatch):
+    monkeypatch.setenv("RAY_AUTH_MODE", "disabled")
+    example = runpy.run_path(str(ROOT / "examples" / "train_rllib.py"))
+    out = tmp_path / "fleet.json"
+    # 2 robots, 30 s episodes (300 env steps): a batch of 600 env steps ends two episodes
+    assert example["main"](["--fleet", "--robots", "2", "--minutes", "0.5",
+                            "--iterations", "1", "--num-env-runners", "1",
+                            "--train-batch-size", "600", "--minibatch-size", "100",
+                            "--epochs", "1", "--net", "16", "--num-cpus", "2",
+                            "--json", str(out)]) == 0
+    (row,) = json.loads(out.read_text())["iterations"]
+    steps = row["env_steps"]
+    assert steps >= 600
+    # multi-agent: every robot is an agent stepping with the env ...
+    assert row["agent_steps"] == {"robot_0": steps, "robot_1": steps}
+    assert row["robot_steps"] == 2 * steps
+    # ... and all of them feed one policy, the only module the learner trains
+    assert row["module_steps"] == {"shared": 2 * steps}
+    assert row["modules"] == ["shared"]
+    # the fleet's metrics of the finished episodes are there (counts per episode)
+    for name in ("tasks", "picks", "robot_contacts", "shelf_contacts", "agent_contacts"):
+        assert row[name] is not None and row[name] >= 0.0
+    assert row["return_per_robot"] == pytest.approx(row["episode_return_mean"] / 2)
+
+
+def test_the_fleet_metrics_are_the_fleets_own_counts_through_the_rllib_wrapper():
+    from ray.rllib.env.multi_agent_env import MultiAgentEnv
+
+    from mlb_nav_env import fleet
+    from mlb_nav_env.fleet.episodes import run_fleet_episode
+    from mlb_nav_env.rllib import fleet_episode_metrics, make_fleet_env
+
+    env = make_fleet_env(FLEET)
+    assert isinstance(env, MultiAgentEnv)
+    assert set(env.observation_space.spaces) == {"robot_0", "robot_1", "robot_2"}
+    obs, _ = env.reset(seed=1000)
+    ctrl = fleet.FleetController(env.get_sub_environments)
+    while True:
+        obs, _, term, trunc, infos = env.step(ctrl.actions())
+        if trunc["__all__"] or term["__all__"]:
+            break
+    assert env.observation_space.contains(obs)
+    got = fleet_episode_metrics(infos)
+    # the same episode on the bare PettingZoo env, by the scripted episode runner (the
+    # same float32 action dicts through step())
+    bare = fleet.parallel_env(**FLEET)
+    ref = run_fleet_episode(bare, 1000, controller=fleet.FleetController(bare).actions)
+    assert got["tasks"] == ref.tasks > 0
+    assert got["shelf_contacts"] == ref.collisions_shelf
+    assert got["robot_contacts"] == ref.collisions_robot
+    assert got["agent_contacts"] == ref.collisions_agent == 0
+    with pytest.raises(ValueError, match="tasks_done"):
+        fleet_episode_metrics({"robot_0": {"phase": "idle"}})
