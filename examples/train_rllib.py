@@ -69,7 +69,11 @@ def _common(config, args: argparse.Namespace):
         .framework("torch")
         .env_runners(num_env_runners=args.num_env_runners,
                      num_envs_per_env_runner=args.num_envs_per_env_runner,
-                     rollout_fragment_length="auto", num_cpus_per_env_runner=1)
+                     rollout_fragment_length="auto", num_cpus_per_env_runner=1,
+                     # wait for the runners: RLlib's default (60 s) drops a runner's
+                     # samples when it is slower, which a loaded machine or the fleet
+                     # (one episode takes minutes) makes an iteration with no samples
+                     sample_timeout_s=None)
         .learners(num_learners=0)
         .training(train_batch_size_per_learner=args.train_batch_size,
                   minibatch_size=args.minibatch_size, num_epochs=args.epochs, lr=3e-4,
