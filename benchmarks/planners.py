@@ -13,6 +13,7 @@ timed in the same run as the baseline.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import subprocess
 import sys
@@ -27,7 +28,7 @@ from tqdm import tqdm
 
 import planners
 from benchmarks._report import check, markdown
-from planners import Costmap, CostModel, Landmarks, ThesisInflation, _core
+from planners import Costmap, CostModel, Landmarks, ThesisInflation
 from planners.measure import planner_rows, scipy_field, time_row
 from warehouses import read_movingai_map
 
@@ -339,20 +340,16 @@ def main(argv: list[str] | None = None) -> int:
                          "(e.g. coverage:24)")
     ap.add_argument("--stages", type=_stages_spec, default=None, metavar="KIND[:BUDGET],...",
                     help="the suite with these MLB A* search stages instead of the default "
-                         f"{_core.MLB_STAGES} (e.g. nba:5,uni: NBA* for 5 x octile, then "
-                         "the one-sided search)")
+                         "(one-sided: uni; e.g. nba:5,uni: NBA* for 5 x octile, then the "
+                         "one-sided search, the former default)")
     args = ap.parse_args(argv)
     if args.suite:
         from benchmarks.planner_suite import report, run_suite
 
-        default_stages = _core.MLB_STAGES
-        if args.stages is not None:
-            _core.MLB_STAGES = args.stages
-        try:
+        with (planners.search_stages(args.stages) if args.stages is not None
+              else contextlib.nullcontext()):
             figures = run_suite(quick=args.quick, repeats=args.repeats or 3,
                                 landmarks=args.landmarks)
-        finally:
-            _core.MLB_STAGES = default_stages
         print(report(figures, args.landmarks, args.stages))
         return 0
     if args.landmarks is not None or args.stages is not None:

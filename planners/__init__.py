@@ -6,7 +6,7 @@
 (20, 2)
 """
 
-from . import files, measure, pictures, validation
+from . import files, kernels, measure, pictures, validation
 from .batch import plan_many
 from .coords import cell_to_world, world_to_cell
 from .cost_model import CostModel
@@ -33,6 +33,7 @@ from .planning import (
     dijkstra,
     mlb_astar,
     plan,
+    search_stages,
 )
 from .registry import (
     DEFAULT_PLANNER,
@@ -87,6 +88,7 @@ __all__ = [
     "distance_field",
     "dstar_lite",
     "files",
+    "kernels",
     "mapf",
     "measure",
     "mlb_astar",
@@ -97,6 +99,7 @@ __all__ = [
     "planner_spec",
     "planner_specs",
     "register_planner",
+    "search_stages",
     "smooth_path",
     "to_csgraph",
     "unregister_planner",

@@ -6,6 +6,8 @@ the same optimal cost, up to a relative 1e-10 from tie-breaking (see :func:`mlb_
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from typing import Any, Literal
 
 from . import _core, _graph
@@ -25,6 +27,47 @@ __all__ = [
 #: Default landmarks of ``mlb_astar`` (count chosen by ``benchmarks/planners.py --sweep``).
 DEFAULT_LANDMARKS = 16
 DEFAULT_STRATEGY = "sectors"
+#: The kinds of search stage MLB A* can run: the one-sided search and NBA*.
+STAGE_KINDS = ("uni", "nba")
+
+
+@contextmanager
+def search_stages(stages: Sequence[tuple[str, int | None]]) -> Iterator[None]:
+    """Run exact MLB A* with these search stages inside the block (benchmarks, studies).
+
+    Each stage is ``(kind, budget)``, kind in :data:`STAGE_KINDS`; every stage but the last
+    gives up after ``budget`` x (octile distance + 1) + 1000 expansions and hands the query
+    to the next; the last has no budget (None). The default is one stage,
+    ``(("uni", None),)``; the former default was ``(("nba", 5), ("uni", None))``. Not
+    thread-safe: it sets the stages for every query of the process while the block runs.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cm = Costmap.from_occupancy(np.zeros((20, 30), bool), inflation=None)
+    >>> with search_stages([("nba", 5), ("uni", None)]):
+    ...     round(mlb_astar(cm, (0, 0), (19, 29)).cost, 3)
+    36.87
+    """
+    plan = tuple(stages)
+    if not plan:
+        raise ValueError("stages must hold at least one (kind, budget) stage, got none")
+    for i, stage in enumerate(plan):
+        if (not isinstance(stage, tuple) or len(stage) != 2 or stage[0] not in STAGE_KINDS):
+            raise ValueError(f"stage {i} must be (kind, budget) with kind in {STAGE_KINDS}, "
+                             f"got {stage!r}")
+        last = i == len(plan) - 1
+        budget = stage[1]
+        if last and budget is not None:
+            raise ValueError(f"the last stage takes no budget (None), got {stage!r}")
+        if not last and (isinstance(budget, bool) or not isinstance(budget, int) or budget < 0):
+            raise ValueError(f"stage {i}'s budget must be an int >= 0, got {budget!r}")
+    before = _core.MLB_STAGES
+    _core.MLB_STAGES = plan  # type: ignore[assignment]
+    try:
+        yield
+    finally:
+        _core.MLB_STAGES = before
 
 
 def dijkstra(
@@ -224,7 +267,7 @@ def mlb_astar(
     ``max_L |d(L, v) - d(L, t)|`` (ALT); it is admissible and consistent because the edge
     weights are symmetric and the tables exact.
 
-    The search runs in the stages of ``planners._core.MLB_STAGES``, each exact. By default
+    The search runs in stages (:func:`search_stages`), each exact. By default
     that is the one-sided search on this heuristic alone (cells ordered by g + h, ties to
     the deeper cell), measured the fastest on the planner suite. The bidirectional stage is
     NBA* (Pijls & Post, 2009): the forward search orders cells by

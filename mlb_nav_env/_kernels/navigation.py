@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from planners._kernels.search import landmark_bound, octile
+from planners.kernels import landmark_bound, octile
 
 INSCRIBED = 253
 

@@ -30,8 +30,23 @@ from numpy.typing import NDArray
 
 from .controller import FleetController
 
-__all__ = ["Comparison", "DaggerConfig", "DaggerRound", "FleetPolicy", "Rollout", "collect",
-           "compare", "comparison_table", "dagger", "fit", "new_model"]
+__all__ = [
+    "SHIPPED",
+    "Comparison",
+    "DaggerConfig",
+    "DaggerRound",
+    "FleetPolicy",
+    "Rollout",
+    "collect",
+    "compare",
+    "comparison_table",
+    "dagger",
+    "fit",
+    "new_model",
+]
+
+#: The shipped fleet policy: ``policies/fleet_dagger_mapf.zip`` of the repository.
+SHIPPED = Path(__file__).resolve().parents[2] / "policies" / "fleet_dagger_mapf.zip"
 
 
 class FleetPolicy:
@@ -58,17 +73,19 @@ class FleetPolicy:
         model.policy.set_training_mode(False)
 
     @classmethod
-    def load(cls, path: str | Path) -> FleetPolicy:
-        """Load a PPO zip (CPU).
+    def load(cls, path: str | Path | None = None) -> FleetPolicy:
+        """Load a PPO zip (CPU); by default the shipped one, :data:`SHIPPED`.
 
         Raises
         ------
         ValueError
             When the file is missing or is not a PPO model.
         """
-        p = Path(path)
+        p = SHIPPED if path is None else Path(path)
         if not p.is_file():
-            raise ValueError(f"no fleet policy file {str(p)!r}")
+            where = (" (the shipped policy lives in the repository's policies/, which an "
+                     "installed wheel lacks: pass its path)" if path is None else "")
+            raise ValueError(f"no fleet policy file {str(p)!r}{where}")
         from stable_baselines3 import PPO
 
         try:

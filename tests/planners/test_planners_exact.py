@@ -216,3 +216,22 @@ def test_mlb_astar_is_exact_with_every_stage_plan(monkeypatch, stages):
         r = planners.mlb_astar(cm, s, t)
         assert r.cost == pytest.approx(want, rel=1e-9)
         ref.assert_valid_path(r.path, s, t)
+
+
+def test_search_stages_sets_the_stages_for_the_block_and_refuses_bad_ones():
+    from planners import _core
+
+    cm = planners.Costmap.from_occupancy(np.zeros((30, 40), bool), inflation=None)
+    want = planners.dijkstra(cm, (0, 0), (29, 39)).cost
+    default = _core.MLB_STAGES
+    with planners.search_stages([("nba", 0), ("uni", None)]):
+        assert _core.MLB_STAGES == (("nba", 0), ("uni", None))
+        assert planners.mlb_astar(cm, (0, 0), (29, 39)).cost == pytest.approx(want, rel=1e-9)
+    assert _core.MLB_STAGES == default
+    for bad, message in (([], "at least one"), ([("dfs", None)], "kind in"),
+                         ([("uni", 3)], "last stage takes no budget"),
+                         ([("nba", -1), ("uni", None)], "int >= 0"),
+                         ([("nba", 2.5), ("uni", None)], "int >= 0"), (["uni"], "kind in")):
+        with pytest.raises(ValueError, match=message), planners.search_stages(bad):
+            pass
+    assert _core.MLB_STAGES == default
