@@ -340,7 +340,7 @@ class FleetEnv(ParallelEnv):
             if ph[i] == PICKING:
                 self.counts["picks_done"][i] += 1
                 self._task_terms[i] += cfg.pick_reward
-                self._go(i, TO_DROP, task.drop)
+                self._go(i, TO_DROP, self._drop_slot(i, task))
             else:
                 self.counts["tasks_done"][i] += 1
                 self._task_terms[i] += cfg.task_reward
@@ -380,6 +380,26 @@ class FleetEnv(ParallelEnv):
             self.open.pop(k)
         while len(self.open) < cfg.pool:
             self.open.append(self.stream.next())
+
+    def _drop_slot(self, i: int, task: Task) -> NDArray[np.float64]:
+        """Where robot ``i`` delivers ``task``: the slot of the task's station or dock
+        that the fewest other robots are driving to or dropping at, the task's own slot
+        on ties, then the nearest (a robot no longer waits beside a slot another robot
+        holds while the slot next to it is free)."""
+        spots = self._spots_of(self.scene)
+        slots = spots.slots_of(task.drop_index)
+        if len(slots) == 1:
+            return task.drop
+        w = self.world
+        busy = (w.phase == TO_DROP) | (w.phase == DROPPING)
+        busy[i] = False
+        held = self.targets[busy]
+        pts = spots.drops[slots]
+        load = (np.hypot(pts[:, None, 0] - held[None, :, 0],
+                         pts[:, None, 1] - held[None, :, 1]) < 1e-6).sum(axis=1)
+        dist = np.hypot(*(pts - w.positions[i]).T)
+        k = int(np.lexsort((dist, np.arange(len(slots)) > 0, load))[0])
+        return pts[k].copy()
 
     def _go(self, i: int, phase: int, goal: NDArray[np.float64], plan: Any = None) -> None:
         w = self.world

@@ -63,30 +63,51 @@ class TaskSpots:
     picks : ndarray of float64, shape (P, 2)
     drops : ndarray of float64, shape (D, 2)
     chargers : ndarray of float64, shape (C, 2)
+    drop_groups : ndarray of int64, shape (D,), optional
+        The station or dock each drop spot belongs to (its slots share a number); None:
+        every drop spot is its own.
     """
 
     picks: NDArray[np.float64]
     drops: NDArray[np.float64]
     chargers: NDArray[np.float64]
+    drop_groups: NDArray[np.int64] | None = None
+
+    def __post_init__(self) -> None:
+        groups = (np.arange(len(self.drops), dtype=np.int64) if self.drop_groups is None
+                  else np.asarray(self.drop_groups, dtype=np.int64))
+        if groups.shape != (len(self.drops),):
+            raise ValueError(f"drop_groups must have one entry per drop spot "
+                             f"({len(self.drops)}), got shape {groups.shape}")
+        object.__setattr__(self, "drop_groups", groups)
+
+    def slots_of(self, drop_index: int) -> NDArray[np.intp]:
+        """Indices of the drop spots of ``drop_index``'s station or dock (itself first)."""
+        same = np.flatnonzero(self.drop_groups == self.drop_groups[drop_index])
+        return np.concatenate([[drop_index], same[same != drop_index]]).astype(np.intp)
 
     def map(self, fn: Callable[[NDArray[np.float64]], NDArray[np.float64]]) -> TaskSpots:
         """The spots moved by ``fn`` (one point to one point, e.g. a coordinator's snap),
         with duplicates removed (first kept), picks and drops kept apart."""
-        def moved(pts: NDArray[np.float64], taken: set) -> NDArray[np.float64]:
+        def moved(pts: NDArray[np.float64], taken: set,
+                  kept: list | None = None) -> NDArray[np.float64]:
             out = []
-            for p in pts:
+            for k, p in enumerate(pts):
                 q = np.asarray(fn(np.asarray(p, dtype=np.float64)), dtype=np.float64)
                 key = (round(float(q[0]), 6), round(float(q[1]), 6))
                 if key not in taken:
                     taken.add(key)
                     out.append(q)
+                    if kept is not None:
+                        kept.append(k)
             return np.array(out, dtype=np.float64).reshape(-1, 2)
 
         taken: set = set()
-        drops = moved(self.drops, taken)
+        kept: list[int] = []
+        drops = moved(self.drops, taken, kept)
         chargers = moved(self.chargers, taken)
         picks = moved(self.picks, taken)
-        return TaskSpots(picks, drops, chargers)
+        return TaskSpots(picks, drops, chargers, self.drop_groups[np.array(kept, dtype=np.intp)])
 
 
 def _passable(costmap: planners.Costmap, xy: NDArray[np.float64]) -> bool:
@@ -143,6 +164,7 @@ def task_spots(costmap: planners.Costmap, layout: warehouses.Layout | None = Non
     picks: list[NDArray[np.float64]] = []
     drops: list[NDArray[np.float64]] = []
     chargers: list[NDArray[np.float64]] = []
+    groups: list[int] = []  # the place of each drop spot
 
     def keep(out: list, xy: ArrayLike) -> None:
         p = np.asarray(xy, dtype=np.float64)
@@ -180,7 +202,9 @@ def task_spots(costmap: planners.Costmap, layout: warehouses.Layout | None = Non
                 if dx == dy == 0.0 or _passable(costmap, p):
                     before = len(drops)
                     keep(drops, (float(p[0]), float(p[1])))
-                    got += len(drops) > before
+                    if len(drops) > before:
+                        got += 1
+                        groups.append(len(set(groups)) if got == 1 else groups[-1])
     rng = np.random.default_rng(seed)
     free = np.argwhere(costmap.costs == 0)
     if len(free) == 0:
@@ -189,7 +213,9 @@ def task_spots(costmap: planners.Costmap, layout: warehouses.Layout | None = Non
         while len(out) < _MIN_SPOTS:
             cell = free[int(rng.integers(len(free)))]
             keep(out, costmap.cell_to_world((int(cell[0]), int(cell[1]))))
-    return TaskSpots(np.array(picks), np.array(drops), np.array(chargers).reshape(-1, 2))
+    groups += list(range(len(set(groups)), len(set(groups)) + len(drops) - len(groups)))
+    return TaskSpots(np.array(picks), np.array(drops), np.array(chargers).reshape(-1, 2),
+                     np.array(groups, dtype=np.int64))
 
 
 class TaskStream:

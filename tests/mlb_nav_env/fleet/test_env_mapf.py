@@ -4,6 +4,7 @@ contract seen from the env (robots on their released polylines, no contact, task
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from mlb_nav_env import fleet
 
@@ -38,3 +39,41 @@ def test_mapf_fleet_keeps_to_released_paths_without_contacts():
     spots = env.stream.spots
     cells = [env.coordinator.cell_of(p) for p in np.vstack([spots.picks, spots.drops])]
     assert None not in cells and len(set(cells)) == len(cells)
+
+
+def test_a_robot_delivers_to_the_free_slot_of_its_station():
+    from mlb_nav_env.fleet.env import DROPPING, TO_DROP
+
+    env = fleet.parallel_env(robots=3, coordination="mapf", drop_slots=3)
+    env.reset(seed=0)
+    spots = env.stream.spots
+    k = int(np.flatnonzero(np.bincount(spots.drop_groups) == 3)[0])
+    slots = np.flatnonzero(spots.drop_groups == k)
+    task = env.stream.next()
+    task = type(task)(task.id, task.pick, spots.drops[slots[0]].copy(), task.pick_index,
+                      int(slots[0]))
+    w = env.world
+    assert np.array_equal(env._drop_slot(0, task), spots.drops[slots[0]])  # all free
+    w.phase[1], env.targets[1] = DROPPING, spots.drops[slots[0]]
+    got = env._drop_slot(0, task)  # its own slot is held: the nearest free one
+    free = spots.drops[slots[1:]]
+    d = np.hypot(*(free - w.positions[0]).T)
+    assert np.array_equal(got, free[np.argmin(d)])
+    w.phase[2], env.targets[2] = TO_DROP, got
+    assert np.array_equal(env._drop_slot(0, task), free[np.argmax(d)])
+    w.phase[0], env.targets[0] = TO_DROP, spots.drops[slots[0]]
+    assert np.array_equal(env._drop_slot(0, task), free[np.argmax(d)])  # not itself
+
+
+@pytest.mark.slow
+def test_forty_robots_seed_1001_no_deadlock():
+    # The deadlock of the last benchmark: thesis, N = 40, seed 1001, 10 minutes. Robots
+    # waited beside drop slots other robots held (while the station's other slots were
+    # free) in the bottom aisle; the queue behind them reached a robot
+    # 15 m away, which stood 30 s with nothing planned.
+    from mlb_nav_env.fleet.episodes import run_fleet_episode
+
+    env = fleet.parallel_env(robots=40, coordination="mapf")
+    e = run_fleet_episode(env, 1001)
+    assert e.deadlocks == 0 and e.robot_pairs == 0 and e.collisions_shelf == 0
+    assert e.tasks >= 100

@@ -88,3 +88,32 @@ def test_spots_and_pick_costs_on_the_thesis_warehouse():
         assert costs[r, t] == pytest.approx(one.cost)
     few, _ = pick_costs(cm, robots, spots.picks[:6], candidates=2)
     assert (np.isfinite(few).sum(axis=1) == 2).all()
+
+
+def test_drop_slots_know_their_station():
+    import warehouses
+
+    lay = warehouses.generate("thesis")
+    cm = lay.to_costmap(resolution=0.1, inflation_cells=8, inscribed_radius=0.5)
+    one = task_spots(cm, lay)
+    three = task_spots(cm, lay, drop_slots=3)
+    assert np.array_equal(one.drop_groups, np.arange(len(one.drops)))
+    places = [p for p in lay.places if p.kind is not warehouses.PlaceKind.CHARGER]
+    assert len(np.unique(three.drop_groups)) == len(places)
+    for g in np.unique(three.drop_groups):
+        pts = three.drops[three.drop_groups == g]
+        assert 1 <= len(pts) <= 3
+        # the slots of one station lie 0.8 m apart beside its own spot, nearer to it
+        # than to any other station's
+        centre = np.array(places[int(g)].xy)
+        far = min(np.hypot(*(np.array(p.xy) - centre)) for p in places if p is not places[int(g)])
+        assert (np.hypot(*(pts - centre).T) <= 0.8 + 1.5).all()
+        assert (np.hypot(*(pts - centre).T) < far / 2).all()
+    k = int(np.flatnonzero(np.bincount(three.drop_groups) > 1)[0])
+    first = int(np.flatnonzero(three.drop_groups == k)[1])
+    slots = three.slots_of(first)
+    assert slots[0] == first and set(slots) == set(np.flatnonzero(three.drop_groups == k))
+    moved = three.map(lambda p: np.round(p))  # map keeps each kept drop's station
+    assert len(moved.drop_groups) == len(moved.drops)
+    with pytest.raises(ValueError, match="drop_groups"):
+        type(three)(three.picks, three.drops, three.chargers, np.zeros(2, np.int64))
