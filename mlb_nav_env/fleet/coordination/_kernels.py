@@ -126,10 +126,14 @@ def rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, heads, blocks):  # p
 @njit(cache=True, nogil=True)
 def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                occ_now, occ_next, q_to, cand, ckey, nxt, mark, heads, blocks,
-               attempts):  # pragma: no cover - compiled
+               attempts, budget):  # pragma: no cover - compiled
     """``n_steps`` lifelong PIBT steps from ``conf`` (advanced in place) towards
     ``goal_v``, without rotations; ``out[k]`` is the configuration after step ``k``.
     ``prio`` (PIBT's dynamic priorities) is carried over between calls.
+
+    ``budget`` (N,) int32: the moves robot ``i`` may still be given (decremented in
+    place); a robot without any stays put, an obstacle the others plan around (it is
+    never pushed: its next cell is taken before PIBT runs).
 
     A step whose PIBT configuration holds a rotation is redone with the cell that the
     rotation's lowest-priority member moved into closed for that step (up to
@@ -149,6 +153,10 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                 occ_next[blocks[j]] = n  # closed: no agent may end the step there
             for i in range(n):
                 q_to[i] = -1
+            for i in range(n):
+                if budget[i] <= 0:
+                    q_to[i] = conf[i]
+                    occ_next[conf[i]] = i
             order = order_of(prio)
             for kk in range(n):
                 i = order[kk]
@@ -175,10 +183,25 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
         for j in range(n_blocks):
             occ_next[blocks[j]] = -1
         for i in range(n):
+            if q_to[i] != conf[i]:
+                budget[i] -= 1
             conf[i] = q_to[i]
             out[k, i] = q_to[i]
         update_priorities(dist, conf, prio, prio)
     return redone, cancelled
+
+
+@njit(cache=True, nogil=True)
+def count_pending(cur, v_next_robot, cap, out):  # pragma: no cover - compiled
+    """``out[i]``: robot ``i``'s planned visits after its current one ``cur[i]`` (along
+    its chain ``v_next_robot``), counted up to ``cap``."""
+    for i in range(cur.shape[0]):
+        k = 0
+        v = v_next_robot[cur[i]]
+        while v >= 0 and k < cap:
+            k += 1
+            v = v_next_robot[v]
+        out[i] = k
 
 
 # ----------------------------------------------------------------- dependency graph pass

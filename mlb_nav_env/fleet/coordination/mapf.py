@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from planners.mapf._kernels.pibt import initial_priorities
 
-from ._kernels import plan_steps
+from ._kernels import count_pending, plan_steps
 from .adg import DependencyGraph
 from .coarse_grid import CoarseGrid, build_coarse_grid
 from .errors import CoordinationError
@@ -46,7 +46,12 @@ class MAPFOptions:
         Shift [m] of the coarse grid; None tries ``align_steps ** 2`` and keeps the best.
     align_steps : int
     horizon : int
-        Coarse steps the plan may run ahead of the slowest robot.
+        Coarse steps the plan may run ahead of the slowest robot that is not pinned.
+    stall : float
+        [s] a robot with planned visits that completes none for this long (stopped for a
+        person, or waiting behind such a robot) is *pinned*: it stays put in the steps
+        planned from then on (the others plan around it) and the plan no longer waits
+        for it, until it has driven all the visits it has.
     batch : int
         Coarse steps planned per extension.
     min_pending : int
@@ -71,6 +76,7 @@ class MAPFOptions:
     offset: tuple[float, float] | None = None
     align_steps: int = 4
     horizon: int = 16
+    stall: float = 6.0
     batch: int = 8
     min_pending: int = 4
     oracle: str = "bfs"
@@ -87,6 +93,9 @@ class MAPFOptions:
         if self.batch > self.horizon:
             raise CoordinationError(f"batch ({self.batch}) must not exceed horizon "
                                     f"({self.horizon})")
+        if isinstance(self.stall, bool) or not isinstance(self.stall, (int, float)) or \
+                not self.stall > 0:
+            raise CoordinationError(f"stall must be a number > 0 [s], got {self.stall!r}")
         if self.oracle not in ORACLES:
             raise CoordinationError(f"unknown oracle {self.oracle!r}; choose one of "
                                     f"{', '.join(ORACLES)}")
@@ -230,6 +239,12 @@ class MAPFCoordinator:
         self._dist = np.empty((n, n_v), dtype=np.int32)
         for i in range(n):
             self._dist[i] = self._key_row(int(start[i]))
+        self._pinned = np.zeros(n, dtype=bool)
+        self._budget = np.zeros(n, dtype=np.int32)
+        self._moved_at = np.zeros(n)  # [s] when each robot last completed a visit
+        self._cur_seen = self.adg.cur.copy()
+        self._t_last = -np.inf
+        self._need_progress = False  # the last extension moved no robot that needed it
         self._prio = np.empty(n, dtype=np.float64)
         initial_priorities(self._dist, self._conf, self._prio)
         self._rng_state = np.array([int(rng.integers(1, 2**63 - 1))], dtype=np.uint64)
@@ -376,10 +391,12 @@ class MAPFCoordinator:
                                     f"shape {pos.shape}")
         adg = self.adg
         adg.track(pos)
+        self._watch_stalls(float(t))
         ms = 0.0
         t0 = time.perf_counter()
         planned = self._goals_dirty
         if planned:
+            self._need_progress = False
             self._assign_goals()
         steps = self._steps_wanted()
         if steps:
@@ -402,26 +419,58 @@ class MAPFCoordinator:
         waiting[beside] = self._goal_owner[beside]
         return Directives(list(self._waypoints), hold, waiting, ms)
 
+    def _watch_stalls(self, t: float) -> None:
+        """Pin the robots that completed no planned visit for ``stall`` seconds; unpin
+        those that have driven all theirs."""
+        adg = self.adg
+        self._t_last = t = max(t, self._t_last)
+        done = adg.cur != self._cur_seen
+        if done.any():
+            self._moved_at[done] = t
+            self._cur_seen[done] = adg.cur[done]
+            self._need_progress = False
+        has = adg.v_next_robot[adg.cur] >= 0
+        self._moved_at[~has] = t
+        pinned = has & (self._pinned | (t - self._moved_at >= self.options.stall))
+        if not np.array_equal(pinned, self._pinned):
+            self._need_progress = False
+        self._pinned = pinned
+
     def _steps_wanted(self) -> int:
         """Coarse steps to plan now: ``batch`` when a robot has fewer than
         ``min_pending`` planned moves left and its plan does not end on its goal, fewer
-        if the plan would run more than ``horizon`` steps ahead of the slowest robot."""
+        if the plan would run more than ``horizon`` steps ahead of the slowest robot
+        that is not pinned. None after an extension that gave no such robot a move,
+        until a visit is completed, a goal changes or a robot is pinned or unpinned.
+
+        (Before pinning, one robot stopped for a person stopped the whole fleet once the
+        plan was ``horizon`` steps ahead of it: N = 10, 10 people, seed 1000: every other
+        robot held, with nothing planned, from t = 27 s.)"""
+        if self._need_progress:
+            return 0
         one, left, next_t = self.adg.pending(self.options.min_pending)
         starving = (left < self.options.min_pending) & (self._conf != self._goal_v)
         if not starving.any():
             return 0
-        lag = np.where(one, self.adg.t_end - (next_t - 1), 0)
+        lag = np.where(one & ~self._pinned, self.adg.t_end - (next_t - 1), 0)
         room = self.options.horizon - int(lag.max())
+        self._starving = starving
         return max(0, min(self.options.batch, room))
 
     def _extend(self, steps: int) -> None:
         g = self.grid
         out = np.empty((steps, self._n), np.int32)
+        count_pending(self.adg.cur, self.adg.v_next_robot, self.options.horizon,
+                      self._budget)
+        np.subtract(self.options.horizon, self._budget, out=self._budget)
+        before = self._conf.copy()
         redone, cancelled = plan_steps(
             steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v, self._conf,
             self._prio, self._rng_state, self.options.swap, out, self._occ_now,
             self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
-            self._heads, self._blocks, self.options.rotation_retries)
+            self._heads, self._blocks, self.options.rotation_retries, self._budget)
+        if not (out != before)[:, self._starving].any():
+            self._need_progress = True
         self.adg.append(out)
         self.stats["extensions"] += 1
         self.stats["steps"] += steps

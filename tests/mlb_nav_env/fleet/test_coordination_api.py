@@ -198,3 +198,59 @@ def test_a_shared_goal_goes_to_the_nearer_robot_and_the_other_waits_beside_it(re
     drive(60)
     assert np.array_equal(pos[second], goal)
     assert not np.array_equal(pos[first], goal)
+
+
+def long_room() -> FleetMap:
+    """A 26 m x 5 m room (0.05 m cells): 31 x 3 coarse cells of 0.8 m."""
+    b = np.zeros((100, 520), bool)
+    b[[0, -1], :] = True
+    b[:, [0, -1]] = True
+    return FleetMap(b, 0.05, (0.0, 0.0), 0.3)
+
+
+def test_a_robot_that_stops_does_not_stop_the_plan_of_the_others():
+    # N = 10 with 10 people, seed 1000: one robot stopped for a person; once the plan
+    # was `horizon` steps ahead of it, nothing more was planned and every other robot
+    # stood with nothing released. A stalled robot is now pinned.
+    fm = long_room()
+    c = make_coordinator("mapf", offset=(0.0, 0.0))
+    g = c.prepare(fm)
+    cols = np.round(g.centres[:, 0] / g.size).astype(int)
+    rows = np.round(g.centres[:, 1] / g.size).astype(int)
+
+    def cell(col, row):
+        return int(np.flatnonzero((cols == col) & (rows == row))[0])
+
+    start = [cell(cols.min(), rows.min()), cell(cols.min(), rows.max())]
+    goal0, goal1 = cell(cols.max(), rows.min()), cell(cols.max(), rows.max())
+    pos = g.centres[start].copy()
+    c.reset(fm, pos, np.random.default_rng(0))
+    c.set_goal(0, g.centres[goal0])  # robot 0 never drives its plan
+    c.set_goal(1, g.centres[goal1])
+    row = c._oracle.row(goal1)
+    assert row[start[1]] > c.options.horizon + c.options.batch
+    t = 0.0
+    for _ in range(3 * int(row[start[1]])):
+        d = c.update(pos, t)
+        w = d.waypoints[1]
+        pos[1] = w[1] if len(w) > 1 else w[0]  # one cell a second
+        t += 1.0
+        assert len(c.adg.chain(0)) - 1 <= c.options.horizon + c.options.batch
+        if g.vertex_of(pos[1]) == goal1:
+            break
+    assert g.vertex_of(pos[1]) == goal1
+    assert c._pinned[0] and not c._pinned[1]
+    # robot 0 drives what it has, is unpinned and gets the rest of its way planned
+    for _ in range(4 * int(c._oracle.row(goal0)[start[0]])):
+        d = c.update(pos, t)
+        w = d.waypoints[0]
+        pos[0] = w[1] if len(w) > 1 else w[0]
+        t += 1.0
+        if g.vertex_of(pos[0]) == goal0:
+            break
+    assert g.vertex_of(pos[0]) == goal0
+
+
+def test_stall_option():
+    with pytest.raises(CoordinationError, match="stall"):
+        make_coordinator("mapf", stall=0)
