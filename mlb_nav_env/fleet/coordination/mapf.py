@@ -102,6 +102,9 @@ class MAPFOptions:
 
 
 _GRID_CACHE: dict[tuple, CoarseGrid] = {}
+#: [s] after an extension that moved no robot that needed moves, the next one is tried
+#: this much later at the latest (PIBT's priorities have grown meanwhile)
+_RETRY_S = 1.0
 #: Distance scale of PIBT's rows with ``straight`` (the tie-break term stays below it).
 _STRAIGHT = 64
 
@@ -244,7 +247,8 @@ class MAPFCoordinator:
         self._moved_at = np.zeros(n)  # [s] when each robot last completed a visit
         self._cur_seen = self.adg.cur.copy()
         self._t_last = -np.inf
-        self._need_progress = False  # the last extension moved no robot that needed it
+        # the last extension moved no robot that needed it: [s] when, else None
+        self._need_progress: float | None = None
         self._prio = np.empty(n, dtype=np.float64)
         initial_priorities(self._dist, self._conf, self._prio)
         self._rng_state = np.array([int(rng.integers(1, 2**63 - 1))], dtype=np.uint64)
@@ -396,7 +400,7 @@ class MAPFCoordinator:
         t0 = time.perf_counter()
         planned = self._goals_dirty
         if planned:
-            self._need_progress = False
+            self._need_progress = None
             self._assign_goals()
         steps = self._steps_wanted()
         if steps:
@@ -428,12 +432,12 @@ class MAPFCoordinator:
         if done.any():
             self._moved_at[done] = t
             self._cur_seen[done] = adg.cur[done]
-            self._need_progress = False
+            self._need_progress = None
         has = adg.v_next_robot[adg.cur] >= 0
         self._moved_at[~has] = t
         pinned = has & (self._pinned | (t - self._moved_at >= self.options.stall))
         if not np.array_equal(pinned, self._pinned):
-            self._need_progress = False
+            self._need_progress = None
         self._pinned = pinned
 
     def _steps_wanted(self) -> int:
@@ -441,12 +445,14 @@ class MAPFCoordinator:
         ``min_pending`` planned moves left and its plan does not end on its goal, fewer
         if the plan would run more than ``horizon`` steps ahead of the slowest robot
         that is not pinned. None after an extension that gave no such robot a move,
-        until a visit is completed, a goal changes or a robot is pinned or unpinned.
+        until a visit is completed, a goal changes, a robot is pinned or unpinned, or
+        ``_RETRY_S`` has passed.
 
         (Before pinning, one robot stopped for a person stopped the whole fleet once the
         plan was ``horizon`` steps ahead of it: N = 10, 10 people, seed 1000: every other
         robot held, with nothing planned, from t = 27 s.)"""
-        if self._need_progress:
+        if self._need_progress is not None and \
+                self._t_last - self._need_progress < _RETRY_S:
             return 0
         one, left, next_t = self.adg.pending(self.options.min_pending)
         starving = (left < self.options.min_pending) & (self._conf != self._goal_v)
@@ -470,7 +476,7 @@ class MAPFCoordinator:
             self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
             self._heads, self._blocks, self.options.rotation_retries, self._budget)
         if not (out != before)[:, self._starving].any():
-            self._need_progress = True
+            self._need_progress = self._t_last
         self.adg.append(out)
         self.stats["extensions"] += 1
         self.stats["steps"] += steps
