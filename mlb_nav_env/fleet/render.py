@@ -65,7 +65,9 @@ class FleetRenderer:
                 pg.draw.lines(canvas, col, False, pts.tolist(), 2)
             task = env.tasks[i]
             if task is not None:
-                (px, py), (qx, qy) = base.to_px(np.array([task.pick, task.drop])).tolist()
+                # on the way to the drop or dropping: the slot it chose (env.targets)
+                drop = env.targets[i] if w.phase[i] in (3, 4) else task.drop
+                (px, py), (qx, qy) = base.to_px(np.array([task.pick, drop])).tolist()
                 s = max(3, rad)
                 if w.phase[i] <= 2:  # the pick still to do
                     pg.draw.rect(canvas, col, pg.Rect(round(px - s), round(py - s), 2 * s, 2 * s),
