@@ -46,12 +46,13 @@ class MAPFOptions:
         Shift [m] of the coarse grid; None tries ``align_steps ** 2`` and keeps the best.
     align_steps : int
     horizon : int
-        Coarse steps the plan may run ahead of the slowest robot that is not pinned.
+        Coarse steps the plan may run ahead of the slowest robot that is not pinned;
+        also the most planned moves a robot may have (one that has them stays put in
+        the steps planned next, an obstacle the others plan around).
     stall : float
         [s] a robot with planned visits that completes none for this long (stopped for a
-        person, or waiting behind such a robot) is *pinned*: it stays put in the steps
-        planned from then on (the others plan around it) and the plan no longer waits
-        for it, until it has driven all the visits it has.
+        person, or waiting behind such a robot) is *pinned*: the plan no longer waits
+        for it until it has driven all the visits it has.
     batch : int
         Coarse steps planned per extension.
     min_pending : int
@@ -243,6 +244,7 @@ class MAPFCoordinator:
         for i in range(n):
             self._dist[i] = self._key_row(int(start[i]))
         self._pinned = np.zeros(n, dtype=bool)
+        self._starving = np.zeros(n, dtype=bool)
         self._budget = np.zeros(n, dtype=np.int32)
         self._moved_at = np.zeros(n)  # [s] when each robot last completed a visit
         self._cur_seen = self.adg.cur.copy()
