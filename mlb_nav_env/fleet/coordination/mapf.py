@@ -77,7 +77,7 @@ class MAPFOptions:
     offset: tuple[float, float] | None = None
     align_steps: int = 4
     horizon: int = 16
-    stall: float = 6.0
+    stall: float = 20.0
     batch: int = 8
     min_pending: int = 4
     oracle: str = "bfs"
