@@ -103,6 +103,10 @@ class MAPFOptions:
 
 
 _GRID_CACHE: dict[tuple, CoarseGrid] = {}
+#: Coarse steps nearer to a goal than its owner's plan end that make another asker the
+#: owner (N = 10, seed 1005: a robot waited 33 s beside a pick spot while the owner drove
+#: there from 12 m away). Ownership never flips back: the new owner is nearer.
+_HANDOVER = 2
 #: [s] after an extension that moved no robot that needed moves, the next one is tried
 #: this much later at the latest (PIBT's priorities have grown meanwhile)
 _RETRY_S = 1.0
@@ -327,8 +331,9 @@ class MAPFCoordinator:
 
     def _assign_goals(self) -> None:
         """The goals PIBT plans for. A goal cell asked for by several robots has one
-        owner: it stays the owner while it asks for that cell; a new owner is the asker
-        whose plan ends nearest to it. A parked robot keeps its cell unless it is someone's
+        owner: it stays the owner while it asks for that cell, unless another asker's
+        plan ends ``_HANDOVER`` steps nearer to it; a new owner is the asker whose plan
+        ends nearest to it. A parked robot keeps its cell unless it is someone's
         goal. The others wait at the nearest cells nobody else has, in the order they
         asked. (Two robots with one goal would otherwise push each other off it in turn
         for ever: PIBT drops the priority of a robot on its goal.)"""
@@ -343,9 +348,11 @@ class MAPFCoordinator:
         owners: dict[int, int] = {}
         for v, who in askers.items():
             o = self._owner.get(v, -1)
-            if o not in who:
-                row = self._oracle.row(v)
-                o = min(who, key=lambda i: (int(row[self._conf[i]]), who.index(i)))
+            row = self._oracle.row(v)
+            near = min(who, key=lambda i: (int(row[self._conf[i]]), who.index(i)))
+            if o not in who or \
+                    int(row[self._conf[near]]) + _HANDOVER <= int(row[self._conf[o]]):
+                o = near
             owners[v] = o
             taken[v] = True
             eff[o] = v

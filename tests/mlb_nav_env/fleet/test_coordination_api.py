@@ -254,3 +254,29 @@ def test_a_robot_that_stops_does_not_stop_the_plan_of_the_others():
 def test_stall_option():
     with pytest.raises(CoordinationError, match="stall"):
         make_coordinator("mapf", stall=0)
+
+
+def test_a_goal_passes_to_an_asker_much_nearer_than_its_owner():
+    # N = 10, seed 1005: two tasks with one pick spot; the robot beside it waited 33 s
+    # while the owner (who had asked first) drove there from 12 m away.
+    fm = long_room()
+    c = make_coordinator("mapf", offset=(0.0, 0.0))
+    g = c.prepare(fm)
+    ys = np.unique(g.centres[:, 1])
+    lane = np.flatnonzero(g.centres[:, 1] == ys[len(ys) // 2])  # the middle row
+    lane = lane[np.argsort(g.centres[lane, 0])]
+    far, near, goal = int(lane[0]), int(lane[-2]), int(lane[-1])
+    pos = g.centres[[far, near]].copy()
+    c.reset(fm, pos, np.random.default_rng(0))
+    c.set_goal(0, g.centres[goal])  # the far robot asks first and owns the goal
+    d = c.update(pos, 0.0)
+    assert c._goal_owner[0] == 0
+    c.set_goal(1, g.centres[goal])  # the near one asks: the goal passes to it
+    t = 0.0
+    for _ in range(10):
+        t += 1.0
+        d = c.update(pos, t)
+        for i, w in enumerate(d.waypoints):
+            pos[i] = w[1] if len(w) > 1 else w[0]
+    assert c._goal_owner[1] == 1 and g.vertex_of(pos[1]) == goal
+    assert d.waiting_for[0] == 1 or g.vertex_of(pos[0]) != goal
