@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from planners.mapf._kernels.pibt import initial_priorities
 
-from ._kernels import plan_steps
+from ._kernels import count_pending, plan_steps
 from .adg import DependencyGraph
 from .coarse_grid import CoarseGrid, build_coarse_grid
 from .errors import CoordinationError
@@ -46,7 +46,13 @@ class MAPFOptions:
         Shift [m] of the coarse grid; None tries ``align_steps ** 2`` and keeps the best.
     align_steps : int
     horizon : int
-        Coarse steps the plan may run ahead of the slowest robot.
+        Coarse steps the plan may run ahead of the slowest robot that is not pinned;
+        also the most planned moves a robot may have (one that has them stays put in
+        the steps planned next, an obstacle the others plan around).
+    stall : float
+        [s] a robot with planned visits that completes none for this long (stopped for a
+        person, or waiting behind such a robot) is *pinned*: the plan no longer waits
+        for it until it has driven all the visits it has.
     batch : int
         Coarse steps planned per extension.
     min_pending : int
@@ -71,6 +77,7 @@ class MAPFOptions:
     offset: tuple[float, float] | None = None
     align_steps: int = 4
     horizon: int = 16
+    stall: float = 20.0
     batch: int = 8
     min_pending: int = 4
     oracle: str = "bfs"
@@ -87,12 +94,22 @@ class MAPFOptions:
         if self.batch > self.horizon:
             raise CoordinationError(f"batch ({self.batch}) must not exceed horizon "
                                     f"({self.horizon})")
+        if isinstance(self.stall, bool) or not isinstance(self.stall, (int, float)) or \
+                not self.stall > 0:
+            raise CoordinationError(f"stall must be a number > 0 [s], got {self.stall!r}")
         if self.oracle not in ORACLES:
             raise CoordinationError(f"unknown oracle {self.oracle!r}; choose one of "
                                     f"{', '.join(ORACLES)}")
 
 
 _GRID_CACHE: dict[tuple, CoarseGrid] = {}
+#: Coarse steps nearer to a goal than its owner's plan end that make another asker the
+#: owner (N = 10, seed 1005: a robot waited 33 s beside a pick spot while the owner drove
+#: there from 12 m away). Ownership never flips back: the new owner is nearer.
+_HANDOVER = 2
+#: [s] after an extension that moved no robot that needed moves, the next one is tried
+#: this much later at the latest (PIBT's priorities have grown meanwhile)
+_RETRY_S = 1.0
 #: Distance scale of PIBT's rows with ``straight`` (the tie-break term stays below it).
 _STRAIGHT = 64
 
@@ -230,6 +247,14 @@ class MAPFCoordinator:
         self._dist = np.empty((n, n_v), dtype=np.int32)
         for i in range(n):
             self._dist[i] = self._key_row(int(start[i]))
+        self._pinned = np.zeros(n, dtype=bool)
+        self._starving = np.zeros(n, dtype=bool)
+        self._budget = np.zeros(n, dtype=np.int32)
+        self._moved_at = np.zeros(n)  # [s] when each robot last completed a visit
+        self._cur_seen = self.adg.cur.copy()
+        self._t_last = -np.inf
+        # the last extension moved no robot that needed it: [s] when, else None
+        self._need_progress: float | None = None
         self._prio = np.empty(n, dtype=np.float64)
         initial_priorities(self._dist, self._conf, self._prio)
         self._rng_state = np.array([int(rng.integers(1, 2**63 - 1))], dtype=np.uint64)
@@ -306,8 +331,9 @@ class MAPFCoordinator:
 
     def _assign_goals(self) -> None:
         """The goals PIBT plans for. A goal cell asked for by several robots has one
-        owner: it stays the owner while it asks for that cell; a new owner is the asker
-        whose plan ends nearest to it. A parked robot keeps its cell unless it is someone's
+        owner: it stays the owner while it asks for that cell, unless another asker's
+        plan ends ``_HANDOVER`` steps nearer to it; a new owner is the asker whose plan
+        ends nearest to it. A parked robot keeps its cell unless it is someone's
         goal. The others wait at the nearest cells nobody else has, in the order they
         asked. (Two robots with one goal would otherwise push each other off it in turn
         for ever: PIBT drops the priority of a robot on its goal.)"""
@@ -322,9 +348,11 @@ class MAPFCoordinator:
         owners: dict[int, int] = {}
         for v, who in askers.items():
             o = self._owner.get(v, -1)
-            if o not in who:
-                row = self._oracle.row(v)
-                o = min(who, key=lambda i: (int(row[self._conf[i]]), who.index(i)))
+            row = self._oracle.row(v)
+            near = min(who, key=lambda i: (int(row[self._conf[i]]), who.index(i)))
+            if o not in who or \
+                    int(row[self._conf[near]]) + _HANDOVER <= int(row[self._conf[o]]):
+                o = near
             owners[v] = o
             taken[v] = True
             eff[o] = v
@@ -376,10 +404,12 @@ class MAPFCoordinator:
                                     f"shape {pos.shape}")
         adg = self.adg
         adg.track(pos)
+        self._watch_stalls(float(t))
         ms = 0.0
         t0 = time.perf_counter()
         planned = self._goals_dirty
         if planned:
+            self._need_progress = None
             self._assign_goals()
         steps = self._steps_wanted()
         if steps:
@@ -402,26 +432,60 @@ class MAPFCoordinator:
         waiting[beside] = self._goal_owner[beside]
         return Directives(list(self._waypoints), hold, waiting, ms)
 
+    def _watch_stalls(self, t: float) -> None:
+        """Pin the robots that completed no planned visit for ``stall`` seconds; unpin
+        those that have driven all theirs."""
+        adg = self.adg
+        self._t_last = t = max(t, self._t_last)
+        done = adg.cur != self._cur_seen
+        if done.any():
+            self._moved_at[done] = t
+            self._cur_seen[done] = adg.cur[done]
+            self._need_progress = None
+        has = adg.v_next_robot[adg.cur] >= 0
+        self._moved_at[~has] = t
+        pinned = has & (self._pinned | (t - self._moved_at >= self.options.stall))
+        if not np.array_equal(pinned, self._pinned):
+            self._need_progress = None
+        self._pinned = pinned
+
     def _steps_wanted(self) -> int:
         """Coarse steps to plan now: ``batch`` when a robot has fewer than
         ``min_pending`` planned moves left and its plan does not end on its goal, fewer
-        if the plan would run more than ``horizon`` steps ahead of the slowest robot."""
+        if the plan would run more than ``horizon`` steps ahead of the slowest robot
+        that is not pinned. None after an extension that gave no such robot a move,
+        until a visit is completed, a goal changes, a robot is pinned or unpinned, or
+        ``_RETRY_S`` has passed.
+
+        (Before pinning, one robot stopped for a person stopped the whole fleet once the
+        plan was ``horizon`` steps ahead of it: N = 10, 10 people, seed 1000: every other
+        robot held, with nothing planned, from t = 27 s.)"""
+        if self._need_progress is not None and \
+                self._t_last - self._need_progress < _RETRY_S:
+            return 0
         one, left, next_t = self.adg.pending(self.options.min_pending)
         starving = (left < self.options.min_pending) & (self._conf != self._goal_v)
         if not starving.any():
             return 0
-        lag = np.where(one, self.adg.t_end - (next_t - 1), 0)
+        lag = np.where(one & ~self._pinned, self.adg.t_end - (next_t - 1), 0)
         room = self.options.horizon - int(lag.max())
+        self._starving = starving
         return max(0, min(self.options.batch, room))
 
     def _extend(self, steps: int) -> None:
         g = self.grid
         out = np.empty((steps, self._n), np.int32)
+        count_pending(self.adg.cur, self.adg.v_next_robot, self.options.horizon,
+                      self._budget)
+        np.subtract(self.options.horizon, self._budget, out=self._budget)
+        before = self._conf.copy()
         redone, cancelled = plan_steps(
             steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v, self._conf,
             self._prio, self._rng_state, self.options.swap, out, self._occ_now,
             self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
-            self._heads, self._blocks, self.options.rotation_retries)
+            self._heads, self._blocks, self.options.rotation_retries, self._budget)
+        if not (out != before)[:, self._starving].any():
+            self._need_progress = self._t_last
         self.adg.append(out)
         self.stats["extensions"] += 1
         self.stats["steps"] += steps
