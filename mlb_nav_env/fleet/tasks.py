@@ -12,6 +12,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -81,9 +82,15 @@ class TaskSpots:
                              f"({len(self.drops)}), got shape {groups.shape}")
         object.__setattr__(self, "drop_groups", groups)
 
+    @property
+    def groups(self) -> NDArray[np.int64]:
+        """:attr:`drop_groups` as set after construction (never None there)."""
+        return cast(NDArray[np.int64], self.drop_groups)
+
     def slots_of(self, drop_index: int) -> NDArray[np.intp]:
         """Indices of the drop spots of ``drop_index``'s station or dock (itself first)."""
-        same = np.flatnonzero(self.drop_groups == self.drop_groups[drop_index])
+        groups = self.groups
+        same = np.flatnonzero(groups == groups[drop_index])
         return np.concatenate([[drop_index], same[same != drop_index]]).astype(np.intp)
 
     def map(self, fn: Callable[[NDArray[np.float64]], NDArray[np.float64]]) -> TaskSpots:
@@ -107,7 +114,7 @@ class TaskSpots:
         drops = moved(self.drops, taken, kept)
         chargers = moved(self.chargers, taken)
         picks = moved(self.picks, taken)
-        return TaskSpots(picks, drops, chargers, self.drop_groups[np.array(kept, dtype=np.intp)])
+        return TaskSpots(picks, drops, chargers, self.groups[np.array(kept, dtype=np.intp)])
 
 
 def _passable(costmap: planners.Costmap, xy: NDArray[np.float64]) -> bool:

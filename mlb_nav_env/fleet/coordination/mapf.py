@@ -368,13 +368,13 @@ class MAPFCoordinator:
                     taken[v] = True
                     eff[i] = v
         for i, v in waiting:
-            near = self._nearest.get(v)
-            if near is None:  # the cells by distance from v (ties: lower id)
+            order = self._nearest.get(v)
+            if order is None:  # the cells by distance from v (ties: lower id)
                 row = self._oracle.row(v)
-                near = np.flatnonzero(row >= 0)
-                near = near[np.argsort(row[near], kind="stable")]
-                self._nearest[v] = near
-            w = int(near[np.argmin(taken[near])])
+                order = np.flatnonzero(row >= 0)
+                order = order[np.argsort(row[order], kind="stable")]
+                self._nearest[v] = order
+            w = int(order[np.argmin(taken[order])])
             taken[w] = True
             eff[i] = w
         for i in np.flatnonzero(eff != self._goal_v).tolist():
