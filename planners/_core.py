@@ -42,8 +42,8 @@ from .result import PlanResult
 TIE_BREAK = 1e-10
 #: MLB A* (exact) runs these stages in turn, each exact, each but the last with an expansion
 #: budget of BUDGET x (octile distance + 1) + BUDGET_FLOOR ("uni": the one-sided search,
-#: "nba": NBA*). Measured on the planner suite (30 maps, 16 sector tables, best of 3), the
-#: one-sided search alone is the fastest: with tight bounds it expands about one cell per
+#: "nba": NBA*). Measured on the planner suite (37 map/model pairs, 16 sector tables, best
+#: of 3), the one-sided search alone is the fastest: with tight bounds it expands about one cell per
 #: path cell, where NBA*'s two sides cross plateaus of equal-cost paths along different
 #: paths and meet late (about 1.8 per path cell); where the bounds are loose NBA* expands
 #: fewer cells but each costs two bounds and two heaps. On the thesis warehouse the median
