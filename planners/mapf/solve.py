@@ -102,6 +102,7 @@ def solve(
     >>> import numpy as np
     >>> from planners import mapf
     >>> grid = np.zeros((3, 3), bool)
+    >>> _ = mapf.warm_up()  # compile the kernels first: the time limit counts from the call
     >>> r = mapf.solve(grid, [(0, 0), (0, 2)], [(0, 2), (0, 0)], "cbs")
     >>> r.solved, r.sum_of_costs, r.lower_bound
     (True, 6, 4)

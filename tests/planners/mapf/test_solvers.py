@@ -15,12 +15,6 @@ from warehouses import read_movingai_map, read_scenarios
 SOLVERS = ("pibt", "lacam", "lacam_star", "prioritized", "cbs")
 
 
-@pytest.fixture(scope="module", autouse=True)
-def _compiled():
-    """Compile (or load) the kernels before any time limit runs."""
-    mapf.warm_up()
-
-
 def _tiny_instance(seed: int):
     """A random 3 x 4 grid with a few walls and 2-3 agents with reachable goals."""
     rng = np.random.default_rng(seed)
