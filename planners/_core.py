@@ -58,6 +58,8 @@ Frame = Literal["cell", "world"]
 _EMPTY_TABLE = np.zeros((1, 1))
 _EMPTY_ROW = np.zeros(1)
 _NO_CLEAR = np.zeros((1, 1), np.int32)
+_NO_ZERO = np.zeros(1, np.uint8)
+_NO_CLEARANCE = np.zeros(1, np.int64)
 _UNBOUNDED = 2**62
 
 
@@ -71,9 +73,13 @@ def as_costmap(costmap: Costmap | NDArray[np.uint8]) -> Costmap:
     )
 
 
+#: The default cost model (frozen, so one object serves every call).
+_THESIS = CostModel.thesis()
+
+
 def as_model(cost_model: CostModel | str | None) -> CostModel:
     if cost_model is None:
-        return CostModel.thesis()
+        return _THESIS
     if isinstance(cost_model, str):
         return CostModel.preset(cost_model)
     if isinstance(cost_model, CostModel):
@@ -92,6 +98,12 @@ def cell_index(
     name: str, value: Cell, costmap: Costmap, graph: _graph.GridGraph, frame: Frame
 ) -> int:
     """Validate a start or goal and return its flat index."""
+    if frame == "cell" and type(value) is tuple and len(value) == 2:
+        r, c = value
+        if type(r) is int and type(c) is int:  # the common case, without numpy
+            h, w = graph.shape
+            if 0 <= r < h and 0 <= c < w and graph.passable_flat[r * w + c]:
+                return r * w + c
     a = np.asarray(value)
     if a.shape != (2,) or a.dtype == np.bool_ or not (
         np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)
@@ -129,6 +141,8 @@ MAX_HEURISTIC_WEIGHT = 1e6
 
 
 def weight_factor(heuristic_weight: float) -> float:
+    if heuristic_weight.__class__ is float and heuristic_weight == 1.0:  # the default
+        return 1.0 + TIE_BREAK
     if isinstance(heuristic_weight, bool) or not isinstance(
         heuristic_weight, (int, float, np.integer, np.floating)
     ):
@@ -195,10 +209,7 @@ def prepare(
     """
     cm = as_costmap(costmap)
     model = as_model(cost_model)
-    was_cached = _graph.is_cached(cm, model)
-    t0 = time.perf_counter()
-    graph = _graph.graph_for(cm, model)
-    built = 0.0 if was_cached else time.perf_counter() - t0
+    graph, built = _graph.graph_and_seconds(cm, model)
     q = prepare_on(
         graph,
         cm,
@@ -377,10 +388,11 @@ def smooth_cells(
     graph: _graph.GridGraph, rc: NDArray[np.int64], threshold: float
 ) -> NDArray[np.int64]:
     """Indices of the waypoints the smoothing keeps of the path ``rc`` on ``graph``."""
-    clear = graph.clear_table
+    tables = graph.sight_tables
+    clear, zero, clearance = (_NO_CLEAR, _NO_ZERO, _NO_CLEARANCE) if tables is None else tables
     return smooth(
         rc, graph.width, graph.passable_flat, graph.cval, threshold, graph.model.corner_cutting,
-        _NO_CLEAR if clear is None else clear, clear is not None,
+        clear, tables is not None, zero, clearance,
     )
 
 
@@ -402,7 +414,7 @@ def finish(
     keep = smooth_cells(graph, rc, q.smoothing_threshold)
     smoothing_seconds = time.perf_counter() - t_start - seconds
     length = float(straight + math.sqrt(2.0) * diagonal)
-    return PlanResult(
+    return PlanResult.owning(
         planner=name,
         path=rc,
         waypoints=rc[keep],

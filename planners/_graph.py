@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 import weakref
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -18,6 +19,7 @@ from numpy.typing import NDArray
 from scipy import ndimage
 
 from ._kernels.search import STATUS_HEAP_FULL, bucket_field
+from ._kernels.smoothing import chessboard_clearance
 from .cost_model import CostModel
 from .costmap import Costmap
 
@@ -136,7 +138,7 @@ class GridGraph(_PicklesWithoutLock):
         self.n_components = int(count)
         self._workspace: Workspace | None = None
         self._pool: list[Workspace] = []
-        self._clear: NDArray[np.int32] | None = None
+        self._sight: tuple | None = None
         self.mutable = False
         self.landmarks: dict[tuple, object] = {}
         self.lock = threading.Lock()
@@ -155,7 +157,7 @@ class GridGraph(_PicklesWithoutLock):
         g.n_components = self.n_components
         g._workspace = None
         g._pool = []
-        g._clear = None
+        g._sight = None
         g.mutable = True
         g.landmarks = {}
         g.lock = threading.Lock()
@@ -184,14 +186,26 @@ class GridGraph(_PicklesWithoutLock):
         """Summed-area table (int32[H + 1, W + 1]) of the cells that are impassable or cost
         more than 0, for the smoothing's fast line-of-sight accept; None on a mutable copy,
         whose cells change under it."""
+        tables = self.sight_tables
+        return None if tables is None else tables[0]
+
+    @property
+    def sight_tables(
+        self,
+    ) -> tuple[NDArray[np.int32], NDArray[np.uint8], NDArray[np.int64]] | None:
+        """What the smoothing reads besides the graph: :attr:`clear_table`; the flat uint8
+        mask of the passable cost-0 cells; and each cell's Chebyshev distance to the
+        nearest other cell (``chessboard_clearance``). Built on first use; None on a
+        mutable copy."""
         if self.mutable:
             return None
-        if self._clear is None:
+        if self._sight is None:
             blocked = ~self.passable | (self.cval.reshape(self.shape) != 0.0)
             table = np.zeros((self.shape[0] + 1, self.shape[1] + 1), np.int32)
             np.cumsum(np.cumsum(blocked, axis=0, dtype=np.int32), axis=1, out=table[1:, 1:])
-            self._clear = table
-        return self._clear
+            zero = (~blocked).ravel().astype(np.uint8)
+            self._sight = (table, zero, chessboard_clearance(zero, *self.shape))
+        return self._sight
 
     def largest_component(self) -> int:
         """Label of the largest connected region (0 if nothing is passable)."""
@@ -206,21 +220,23 @@ _CACHE: weakref.WeakKeyDictionary[Costmap, dict[CostModel, GridGraph]] = weakref
 _CACHE_LOCK = threading.Lock()
 
 
-def is_cached(costmap: Costmap, model: CostModel) -> bool:
-    """True when the graph of ``costmap`` under ``model`` is built already."""
-    with _CACHE_LOCK:
-        return model in _CACHE.get(costmap, {})
-
-
 def graph_for(costmap: Costmap, model: CostModel) -> GridGraph:
     """The cached graph of ``costmap`` under ``model`` (built on first use)."""
+    return graph_and_seconds(costmap, model)[0]
+
+
+def graph_and_seconds(costmap: Costmap, model: CostModel) -> tuple[GridGraph, float]:
+    """:func:`graph_for`, and the seconds this call spent building it (0 when cached)."""
     with _CACHE_LOCK:
-        per_map = _CACHE.setdefault(costmap, {})
+        per_map = _CACHE.get(costmap)
+        if per_map is None:
+            per_map = _CACHE[costmap] = {}
         g = per_map.get(model)
-        if g is None:
-            g = GridGraph(costmap, model)
-            per_map[model] = g
-        return g
+        if g is not None:
+            return g, 0.0
+        t0 = time.perf_counter()
+        g = per_map[model] = GridGraph(costmap, model)
+        return g, time.perf_counter() - t0
 
 
 class FieldBuffers:

@@ -75,6 +75,21 @@ class PlanResult:
             a.flags.writeable = False
             object.__setattr__(self, name, a)
 
+    @classmethod
+    def owning(cls, **fields_: object) -> PlanResult:
+        """A result that takes ``path`` and ``waypoints`` as they are (int64 arrays nobody
+        else holds, as the planners make them) and only marks them read-only, where
+        the constructor copies them."""
+        fields_.setdefault("searched", None)
+        if fields_.keys() != _FIELDS:
+            raise TypeError(f"PlanResult.owning needs exactly the fields {sorted(_FIELDS)}")
+        result = cls.__new__(cls)
+        for name, value in fields_.items():
+            if name in ("path", "waypoints"):
+                value.setflags(write=False)  # type: ignore[attr-defined]
+            object.__setattr__(result, name, value)
+        return result
+
     def __reduce__(self) -> tuple:
         # Rebuild through __init__, so an unpickled result's arrays are read-only again.
         return (type(self), tuple(getattr(self, f.name) for f in fields(self)))
@@ -93,3 +108,6 @@ class PlanResult:
     def waypoints_length(self) -> float:
         """Length of the smoothed polyline [m]; never more than ``length``."""
         return polyline_length(self.waypoints) * self.resolution
+
+
+_FIELDS = frozenset(f.name for f in fields(PlanResult))

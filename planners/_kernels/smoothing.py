@@ -18,6 +18,27 @@ def box_is_clear(r0, c0, r1, c1, clear):  # pragma: no cover - compiled
     return clear[rb, cb] - clear[ra, cb] - clear[rb, ca] + clear[ra, ca] == 0
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _step(r, c, err, dr, dc, sr, sc):  # pragma: no cover - compiled
+    """One step of the Bresenham line: the next cell and decision variable."""
+    e2 = 2 * err
+    nr = r
+    nc = c
+    if e2 > -dr:
+        err -= dr
+        nc = c + sc
+    if e2 < dc:
+        err += dc
+        nr = r + sr
+    return nr, nc, err
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _corner_blocked(r, c, nr, nc, W, passable):  # pragma: no cover - compiled
+    """True when the step (r, c) -> (nr, nc) is diagonal and a cell beside it is blocked."""
+    return nr != r and nc != c and not (passable[nr * W + c] and passable[r * W + nc])
+
+
 @njit(cache=True, nogil=True)
 def line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting):  # pragma: no cover
     """True when the Bresenham line (r0, c0) -> (r1, c1) may replace the path between them.
@@ -50,34 +71,112 @@ def line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting):  # 
         count += 1
         if r == r1 and c == c1:
             break
-        e2 = 2 * err
-        nr = r
-        nc = c
-        if e2 > -dr:
-            err -= dr
-            nc = c + sc
-        if e2 < dc:
-            err += dc
-            nr = r + sr
-        if nr != r and nc != c and not corner_cutting:
-            if not passable[nr * W + c] or not passable[r * W + nc]:
-                return False
+        nr, nc, err = _step(r, c, err, dr, dc, sr, sc)
+        if not corner_cutting and _corner_blocked(r, c, nr, nc, W, passable):
+            return False
         r = nr
         c = nc
     return total <= 0.5 * theta * count
 
 
 @njit(cache=True, nogil=True)
+def chessboard_clearance(zero, H, W):  # pragma: no cover - compiled
+    """Per cell, the Chebyshev distance to the nearest cell that is not in ``zero`` (uint8
+    flat, 1: passable with cost value 0); 0 on those cells, 2**40 when there are none.
+    Every cell closer than that to a cell is in ``zero``. Two passes of the 3 x 3 unit
+    chamfer, which is exact for this metric."""
+    big = 1 << 40
+    d = np.empty(H * W, np.int64)
+    for i in range(H * W):
+        d[i] = big if zero[i] else 0
+    for r in range(H):
+        for c in range(W):
+            i = r * W + c
+            v = d[i]
+            if v == 0:
+                continue
+            if c > 0 and d[i - 1] + 1 < v:
+                v = d[i - 1] + 1
+            if r > 0:
+                for cc in range(max(c - 1, 0), min(c + 2, W)):
+                    if d[i - W + cc - c] + 1 < v:
+                        v = d[i - W + cc - c] + 1
+            d[i] = v
+    for r in range(H - 1, -1, -1):
+        for c in range(W - 1, -1, -1):
+            i = r * W + c
+            v = d[i]
+            if v == 0:
+                continue
+            if c < W - 1 and d[i + 1] + 1 < v:
+                v = d[i + 1] + 1
+            if r < H - 1:
+                for cc in range(max(c - 1, 0), min(c + 2, W)):
+                    if d[i + W + cc - c] + 1 < v:
+                        v = d[i + W + cc - c] + 1
+            d[i] = v
+    return d
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _rounded(ad, k, n):  # pragma: no cover - compiled
+    """ad * k / n rounded to the nearest integer, halves down: the Bresenham line's offset
+    at step k along an axis of extent ad (n the longer extent)."""
+    q = (ad * k) // n
+    return q + (1 if 2 * (ad * k - q * n) > n else 0)
+
+
+@njit(cache=True, nogil=True)
+def zero_line_of_sight(
+    r0, c0, r1, c1, W, passable, zero, corner_cutting, clearance
+):  # pragma: no cover - compiled
+    """:func:`line_of_sight` for theta = 0, where it asks only that every cell of the line
+    be passable with cost value 0, read from ``zero`` (uint8, 1 for those cells).
+
+    The line's cell k (of n + 1) lies at Chebyshev distance k from its start and n - k
+    from its end, so the cells within the ``clearance`` (:func:`chessboard_clearance`) of
+    either end pass unread, and so do the cells beside their diagonal steps: the walk
+    covers only the middle, starting at its cell and decision variable in closed form.
+    """
+    dr = abs(r1 - r0)
+    dc = abs(c1 - c0)
+    n = max(dr, dc)
+    k = max(clearance[r0 * W + c0] - 1, 0)
+    last = min(n - clearance[r1 * W + c1] + 1, n)
+    if k > last:
+        return True
+    sr = 1 if r1 > r0 else -1
+    sc = 1 if c1 > c0 else -1
+    r = r0 + sr * _rounded(dr, k, n) if k > 0 else r0
+    c = c0 + sc * _rounded(dc, k, n) if k > 0 else c0
+    err = dc - dr - dr * abs(c - c0) + dc * abs(r - r0)
+    while True:
+        if not zero[r * W + c]:
+            return False
+        if k == last:
+            return True
+        nr, nc, err = _step(r, c, err, dr, dc, sr, sc)
+        if not corner_cutting and _corner_blocked(r, c, nr, nc, W, passable):
+            return False
+        r = nr
+        c = nc
+        k += 1
+
+
+@njit(cache=True, nogil=True)
 def smooth(
-    path_rc, W, passable, cval, theta, corner_cutting, clear, use_clear
+    path_rc, W, passable, cval, theta, corner_cutting, clear, use_clear, zero, clearance
 ):  # pragma: no cover - compiled
     """Greedy pass: drop B of A, B, C while the line A-C has line of sight. Returns indices.
 
     With ``use_clear``, a line whose bounding box holds only passable cost-0 cells (read
     from the summed-area table ``clear``, see :func:`box_is_clear`) has line of sight for
     every theta >= 0 and is accepted without walking it: the same answer, without the
-    walk that makes long straight runs quadratic.
+    walk that makes long straight runs quadratic. With ``use_clear`` and theta = 0 the
+    other lines are walked on ``zero`` and ``clearance`` (:func:`zero_line_of_sight`),
+    about 2x faster.
     """
+    on_zero = use_clear and theta == 0.0
     n = path_rc.shape[0]
     keep = np.empty(n, dtype=np.int64)
     if n <= 2:
@@ -92,17 +191,13 @@ def smooth(
             path_rc[a, 0], path_rc[a, 1], path_rc[i + 1, 0], path_rc[i + 1, 1], clear
         ):
             continue
-        if not line_of_sight(
-            path_rc[a, 0],
-            path_rc[a, 1],
-            path_rc[i + 1, 0],
-            path_rc[i + 1, 1],
-            W,
-            passable,
-            cval,
-            theta,
-            corner_cutting,
-        ):
+        r0, c0, r1, c1 = path_rc[a, 0], path_rc[a, 1], path_rc[i + 1, 0], path_rc[i + 1, 1]
+        if on_zero:
+            seen = zero_line_of_sight(r0, c0, r1, c1, W, passable, zero, corner_cutting,
+                                      clearance)
+        else:
+            seen = line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting)
+        if not seen:
             keep[k] = i
             k += 1
             a = i

@@ -95,3 +95,47 @@ def test_smooth_path_bad_input(path, threshold, what):
     with pytest.raises(CostmapError, match=re.escape(what)):
         smooth_path(cm, path, threshold=threshold)
 
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(1, 30), st.integers(1, 30), st.sampled_from([0.0, 0.02, 0.2, 0.9]),
+       st.integers(0, 2**32 - 1))
+def test_chessboard_clearance_is_the_distance_transform(h, w, density, seed):
+    """Against scipy's chessboard distance transform (which marks -1 where no cell is
+    outside the mask)."""
+    from scipy.ndimage import distance_transform_cdt
+
+    from planners._kernels.smoothing import chessboard_clearance
+
+    zero = np.random.default_rng(seed).random((h, w)) >= density
+    want = distance_transform_cdt(zero, metric="chessboard").astype(np.int64)
+    want[want < 0] = 1 << 40
+    got = chessboard_clearance(zero.ravel().astype(np.uint8), h, w).reshape(h, w)
+    np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("density", [0.0, 0.003, 0.02, 0.1])
+def test_the_windowed_walk_equals_the_full_one(density):
+    """The theta = 0 walk, which skips the cells within the clearance of either end, gives
+    the general walk's answer on 4,000 random lines per density, both corner rules."""
+    from planners._kernels.smoothing import (
+        chessboard_clearance,
+        line_of_sight,
+        zero_line_of_sight,
+    )
+
+    rng = np.random.default_rng(int(density * 1000))
+    h, w = 40, 50
+    for _ in range(40):
+        passable = rng.random(h * w) >= density
+        cval = np.where(rng.random(h * w) < 1.0 - density / 2, 0.0, 5.0)
+        zero = (passable & (cval == 0)).astype(np.uint8)
+        clearance = chessboard_clearance(zero, h, w)
+        for _ in range(100):
+            r0, r1 = (int(v) for v in rng.integers(0, h, 2))
+            c0, c1 = (int(v) for v in rng.integers(0, w, 2))
+            for corner_cutting in (False, True):
+                want = line_of_sight(r0, c0, r1, c1, w, passable, cval, 0.0, corner_cutting)
+                got = zero_line_of_sight(r0, c0, r1, c1, w, passable, zero, corner_cutting,
+                                         clearance)
+                assert got == want, f"line {(r0, c0)}->{(r1, c1)}, corners {corner_cutting}"
