@@ -79,6 +79,32 @@ class LoadedPolicy:
         return self.model.predict(o, deterministic=True)[0]
 
 
+def card_loader(model_path: Path) -> Callable[[Path, dict[str, Any]], Any] | None:
+    """The loader a policy's card ``<stem>.json`` names (``"loader": "module:function"``,
+    a module of ``mlb_nav_env``), called as ``function(path, env_kwargs)`` and returning
+    ``obs -> action`` with a ``model`` attribute; None when the card names none."""
+    import importlib
+    import json
+
+    card = Path(model_path).with_suffix(".json")
+    if not card.is_file():
+        return None
+    try:
+        name = json.loads(card.read_text()).get("loader")
+    except (ValueError, OSError, AttributeError):
+        return None
+    if not name:
+        return None
+    module, _, func = str(name).partition(":")
+    if not (module == "mlb_nav_env" or module.startswith("mlb_nav_env.")) or not func:
+        raise ValueError(f"{card.name}: loader must be 'mlb_nav_env.<module>:<function>', "
+                         f"got {name!r}")
+    try:
+        return getattr(importlib.import_module(module), func)
+    except (ImportError, AttributeError) as e:
+        raise ValueError(f"{card.name}: loader {name!r} not found ({e})") from None
+
+
 def stats_path(model_path: Path) -> Path:
     """Where the VecNormalize statistics of a model live: ``<stem>.vecnormalize.pkl``."""
     return model_path.with_name(model_path.stem + ".vecnormalize.pkl")
@@ -96,6 +122,9 @@ def load_policy(path: str | os.PathLike[str], env_kwargs: dict[str, Any] | None 
     p = Path(path)
     if not p.is_file():
         raise ValueError(f"no policy file {str(p)!r}")
+    loader = card_loader(p)
+    if loader is not None:  # the card names how to run it (e.g. behind a safety check)
+        return loader(p, dict(env_kwargs or {}))
     from stable_baselines3 import PPO, SAC
 
     model = None
