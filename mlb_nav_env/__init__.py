@@ -30,6 +30,7 @@ __all__ = [
     "Navigator",
     "ObservationMode",
     "PurePursuit",
+    "dynamic_imitation",
     "evaluate",
     "fleet",
     "jobs",

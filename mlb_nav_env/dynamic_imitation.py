@@ -122,6 +122,9 @@ class ShieldedPolicy:
         The env's configuration (``env.unwrapped.config``).
     shield : bool
         Pass the actions through the safety check (default True).
+    safety_margin : float
+        [m] clearance the check keeps (:class:`Shield`; the scripted controller's 0.05 m
+        by default).
 
     Examples
     --------
@@ -129,21 +132,26 @@ class ShieldedPolicy:
     >>> obs, _ = env.reset(seed=0); env.step(pol(obs))  # doctest: +SKIP
     """
 
-    def __init__(self, model: Any, config: Any, *, shield: bool = True) -> None:
+    def __init__(self, model: Any, config: Any, *, shield: bool = True,
+                 safety_margin: float = 0.05) -> None:
         import torch
 
         self.model = model
         self.config = config
         self.shield = bool(shield)
+        self.safety_margin = float(safety_margin)
         self._torch = torch
-        self._shield = Shield(config)
+        self._shield = Shield(config, safety_margin=safety_margin)
         model.policy.set_training_mode(False)
 
     @classmethod
     def load(cls, path: str | Path | None = None, *, env: Any = None, config: Any = None,
-             shield: bool = True) -> ShieldedPolicy:
+             shield: bool | None = None, safety_margin: float | None = None
+             ) -> ShieldedPolicy:
         """Load a PPO zip (CPU), by default the shipped one (:data:`SHIPPED`), for ``env``
-        (or its ``config``; by default the shipped policy's env from its card).
+        (or its ``config``; by default the env of its card ``<stem>.json``). ``shield``
+        and ``safety_margin`` default to the card's (``"shield"``, ``"shield_margin"``),
+        else True and 0.05 m.
 
         Raises
         ------
@@ -171,7 +179,12 @@ class ShieldedPolicy:
         if want != got:
             raise ValueError(f"policy {p.name} takes observations of shape {want}, the env "
                              f"gives {got} (another n_rays or n_waypoints?)")
-        return cls(model, config, shield=shield)
+        card = _card(p)
+        if shield is None:
+            shield = bool(card.get("shield", True))
+        if safety_margin is None:
+            safety_margin = float(card.get("shield_margin", 0.05))
+        return cls(model, config, shield=shield, safety_margin=safety_margin)
 
     def raw(self, obs: NDArray[np.float32]) -> NDArray[np.float32]:
         """The network's action (its mean, clipped), without the shield."""
@@ -202,14 +215,20 @@ def _layout(config: Any) -> Any:
     return ObservationLayout.of(config)
 
 
+def _card(path: Path) -> dict[str, Any]:
+    """The card ``<stem>.json`` beside a model (empty when there is none)."""
+    card = Path(path).with_suffix(".json")
+    return json.loads(card.read_text()) if card.is_file() else {}
+
+
 def card_config(path: str | Path) -> Any:
     """The ``EnvConfig`` of the env named in the card ``<stem>.json`` beside ``path``."""
     from .config import EnvConfig
 
-    card = Path(path).with_suffix(".json")
-    if not card.is_file():
-        raise ValueError(f"no card {str(card)!r}: pass env= or config=")
-    return EnvConfig.from_kwargs(None, **env_kwargs_of(json.loads(card.read_text())))
+    card = _card(Path(path))
+    if "env" not in card:
+        raise ValueError(f"no card with an env beside {str(path)!r}: pass env= or config=")
+    return EnvConfig.from_kwargs(None, **env_kwargs_of(card))
 
 
 def env_kwargs_of(card: dict[str, Any]) -> dict[str, Any]:
@@ -229,12 +248,7 @@ def load_for_eval(path: str | Path, env_kwargs: dict[str, Any]) -> ShieldedPolic
     from .config import EnvConfig
 
     kwargs = {k: v for k, v in env_kwargs.items() if k != "render_mode"}
-    card = Path(path).with_suffix(".json")
-    shield = True
-    if card.is_file():
-        shield = bool(json.loads(card.read_text()).get("shield", True))
-    return ShieldedPolicy.load(path, config=EnvConfig.from_kwargs(None, **kwargs),
-                               shield=shield)
+    return ShieldedPolicy.load(path, config=EnvConfig.from_kwargs(None, **kwargs))
 
 
 @dataclass(frozen=True)

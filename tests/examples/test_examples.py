@@ -93,6 +93,16 @@ def test_train_fleet(tmp_path):
     assert len((dag / "curve.csv").read_text().splitlines()) == 3  # header, 2 rounds
 
 
+def test_train_dynamic(tmp_path):
+    out = run_example("train_dynamic", "--bc-episodes", "1", "--rounds", "1",
+                      "--episodes-per-round", "1", "--epochs", "1", "--validation", "1",
+                      "--out", str(tmp_path), "--card", str(tmp_path / "card.json"))
+    assert "kept round" in out and "scripted on the validation seeds" in out
+    assert (tmp_path / "dagger_dynamic.zip").is_file()
+    assert len((tmp_path / "curve.csv").read_text().splitlines()) == 3  # header, 2 rounds
+    assert "loader" in (tmp_path / "card.json").read_text()
+
+
 def test_train_rllib(tmp_path):
     # RLlib pins its own gymnasium: in the main venv the example must say how to get it;
     # the PPO iteration itself runs in make test-rllib (tests/rllib, .venv-rllib).
