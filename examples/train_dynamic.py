@@ -40,6 +40,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--learning-rate", type=float, default=1e-3)
     p.add_argument("--no-shield", action="store_true",
                    help="drive the policy without the safety check")
+    p.add_argument("--shield-margin", type=float, default=0.05,
+                   help=("[m] the shield's margin written to the card, used when the policy "
+                         "is deployed (training and validation drive with the scripted "
+                         "controller's 0.05 m)"))
     p.add_argument("--validation", type=int, default=30,
                    help="validation episodes (seeds 900000 ..) after each fit")
     p.add_argument("--seed", type=int, default=0)
@@ -118,10 +122,11 @@ def main(argv: list[str] | None = None) -> int:
                     "note": "every other argument at the dynamic env's defaults"},
             "loader": "mlb_nav_env.dynamic_imitation:load_for_eval",
             "shield": cfg.shield,
+            "shield_margin": args.shield_margin,
             "training_command": "python examples/train_dynamic.py " + " ".join(
                 sys.argv[1:] if argv is None else argv),
             "training": {**{k: v for k, v in vars(args).items()
-                            if k not in ("out", "save", "card")},
+                            if k not in ("out", "save", "card", "shield_margin")},
                          "wall_seconds": round(wall, 1), "cpu_seconds": round(cpu, 1)},
             "checkpoint": (f"round {best.round} of {len(curve) - 1}: most validation "
                            "successes, then fewest collisions, then shortest time to goal"),
