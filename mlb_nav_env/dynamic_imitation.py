@@ -436,7 +436,7 @@ def dagger(config: DaggerConfig, *, model: Any = None, progress: bool = True,
 
     t0, c0 = time.perf_counter(), time.process_time()
     cfg = config
-    env = gym.make("MLBWarehouseDynamic-v0", **cfg.env_kwargs)
+    env: Any = gym.make("MLBWarehouseDynamic-v0", **cfg.env_kwargs)
     model = model if model is not None else new_model(env, seed=cfg.seed)
     rng = np.random.default_rng(cfg.seed)
     data_x: list[NDArray[np.float32]] = []
