@@ -17,7 +17,8 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
-from ._kernels.search import STATUS_HEAP_FULL, bucket_field
+from ._kernels.fields import dial_field, plain_cells
+from ._kernels.search import STATUS_HEAP_FULL
 from .cost_model import CostModel
 from .costmap import Costmap
 
@@ -223,22 +224,34 @@ def graph_for(costmap: Costmap, model: CostModel) -> GridGraph:
         return g
 
 
+def plain_of(graph: GridGraph) -> NDArray[np.uint8]:
+    """uint8[N]: 1 on the cells whose 8 moves are all allowed and weigh their step length
+    (the cost field's fast case), for the graph as it is now."""
+    m = graph.model
+    return plain_cells(graph.cval, graph.nbr, graph.width, m.alpha, m.beta)
+
+
 class FieldBuffers:
     """The bucket queue of :func:`cost_field`, kept between fields of one graph (one per
-    thread): a field of 600 x 1000 cells would otherwise allocate and fault in 38 MB."""
+    thread): a field of 600 x 1000 cells would otherwise allocate and fault in 10 MB; and
+    the cells whose moves all weigh their step (``plain``, shared by the threads)."""
 
-    def __init__(self, graph: GridGraph) -> None:
+    def __init__(self, graph: GridGraph, plain: NDArray[np.uint8] | None = None) -> None:
         model = graph.model
         cmax = float(graph.cval[graph.passable_flat].max()) if graph.n_components else 0.0
         widest = math.sqrt(2.0) * (1.0 + model.alpha * cmax + model.beta * cmax)
         self.nbuckets = int(widest) + 2
         self.head = np.empty(self.nbuckets, np.int32)
-        self.grow(4 * graph.n + 64)
+        self.plain = plain if plain is not None else plain_of(graph)
+        self.farthest = (0, -1.0)
+        # (cell, next) pairs; a cell is queued about 1.3 times per field on warehouse maps
+        self.grow(15 * graph.n // 8 + 64)
 
     def grow(self, cap: int) -> None:
-        self.node, self.key, self.nxt = np.empty(cap, np.int32), np.empty(cap), np.empty(
-            cap, np.int32
-        )
+        self.entries = np.empty(2 * cap, np.int32)
+
+
+_NO_NEAREST = np.empty(0)
 
 
 def cost_field(
@@ -246,19 +259,24 @@ def cost_field(
     sources: NDArray[np.int64],
     out: NDArray[np.float64] | None = None,
     buffers: FieldBuffers | None = None,
+    nearest: NDArray[np.float64] | None = None,
 ) -> NDArray[np.float64]:
     """Flat float64 cost from the nearest of ``sources`` (flat cells) to every cell; inf if none.
 
-    Written into ``out`` (float64[N]; a column of a cell-major table will do) when given,
-    with the queue of ``buffers`` when given.
+    Written into ``out`` (float64[N], contiguous) when given, with the queue of ``buffers``
+    when given (built for this graph as it is now: a mutable graph edited since needs new
+    ones). With ``nearest`` (float64[N]) it is lowered to the field in place, and
+    ``buffers.farthest`` is set to its largest finite value on the cells reached and the
+    cell that holds it (lowest on ties; -1.0 when nothing was reached).
     """
     model = graph.model
     buf = FieldBuffers(graph) if buffers is None else buffers
     dist = np.empty(graph.n) if out is None else out
     while True:
-        _, status = bucket_field(
+        _, status, far, best = dial_field(
             graph.cval,
             graph.nbr,
+            buf.plain,
             graph.offsets,
             graph.steps,
             model.alpha,
@@ -267,10 +285,10 @@ def cost_field(
             dist,
             buf.nbuckets,
             buf.head,
-            buf.node,
-            buf.key,
-            buf.nxt,
+            buf.entries,
+            _NO_NEAREST if nearest is None else nearest,
         )
         if status != STATUS_HEAP_FULL:
+            buf.farthest = (int(far), float(best))
             return dist
-        buf.grow(2 * buf.node.shape[0])
+        buf.grow(buf.entries.shape[0])  # twice the pairs

@@ -1,4 +1,5 @@
-"""Compiled search kernels: heuristics, one-directional best-first search, distance fields.
+"""Compiled search kernels: heuristics, one-directional best-first search (the cost fields
+of landmark tables are in :mod:`planners._kernels.fields`).
 
 The kernels take flat arrays only. A graph is given by:
   cval  float64[N]  each cell's cost value in the edge formula,
@@ -186,69 +187,3 @@ def join(par_f, par_r, meet):  # pragma: no cover - compiled
         i += 1
         v = par_r[v]
     return out
-
-
-@njit(cache=True, nogil=True)
-def bucket_field(
-    cval, nbr, offs, steps, alpha, beta, sources, dist, nbuckets, head, pnode, pkey, pnext
-):  # pragma: no cover - compiled
-    """Fill dist (float64[N]) with the cost from the nearest source; inf where unreached.
-
-    Dijkstra on a circular bucket queue of width 1 (Dinitz's rule).
-
-    Every edge weight is >= 1, so relaxing a cell of bucket floor(key) only reaches later
-    buckets: the cells of one bucket can be settled in any order and the result is exact.
-    ``nbuckets`` must exceed the largest edge weight + 1. Returns (expansions, status).
-    """
-    ha = 0.5 * alpha
-    cap = pnode.shape[0]
-    for i in range(dist.shape[0]):
-        dist[i] = np.inf
-    for b in range(nbuckets):
-        head[b] = -1
-    used = 0
-    pending = 0
-    for i in range(sources.shape[0]):
-        s = sources[i]
-        dist[s] = 0.0
-        pnode[used] = s
-        pkey[used] = 0.0
-        pnext[used] = head[0]
-        head[0] = used
-        used += 1
-        pending += 1
-    expansions = 0
-    b = 0
-    while pending > 0:
-        slot = b % nbuckets
-        e = head[slot]
-        if e < 0:
-            b += 1
-            continue
-        head[slot] = pnext[e]
-        pending -= 1
-        u = pnode[e]
-        k = pkey[e]
-        if k != dist[u]:
-            continue
-        expansions += 1
-        cu = cval[u]
-        m = nbr[u]
-        for d in range(8):
-            if not (m >> d) & 1:
-                continue
-            v = u + offs[d]
-            cv = cval[v]
-            ng = k + edge_weight(steps[d], cu, cv, ha, beta)
-            if ng < dist[v]:
-                dist[v] = ng
-                if used >= cap:
-                    return expansions, STATUS_HEAP_FULL
-                nb = np.int64(ng) % nbuckets
-                pnode[used] = v
-                pkey[used] = ng
-                pnext[used] = head[nb]
-                head[nb] = used
-                used += 1
-                pending += 1
-    return expansions, STATUS_FOUND
