@@ -161,6 +161,9 @@ class MapFigures:
     landmark_mib: float
     landmark_count: int
     gap: float
+    #: CPU seconds of the build, all threads (on a loaded machine the wall clock is not the
+    #: build's; on 2 quiet cores the wall is between half of this and all of it)
+    landmark_cpu: float = float("nan")
 
 
 def measure(sm: SuiteMap, repeats: int, pairs: int = PAIRS, seed: int = 0,
@@ -174,9 +177,9 @@ def measure(sm: SuiteMap, repeats: int, pairs: int = PAIRS, seed: int = 0,
                                     planners.planning.DEFAULT_LANDMARKS)
     Landmarks.build(cm, model, count=count, strategy=strategy)  # graph and JIT warm
     # the landmark build of this map, timed on a fresh build
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     lm = Landmarks.build(cm, model, count=count, strategy=strategy)
-    lm_seconds = time.perf_counter() - t0
+    lm_seconds, lm_cpu = time.perf_counter() - t0, time.process_time() - c0
     given = {} if landmarks is None else {"landmarks": lm}
     planners.plan(cm, qs[0][0], qs[0][1], cost_model=model, **given)  # default tables, JIT
     csr = planners.to_csgraph(cm, model)
@@ -199,7 +202,8 @@ def measure(sm: SuiteMap, repeats: int, pairs: int = PAIRS, seed: int = 0,
         search.append(float(np.median(ss)))
         speed.append(sp / wall[-1])
     return MapFigures(sm.name, cm.costs.size, np.array(exp), np.array(wall), np.array(search),
-                      np.array(speed), lm_seconds, lm.nbytes / 2**20, lm.count, max(gaps))
+                      np.array(speed), lm_seconds, lm.nbytes / 2**20, lm.count, max(gaps),
+                      lm_cpu)
 
 
 def _ms(x: float) -> str:
@@ -216,7 +220,8 @@ def row(f: MapFigures) -> list[str]:
         f"{_ms(np.median(k))}",
         f"{100 * over:.0f} %",
         f"{np.median(s):.0f}x / {np.percentile(s, 5):.0f}x",
-        f"{f.landmark_seconds:.2f} s, {f.landmark_mib:.0f} MiB ({f.landmark_count})",
+        f"{f.landmark_seconds:.2f} s ({f.landmark_cpu:.2f} s CPU), {f.landmark_mib:.0f} MiB "
+        f"({f.landmark_count})",
         f"{f.gap:.0e}",
     ]
 
@@ -228,7 +233,7 @@ HEADER = [
     "search ms (median)",
     "outside the search (median)",
     "vs scipy: median / p5",
-    "landmarks: build, memory (count)",
+    "landmarks: build (CPU, all threads), memory (count)",
     "max cost gap",
 ]
 
@@ -280,8 +285,9 @@ def report(figures: list[MapFigures], landmarks: tuple[str, int] | None = None,
         lines.append(check("outside the search <= 20 % of it (median, 600 x 1000 maps)",
                            over <= TARGETS["overhead"], f"worst {100 * over:.0f} %"))
         prep = max(f.landmark_seconds for f in big)
+        cpu = max(f.landmark_cpu for f in big)
         lines.append(check("landmark build <= 1.5 s on 600 x 1000", prep <= 1.5,
-                           f"worst {prep:.2f} s"))
+                           f"worst {prep:.2f} s wall, {cpu:.2f} s CPU (all threads)"))
     gap = max(f.gap for f in figures)
     lines.append(check("exact: cost equals scipy's (1e-9 rel)", gap <= 1e-9, f"max gap {gap:.0e}"))
     return "\n".join(lines)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from contextlib import AbstractContextManager, nullcontext
 from typing import Any
 
 import gymnasium as gym
@@ -234,8 +235,18 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         self._tables_seconds = 0.0
 
     # -- gymnasium API ------------------------------------------------------------------
+    def _tables_default(self) -> AbstractContextManager[None]:
+        """The navigated (dynamic) env plans with the tables of maps rebuilt often (16
+        sectors, :func:`planners.landmark_default`); the static env with the planner's."""
+        return planners.landmark_default() if self.config.navigated else nullcontext()
+
     def reset(self, *, seed: int | None = None,
               options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
+        with self._tables_default():
+            return self._reset(seed=seed, options=options)
+
+    def _reset(self, *, seed: int | None,
+               options: dict[str, Any] | None) -> tuple[Any, dict[str, Any]]:
         super().reset(seed=seed)
         opts = _reset_options(options)
         rng = self.np_random
@@ -267,6 +278,10 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         return self._observation(), info
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+        with self._tables_default():
+            return self._step(action)
+
+    def _step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         if self._status != RUNNING:
             if self._status is None:
                 raise ResetNeeded("call reset() before step()")
@@ -361,6 +376,10 @@ class MLBWarehouseEnv(gym.Env[Any, NDArray[np.float32]]):
         """Build every scene of the layout pool now, with the planner's landmark tables
         (and in the dynamic env the agents' route maps and the partial floor maps), so
         that no reset pays for preprocessing but the per-episode tables of known pallets."""
+        with self._tables_default():
+            self._preload()
+
+    def _preload(self) -> None:
         cfg = self.config
         spec = cfg.planner_spec
         scenes = self.scenes.preload(spec if spec.incremental is None else None)

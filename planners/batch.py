@@ -103,7 +103,9 @@ def plan_many(
         and options.get("landmarks") is None
         and options.get("variant", "exact") == "exact"
     ):
-        default_landmarks(cm, model)  # built once, not by the first query of each thread
+        # built once, not by the first query of each thread, and the caller's default
+        # (a landmark_default block does not reach the worker threads)
+        options = {**options, "landmarks": default_landmarks(cm, model)}
     out: list[PlanResult | PlanningError | None] = [None] * n
 
     def plan_pairs(jobs: Iterator[int]) -> None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
+from contextvars import ContextVar
 from typing import Any, Literal
 
 from . import _core, _graph
@@ -15,18 +16,55 @@ from ._core import Cell, Frame
 from ._kernels.search import MODE_LANDMARKS
 from .cost_model import CostModel
 from .costmap import Costmap
+from .landmarks import STRATEGIES as PLANNER_STRATEGIES
 from .landmarks import Landmarks
 from .registry import PLANNERS, Heuristic, PlannerSpec, Search, planner_spec, register_planner
 from .result import PlanResult
 
 __all__ = [
-    "PLANNERS", "astar", "bidirectional_astar", "default_landmarks", "dijkstra", "mlb_astar",
-    "plan",
+    "PLANNERS", "astar", "bidirectional_astar", "default_landmarks", "dijkstra",
+    "landmark_default", "mlb_astar", "plan",
 ]
 
-#: Default landmarks of ``mlb_astar`` (count chosen by ``benchmarks/planners.py --sweep``).
-DEFAULT_LANDMARKS = 16
-DEFAULT_STRATEGY = "sectors"
+#: Default landmarks of ``mlb_astar`` on a map it is given (built once per costmap and
+#: cost model, then cached): 16 sectors, then 32 farthest-point landmarks (planner suite,
+#: docs/planners.md "Landmark tables for static maps").
+DEFAULT_LANDMARKS = 48
+DEFAULT_STRATEGY = "hybrid"
+#: Tables for maps whose tables are rebuilt often (the replanner, the dynamic and fleet
+#: envs' floors): the 16 sectors, a third of the build.
+REBUILT_LANDMARKS = 16
+REBUILT_STRATEGY = "sectors"
+_DEFAULT_KEY: ContextVar[tuple[str, int]] = ContextVar(
+    "landmark_default", default=(DEFAULT_STRATEGY, DEFAULT_LANDMARKS))
+
+
+@contextmanager
+def landmark_default(strategy: str = REBUILT_STRATEGY,
+                     count: int = REBUILT_LANDMARKS) -> Iterator[None]:
+    """Inside the block (this thread and context), ``mlb_astar``'s default tables and
+    :func:`default_landmarks` are ``Landmarks.build(strategy=strategy, count=count)``,
+    cached per costmap beside the other defaults. The default arguments are the tables of
+    maps rebuilt often (16 sectors).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> cm = Costmap.from_occupancy(np.zeros((20, 30), bool), inflation=None)
+    >>> with landmark_default():
+    ...     default_landmarks(cm).count
+    16
+    """
+    if strategy not in PLANNER_STRATEGIES:
+        raise ValueError(f"unknown landmark strategy {strategy!r}; choose one of "
+                         f"{PLANNER_STRATEGIES}")
+    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
+        raise ValueError(f"count must be an int >= 1, got {count!r}")
+    token = _DEFAULT_KEY.set((strategy, count))
+    try:
+        yield
+    finally:
+        _DEFAULT_KEY.reset(token)
 #: The kinds of search stage MLB A* can run: the one-sided search and NBA*.
 STAGE_KINDS = ("uni", "nba")
 
@@ -233,19 +271,20 @@ def _cached_landmarks(costmap: Costmap, model: CostModel, graph: _graph.GridGrap
 def default_landmarks(costmap: Costmap, cost_model: CostModel | str | None = None) -> Landmarks:
     """The landmark tables ``mlb_astar`` uses on ``costmap`` by default: the ones cached on
     it (built now if no query built them yet), so others can share them (a
-    :class:`Replanner`, say).
+    :class:`Replanner`, say). Those are :data:`DEFAULT_STRATEGY` x
+    :data:`DEFAULT_LANDMARKS`, or the ones a :func:`landmark_default` block sets.
 
     Examples
     --------
     >>> import numpy as np
     >>> cm = Costmap.from_occupancy(np.zeros((20, 30), bool), inflation=None)
     >>> default_landmarks(cm) is default_landmarks(cm), default_landmarks(cm).count
-    (True, 16)
+    (True, 48)
     """
     cm = _core.as_costmap(costmap)
     model = _core.as_model(cost_model)
     graph = _graph.graph_for(cm, model)
-    return _cached_landmarks(cm, model, graph, (DEFAULT_STRATEGY, DEFAULT_LANDMARKS))[0]
+    return _cached_landmarks(cm, model, graph, _DEFAULT_KEY.get())[0]
 
 
 def mlb_astar(
@@ -294,7 +333,8 @@ def mlb_astar(
         w >= 1; bounded-suboptimal search for w > 1.
     landmarks : Landmarks, optional
         Precomputed tables (e.g. :meth:`Landmarks.load`). Default: 16 landmarks by angle
-        sectors, built on the first call and cached on the costmap object.
+        sectors and 32 farthest-point ones (``"hybrid"``, 48), built on the first call and
+        cached on the costmap object; 16 sectors inside a :func:`landmark_default` block.
     variant : {"exact", "thesis"}
         ``"thesis"`` runs the thesis's algorithm as published, to show what it costs: the
         corner-and-centre landmarks, the heuristic times (1 + 5 C[v] / 255), and a stop at
@@ -332,7 +372,7 @@ def mlb_astar(
     if variant == "thesis":
         lm, prep = _landmarks_for(q, None, ("thesis", 5))
         return _core.run(q, "mlb_astar[thesis]", "thesis", MODE_LANDMARKS, 1.0, lm, prep)
-    lm, prep = _landmarks_for(q, landmarks, (DEFAULT_STRATEGY, DEFAULT_LANDMARKS))
+    lm, prep = _landmarks_for(q, landmarks, _DEFAULT_KEY.get())
     return _core.run_spec(q, _MLB, factor, lm, prep)
 
 

@@ -40,7 +40,7 @@ from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import LandmarkError
 from .landmarks import Landmarks
-from .planning import DEFAULT_LANDMARKS, DEFAULT_STRATEGY
+from .planning import REBUILT_LANDMARKS, REBUILT_STRATEGY
 from .registry import PlannerSpec, planner_spec
 from .result import PlanResult
 
@@ -193,7 +193,7 @@ class Replanner(EditableMap):
             t0 = time.perf_counter()
             stale = self._landmarks is not None
             lm = Landmarks.build(
-                self.costmap, self._table_model, count=DEFAULT_LANDMARKS, strategy=DEFAULT_STRATEGY
+                self.costmap, self._table_model, count=REBUILT_LANDMARKS, strategy=REBUILT_STRATEGY
             )
             self._keep(lm)
             self.rebuilds += int(stale)

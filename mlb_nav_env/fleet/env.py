@@ -146,6 +146,13 @@ class FleetEnv(ParallelEnv):
     # -- PettingZoo API -----------------------------------------------------------------
     def reset(self, seed: int | None = None, options: dict[str, Any] | None = None
               ) -> tuple[dict[str, NDArray[np.float32]], dict[str, dict[str, Any]]]:
+        # the fleet plans with the tables of maps rebuilt often (16 sectors), as before
+        # the planner's default became 48 tables
+        with planners.landmark_default():
+            return self._reset(seed, options)
+
+    def _reset(self, seed: int | None, options: dict[str, Any] | None
+               ) -> tuple[dict[str, NDArray[np.float32]], dict[str, dict[str, Any]]]:
         if seed is not None or self._rng is None:
             self._rng = np.random.default_rng(seed)
         if options is not None and not isinstance(options, dict):
@@ -228,6 +235,10 @@ class FleetEnv(ParallelEnv):
 
     def step_array(self, act: NDArray[np.float64]) -> tuple[dict, dict, dict, dict, dict]:
         """:meth:`step` with the actions as an (N, 2) or (N, 3) array (robot order)."""
+        with planners.landmark_default():
+            return self._step_array(act)
+
+    def _step_array(self, act: NDArray[np.float64]) -> tuple[dict, dict, dict, dict, dict]:
         w = self.world
         cfg = self.config
         self.robot_pairs += w.step(act)
