@@ -337,7 +337,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="only the suite of maps of many structures (benchmarks/planner_suite.py)")
     ap.add_argument("--landmarks", type=_landmark_spec, default=None, metavar="STRATEGY:COUNT",
                     help="the suite with these landmark tables instead of MLB A*'s default "
-                         "(e.g. coverage:24)")
+                         "(e.g. coverage:24; sectors:16 is the former default)")
     ap.add_argument("--stages", type=_stages_spec, default=None, metavar="KIND[:BUDGET],...",
                     help="the suite with these MLB A* search stages instead of the default "
                          "(one-sided: uni; e.g. nba:5,uni: NBA* for 5 x octile, then the "

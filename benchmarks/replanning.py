@@ -172,7 +172,8 @@ def main(argv: list[str] | None = None) -> int:
         rows["dstar"].append(time.perf_counter() - t0)
         t0 = time.perf_counter()
         new_cm = rp.costmap
-        fresh = planners.mlb_astar(new_cm, s, g)
+        with planners.landmark_default():  # the tables of a map rebuilt often: 16 sectors
+            fresh = planners.mlb_astar(new_cm, s, g)
         rows["scratch_total"].append(time.perf_counter() - t0)
         rows["scratch_query"].append(fresh.seconds)
         got = (kept.cost, rise_plan.cost, repaired.cost)

@@ -17,7 +17,7 @@ from ._kernels.search import MODE_LANDMARKS
 from .cost_model import CostModel
 from .costmap import Costmap
 from .landmarks import STRATEGIES as PLANNER_STRATEGIES
-from .landmarks import Landmarks
+from .landmarks import Landmarks, TableBudgetError
 from .registry import PLANNERS, Heuristic, PlannerSpec, Search, planner_spec, register_planner
 from .result import PlanResult
 
@@ -28,7 +28,8 @@ __all__ = [
 
 #: Default landmarks of ``mlb_astar`` on a map it is given (built once per costmap and
 #: cost model, then cached): 16 sectors, then 32 farthest-point landmarks (planner suite,
-#: docs/planners.md "Landmark tables for static maps").
+#: docs/planners.md "Landmark tables for static maps"); where 48 tables do not fit
+#: ``Landmarks.budget_bytes``, the 16 sectors.
 DEFAULT_LANDMARKS = 48
 DEFAULT_STRATEGY = "hybrid"
 #: Tables for maps whose tables are rebuilt often (the replanner, the dynamic and fleet
@@ -262,7 +263,14 @@ def _cached_landmarks(costmap: Costmap, model: CostModel, graph: _graph.GridGrap
         lm: Landmarks | None = graph.landmarks.get(key)  # type: ignore[assignment]
         if lm is None:
             strategy, count = key
-            lm = Landmarks.build(costmap, model, count=count, strategy=strategy)
+            try:
+                lm = Landmarks.build(costmap, model, count=count, strategy=strategy)
+            except TableBudgetError:
+                if key != (DEFAULT_STRATEGY, DEFAULT_LANDMARKS):
+                    raise
+                # a map too large for 48 tables in the budget gets the 16 it got before
+                lm = Landmarks.build(costmap, model, count=REBUILT_LANDMARKS,
+                                     strategy=REBUILT_STRATEGY)
             graph.landmarks[key] = lm
             return lm, lm.seconds
     return lm, 0.0

@@ -202,3 +202,34 @@ def test_float32_tables_save_load_and_refuse_a_scale_near_1(tmp_path: Path):
     with pytest.raises(LandmarkError, match="scale 1"):
         Landmarks(lm.cells, lm.table.astype(np.float64), scale=lm.scale, shape=lm.shape,
                   model=model, fingerprint=lm.fingerprint, strategy=lm.strategy)
+
+
+def test_the_default_tables_fall_back_to_16_sectors_past_the_budget(
+        monkeypatch: pytest.MonkeyPatch):
+    """48 tables of a 200 x 300 map need 8 x 60,000 x (48 + 14) B = 28 MiB; with a budget
+    of 20 MiB the default planner gets the 16 sectors (14 MiB), which fit (2 threads)."""
+    cm = Costmap.from_occupancy(np.zeros((200, 300), bool))
+    monkeypatch.setattr(Landmarks, "budget_bytes", 20 * 2**20)
+    lm = planners.default_landmarks(cm)
+    assert (lm.strategy, lm.count) == ("sectors", 16)
+    r = planners.mlb_astar(cm, (5, 5), (195, 295))
+    assert r.cost == pytest.approx(190 * math.sqrt(2) + 100)
+    with pytest.raises(planners.LandmarkError, match="budget"):
+        Landmarks.build(cm, count=48, strategy="hybrid")
+
+
+def test_landmark_default_sets_the_tables_in_its_block_only():
+    cm = Costmap.from_occupancy(np.zeros((40, 60), bool))
+    outside = planners.default_landmarks(cm)
+    with planners.landmark_default():
+        inside = planners.default_landmarks(cm)
+        r = planners.mlb_astar(cm, (1, 1), (38, 58))
+        with planners.landmark_default("farthest", 5):
+            assert planners.default_landmarks(cm).count == 5
+    assert (outside.strategy, outside.count) == ("hybrid", 48)
+    assert (inside.strategy, inside.count) == ("sectors", 16)
+    assert planners.default_landmarks(cm) is outside
+    assert r.cost == pytest.approx(37 * math.sqrt(2) + 20)
+    with pytest.raises(ValueError, match="strategy"):
+        with planners.landmark_default("nearest", 16):
+            pass
