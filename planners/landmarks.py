@@ -16,6 +16,7 @@ import zipfile
 from collections.abc import Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -358,8 +359,9 @@ class Landmarks:
     ) -> None:
         self.cells = np.asarray(cells, dtype=np.int64).reshape(-1, 2)
         t = np.asarray(table)
-        self.table = np.ascontiguousarray(t, dtype=np.float32 if t.dtype == np.float32
-                                          else np.float64)
+        # float64, or float32 (typed loosely: the kernels take either)
+        self.table: NDArray[Any] = np.ascontiguousarray(
+            t, dtype=np.float32 if t.dtype == np.float32 else np.float64)
         self.table.flags.writeable = False
         self.scale = (np.ones(self.table.shape[1]) if scale is None
                       else np.asarray(scale, dtype=np.float64).reshape(-1))
