@@ -418,12 +418,14 @@ class Landmarks:
         cost_model : CostModel, optional
             Default ``CostModel.thesis()``.
         count : int
-            Number of landmarks for ``"sectors"``, ``"farthest"`` and ``"coverage"``
+            Number of landmarks for every strategy but ``"thesis"``
             (default 16).
-        strategy : {"sectors", "farthest", "thesis", "coverage"}
+        strategy : {"sectors", "farthest", "thesis", "coverage", "hybrid"}
             ``"sectors"``: the cell farthest (by path cost) from the centre in each of
             ``count`` angle sectors around it. ``"farthest"``: farthest-point selection by
-            path cost. ``"coverage"``: two thirds of ``count`` by sectors, then, greedily,
+            path cost. ``"hybrid"`` (``mlb_astar``'s default, 48): the first
+            :data:`HYBRID_SECTORS` by sectors, the rest farthest-point from them.
+            ``"coverage"``: two thirds of ``count`` by sectors, then, greedily,
             the cells whose bounds cover best :data:`COVER_PAIRS` seeded random pairs
             (measured on a coarse copy of the graph): landmarks inside the aisles of racks
             that run wall to wall, which boundary landmarks bound poorly.
