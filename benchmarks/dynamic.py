@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import time
 from dataclasses import asdict, dataclass, field
@@ -71,6 +72,8 @@ class Cell:
     replan_seconds: list[float] = field(default_factory=list)
     #: Recovery behaviours run, by name (clear, rotate, backup, wait), over the episodes.
     recoveries: dict[str, int] = field(default_factory=dict)
+    #: One record per episode that did not reach the goal (see :func:`failure`).
+    failures: list[dict[str, Any]] = field(default_factory=list)
     #: What a results file keeps of the lists above (their raw values go to its ``.npz``):
     #: goal_time_mean [s], replans_mean, replan_median [s], replan_p95 [s] (None: none).
     stats: dict[str, float | None] | None = None
@@ -112,6 +115,7 @@ class Cell:
                      "failed_replans"):
             setattr(self, name, getattr(self, name) + getattr(other, name))
         self.goal_times += other.goal_times
+        self.failures += other.failures
         self.replans += other.replans
         self.replan_seconds += other.replan_seconds
 
@@ -178,8 +182,45 @@ def run_task(task: tuple) -> Cell:
         out.replan_seconds += nav.stats.times
         for name, n in nav.stats.recoveries.items():
             out.recoveries[name] = out.recoveries.get(name, 0) + n
+        if not info["is_success"]:
+            out.failures.append(failure(env.unwrapped, seed, info, steps))
     env.close()
     return out
+
+
+def failure(env: Any, seed: int, info: dict[str, Any], steps: int) -> dict[str, Any]:
+    """What an episode that did not reach its goal ended in: ``kind`` ("agent": a
+    collision with a moving agent, "static": with a shelf, wall or pallet, "time-out"),
+    the robot's speed and turn rate, and for an agent collision the agent's kind, speed
+    and how fast it drove towards the robot ([m/s], negative: away); for a time-out the
+    distance left to the goal and how long the robot had been within 0.5 m of where it
+    ended."""
+    from mlb_nav_env._kernels import agents as AK
+
+    w = env.world
+    nav = env.navigator
+    x, y, _ = w.pose
+    rec: dict[str, Any] = {
+        "seed": seed, "t": round(steps * env.config.dt, 1),
+        "kind": ("agent" if info["collided_with_agent"] else "static" if info["collision"]
+                 else "time-out"),
+        "v": round(w.speed, 2), "w": round(w.turn_rate, 2),
+        "x": round(x, 2), "y": round(y, 2),
+        "to_goal": round(float(info["distance_to_goal"]), 1),
+        "replans": nav.stats.replans, "failed_replans": nav.stats.failed,
+        "recoveries": dict(nav.stats.recoveries),
+    }
+    if info["collided_with_agent"]:
+        a = w.agents.state[w.agent_hit]
+        way = a[AK.A_THETA] + (math.pi if a[AK.A_BACKWARDS] > 0 else 0.0)
+        dx, dy = x - a[AK.A_X], y - a[AK.A_Y]
+        d = max(math.hypot(dx, dy), 1e-9)
+        rec.update(agent=w.agents.kinds[w.agent_hit], agent_v=round(float(a[AK.A_V]), 2),
+                   agent_towards=round(float(a[AK.A_V]) * (math.cos(way) * dx
+                                                           + math.sin(way) * dy) / d, 2))
+    elif not info["collision"]:
+        rec["stuck_for"] = round(steps * env.config.dt - nav._anchor_t, 1)
+    return rec
 
 
 def _run_indexed(item: tuple[int, tuple]) -> tuple[int, Cell]:
@@ -294,9 +335,39 @@ def targets(cells: list[Cell]) -> list[str]:
     return lines
 
 
-def print_tables(cells: list[Cell]) -> None:
-    """The full table, the summary and the target checks."""
+FAILURES = ["agents", "knowledge", "controller", "seed", "t [s]", "kind", "robot v / w",
+            "agent: kind, v, towards the robot [m/s]", "to goal [m]", "stuck for [s]",
+            "replans (failed)", "recoveries: clear / rotate / backup / wait"]
+
+
+def failure_rows(cells: list[Cell]) -> list[list[str]]:
+    """One row per failed episode of the replanning settings."""
+    rows = []
+    for c in cells:
+        if c.setting == "no replanning":
+            continue
+        for f in c.failures:
+            rec = f.get("recoveries", {})
+            rows.append([
+                str(c.agents), c.knowledge, c.setting, str(f["seed"]), f"{f['t']:.1f}",
+                f["kind"], f"{f['v']:.2f} / {f['w']:.2f}",
+                (f"{f['agent']}, {f['agent_v']:.2f}, {f['agent_towards']:.2f}"
+                 if "agent" in f else "-"),
+                f"{f['to_goal']:.1f}", str(f.get("stuck_for", "-")),
+                f"{f['replans']} ({f['failed_replans']})",
+                " / ".join(str(rec.get(k, 0)) for k in RECOVERIES),
+            ])
+    return rows
+
+
+def print_tables(cells: list[Cell], failures: bool = False) -> None:
+    """The full table, the summary and the target checks (and, with ``failures``, one
+    row per failed episode of the replanning settings)."""
     print(markdown(HEADER, [c.row() for c in cells]))
+    if failures:
+        rows = failure_rows(cells)
+        print()
+        print(markdown(FAILURES, rows) if rows else "no failed episodes")
     rows = summary(cells)
     if rows:
         print()
@@ -371,11 +442,13 @@ def main(argv: list[str] | None = None) -> int:
                     help="with --out: take the batches already in its .partial.jsonl (an "
                          "interrupted run leaves it) instead of running them again")
     ap.add_argument("--quick", action="store_true", help="4 episodes, 10 agents, static_only")
+    ap.add_argument("--failures", action="store_true",
+                    help="also list every failed episode of the replanning settings")
     ap.add_argument("--report", default=None,
                     help="print the tables of a JSON file written by --out, run nothing")
     args = ap.parse_args(argv)
     if args.report:
-        print_tables(load_cells(args.report))
+        print_tables(load_cells(args.report), args.failures)
         return 0
     if args.seed < 0 or args.episodes < 1 or args.workers < 1:
         ap.error("--seed must be >= 0, --episodes and --workers >= 1")
@@ -397,7 +470,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{args.episodes} episodes per row (seeds {args.seed}.."
           f"{args.seed + args.episodes - 1}), {wall:.0f} s on {args.backend} "
           f"({args.workers} workers)\n")
-    print_tables(cells)
+    print_tables(cells, args.failures)
     if args.out:
         for path in save_cells(cells, args.out, {"args": vars(args), "seconds": wall}):
             print(f"\nwrote {path}")

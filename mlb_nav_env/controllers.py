@@ -62,8 +62,9 @@ class PurePursuit:
         while still turning, must keep the robot's disc ``safety_margin`` clear of every
         lidar hit, or at least not bring it closer to one than it is. A hit counts as a
         disc of half the gap between two rays at its range (an outline may reach between
-        rays), growing for up to a second at the speed the ray's range shrank since the
-        last scan beyond what the robot's own motion explains (an agent driving closer).
+        rays), growing over the whole motion at the speed the ray's range shrank since the
+        last scan beyond what the robot's own motion explains (an agent driving closer,
+        head-on too: it is checked from as far as it can come within a stop).
         Else it tries slower speeds, then straighter and opposite turns, then
         stopping (braking straight, or turning on the spot); of none is safe, the one that
         keeps the most clearance.
@@ -248,8 +249,8 @@ class PurePursuit:
                 break
         p = np.asarray(poses)
         d = np.sqrt(((p[:, None, :] - pts[None, :, :]) ** 2).sum(axis=2)) - spread[None, :]
-        if approach is not None:
-            tau = np.minimum(0.5 * dt * np.arange(1, len(p) + 1), 1.0)
+        if approach is not None:  # what comes closer keeps coming until the robot stops
+            tau = 0.5 * dt * np.arange(1, len(p) + 1)
             d -= tau[:, None] * approach[None, :]
         return d.min(axis=1) - cfg.robot_radius
 
@@ -263,7 +264,11 @@ class PurePursuit:
         if not hit.any():
             return v, w
         r = lidar[hit] * cfg.lidar_range
-        near = r < cfg.robot_radius + cfg.max_speed ** 2 / (2 * cfg.max_acceleration) + 0.5
+        # Within reach of the motion to a stop, or coming into it: what drives closer is
+        # where it will be when the robot has stopped (at most a full stop from top speed).
+        reach = cfg.robot_radius + cfg.max_speed ** 2 / (2 * cfg.max_acceleration) + 0.5
+        stop = cfg.max_speed / cfg.max_acceleration + 2 * cfg.dt
+        near = r - (0.0 if approach is None else approach[hit] * stop) < reach
         if not near.any():
             return v, w
         pts = self._rays[hit][near] * r[near, None]

@@ -39,6 +39,11 @@ _BACKUP = 1.5  # [s] the third backs up this long at _BACKUP_SPEED
 _BACKUP_SPEED = 0.2  # [m/s]
 _BACKUP_ROOM = 0.5  # [m] of lidar range behind needed beyond the robot's radius to back up
 _WAIT = 3.0  # [s] the fourth stands still this long
+#: Steady lidar marks (on cells not seen free shortly before: a shelf or pallet that was
+#: there when the robot looked) last this many times ``mark_persistence`` (200 s at 5 s,
+#: an episode's time limit): with partial knowledge a shelf forgotten after a minute sent
+#: the robot back to it, round detours longer than that.
+_STEADY_FACTOR = 40.0
 #: The recovery behaviours, in the order they are tried (then again from the first).
 RECOVERIES = ("clear", "rotate", "backup", "wait")
 
@@ -158,6 +163,8 @@ class Navigator:
                                   landmarks=landmarks,
                                   band=Band.INSCRIBED, margin=cfg.obstacle_margin)
         self.local.persistence = cfg.mark_persistence if cfg.mark_persistence > 0 else None
+        if self.local.persistence is not None:
+            self.local.steady_persistence = _STEADY_FACTOR * self.local.persistence
         model = self.local.replanner.model
         self._values = model.cell_values(
             planners.Costmap(np.arange(256, dtype=np.uint8).reshape(1, -1))).ravel()
