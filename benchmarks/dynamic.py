@@ -442,6 +442,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="with --out: take the batches already in its .partial.jsonl (an "
                          "interrupted run leaves it) instead of running them again")
     ap.add_argument("--quick", action="store_true", help="4 episodes, 10 agents, static_only")
+    ap.add_argument("--replan-check", choices=("on", "off"), default=None,
+                    help="EnvConfig.replan_check for every episode (default: the env's)")
     ap.add_argument("--failures", action="store_true",
                     help="also list every failed episode of the replanning settings")
     ap.add_argument("--report", default=None,
@@ -457,6 +459,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         args.episodes, args.agents, args.knowledge = 4, [10], ["static_only"]
     env_kw = {"layout": args.layout, "resolution": args.resolution}
+    if args.replan_check is not None:
+        env_kw["replan_check"] = args.replan_check == "on"
     partial = Path(args.out).with_suffix(".partial.jsonl") if args.out else None
     t0 = time.perf_counter()
     try:

@@ -44,6 +44,11 @@ _WAIT = 3.0  # [s] the fourth stands still this long
 #: an episode's time limit): with partial knowledge a shelf forgotten after a minute sent
 #: the robot back to it, round detours longer than that.
 _STEADY_FACTOR = 40.0
+_MOVED_IN = 2  # planners' local costmap: a mark on a cell seen free shortly before
+_HOLD = 3.0  # [s] the robot waits at most this long for what moved into its way to go
+_DETOUR = 1.25  # a new plan this many times the rest of the old one is a detour worth a wait
+_DETOUR_CELLS = 20.0  # and at least this many cells of cost longer
+_HOLD_AGAIN = 1.0  # [m] after a wait, the next one only this far from where it was
 #: The recovery behaviours, in the order they are tried (then again from the first).
 RECOVERIES = ("clear", "rotate", "backup", "wait")
 
@@ -138,6 +143,8 @@ class Navigator:
         self._failing_since: float | None = None
         self._turn = 1.0
         self._changes = 0  # cells changed since the last plan
+        self._hold_since: float | None = None  # [s] waiting for a mover since then
+        self._held_at: NDArray[np.float64] | None = None  # where the last wait was
         #: The recovery behaviours of the episode as they started: (t [s], name, x [m],
         #: y [m]), for drawing.
         self.events: list[tuple[float, str, float, float]] = []
@@ -183,6 +190,8 @@ class Navigator:
         self._anchor_t = 0.0
         self._failing_since = None
         self._changes = 0
+        self._hold_since = None
+        self._held_at = None
         self.events = []
         self.time = 0.0
         self._goal = np.asarray(goal, dtype=np.float64)
@@ -238,6 +247,8 @@ class Navigator:
                                                                                    arc)))))
         if not (blocked or due or force):
             return None
+        if not force and self._holding(t, pose, arc, blocked):
+            return None
         self._last = t
         start = np.array(pose[:2], dtype=np.float64)
         t0 = time.perf_counter()
@@ -250,8 +261,13 @@ class Navigator:
                 self._failing_since = t
             return None
         self._failing_since = None
-        self._changes = 0
         seconds = time.perf_counter() - t0 + self._repair_seconds()
+        if blocked and not force and self._detour_to_wait_out(t, pose, arc, result):
+            self.stats.replans += 1  # searched, not followed: the robot waits a little
+            self.stats.blocked += 1
+            self.stats.times.append(seconds)
+            return None
+        self._changes = 0
         self.stats.replans += 1
         self.stats.blocked += int(blocked)
         self.stats.times.append(seconds)
@@ -305,6 +321,71 @@ class Navigator:
         else:
             self._until, self.command = t + _WAIT, (-1.0, 0.0, 0.0)
         return False
+
+    def _holding(self, t: float, pose: tuple[float, float, float], arc: float,
+                 blocked: bool) -> bool:
+        """True while the robot waits for something that moved into its way (see
+        :meth:`_detour_to_wait_out`): no replan until the wait ends or the way is
+        open again."""
+        if self._hold_since is None:
+            return False
+        if t - self._hold_since >= _HOLD - 1e-9 or not (blocked or self._blocked_ahead(arc)):
+            self._hold_since = None  # over: replan now (the way is open, or detour)
+            return False
+        return True
+
+    def _detour_to_wait_out(self, t: float, pose: tuple[float, float, float], arc: float,
+                            result: planners.PlanResult) -> bool:
+        """Should the robot wait instead of following ``result``, the plan made because
+        its path ahead is blocked? Yes (and the wait starts) when the new plan is a long
+        detour (1.25 times the rest of the current plan and 2 m more) and what blocks the
+        path ahead moved in (lidar marks on cells seen free shortly before, or the
+        agents tracked with full knowledge) rather than a shelf or pallet: agents pause,
+        turn and give way within seconds. At most :data:`_HOLD` seconds, once per place."""
+        if self._hold_since is not None or len(self._cells) < 2:
+            return False
+        xy = np.asarray(pose[:2], dtype=np.float64)
+        if self._held_at is not None and float(np.hypot(*(xy - self._held_at))) < _HOLD_AGAIN:
+            return False
+        r, c = self._cell(xy)
+        i = int(NK.nearest_from(self._cells, int(np.searchsorted(self._arc_cells, arc - 1.0)),
+                                r, c))
+        rest = float(self._togo[i])
+        if result.cost < _DETOUR * rest + _DETOUR_CELLS:
+            return False
+        if not self._moved_in_ahead(arc):
+            return False
+        self._hold_since, self._held_at = t, xy
+        return True
+
+    def _moved_in_ahead(self, arc: float) -> bool:
+        """Is every impassable cell of the plan within ``replan_horizon`` ahead made so
+        by marks of things that moved in (or by tracked agents), none of a steady one?"""
+        lc = self.local
+        costs = lc.costs
+        h, w = costs.shape
+        lo = int(np.searchsorted(self._arc_cells, arc - 0.5))
+        hi = int(np.searchsorted(self._arc_cells, arc + self.config.replan_horizon))
+        ahead = self._cells[max(lo, 1):hi + 1]
+        bad = ahead[costs[ahead[:, 0], ahead[:, 1]] >= planners.INSCRIBED]
+        if len(bad) == 0:
+            return False
+        rad = lc._added.inscribed_radius / lc.resolution  # [cells] the band's radius
+        k = math.ceil(rad)
+        dr, dc = np.mgrid[-k:k + 1, -k:k + 1]
+        disc = dr * dr + dc * dc <= rad * rad
+        kind = lc._lidar.reshape(h, w)
+        tracked = lc._tracked.reshape(h, w)
+        for br, bc in bad:
+            r0, c0 = int(br) - k, int(bc) - k
+            if r0 < 0 or c0 < 0 or r0 + 2 * k + 1 > h or c0 + 2 * k + 1 > w:
+                return False
+            win = (slice(r0, r0 + 2 * k + 1), slice(c0, c0 + 2 * k + 1))
+            occ = lc.occupancy[win] & disc
+            moving = occ & ((kind[win] == _MOVED_IN) | (tracked[win] > 0))
+            if not moving.any() or (occ & ~moving & ~lc.known[win]).any():
+                return False
+        return True
 
     def _search(self, start: NDArray[np.float64]) -> planners.PlanResult:
         """A plan from ``start`` [m] (or the nearest passable cell to it) to the goal."""
