@@ -37,7 +37,8 @@ _CLEAR_RADIUS = 2.0  # [m] the first recovery keeps the marks within this of the
 _ROTATE = 2.1  # [s] the second turns on the spot this long (about half a turn at 1.5 rad/s)
 _BACKUP = 1.5  # [s] the third backs up this long at _BACKUP_SPEED
 _BACKUP_SPEED = 0.2  # [m/s]
-_BACKUP_ROOM = 0.5  # [m] of lidar range behind needed beyond the robot's radius to back up
+_BACKUP_ROOM = 0.5  # [m] free behind the robot (in its width) needed to back up
+_BACKUP_STOP = 0.15  # [m] backing up stops when something behind gets this close
 _WAIT = 3.0  # [s] the fourth stands still this long
 #: Steady lidar marks (on cells not seen free shortly before: a shelf or pallet that was
 #: there when the robot looked) last this many times ``mark_persistence`` (200 s at 5 s,
@@ -227,10 +228,7 @@ class Navigator:
         if lc is None:
             raise RuntimeError("Navigator.update before reset")
         if cfg.map_knowledge is MapKnowledge.FULL:
-            cells = (agents.footprint_cells(lc.resolution, lc.origin, lc.occupancy.shape,
-                                            0.5 * lc.resolution)
-                     if agents is not None else np.zeros((0, 2), np.int64))
-            changed = lc.track(cells)
+            changed = lc.track(self._near_agents_cells(pose, agents))
         else:
             changed = lc.observe(pose, ranges, angles, cfg.lidar_range, t, checked=True)
         if not cfg.replanning:
@@ -285,6 +283,8 @@ class Navigator:
             if not self.recovery:
                 self._level = 0
         if self.recovery:
+            if self.recovery == "backup" and self._rear_gap(ranges, angles) < _BACKUP_STOP:
+                self._until = t  # something behind: stop backing up (seed 777017, full)
             if t < self._until - 1e-9:
                 return False
             self.recovery, self.command = "", None  # done: replan from here
@@ -302,9 +302,7 @@ class Navigator:
         name = RECOVERIES[self._level]
         self._level = (self._level + 1) % len(RECOVERIES)
         if name == "backup":
-            behind = np.abs(np.remainder(angles + math.pi, 2 * math.pi) - math.pi) > 2.6
-            room = float(ranges[behind].min()) if behind.any() else 0.0
-            if room < self.config.robot_radius + _BACKUP_ROOM:
+            if self._rear_gap(ranges, angles) < _BACKUP_ROOM:
                 name = RECOVERIES[self._level]  # no room: wait instead
                 self._level = (self._level + 1) % len(RECOVERIES)
         self.stats.recoveries[name] += 1
@@ -321,6 +319,35 @@ class Navigator:
         else:
             self._until, self.command = t + _WAIT, (-1.0, 0.0, 0.0)
         return False
+
+    def _rear_gap(self, ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> float:
+        """[m] from the robot's back to the nearest lidar hit in the corridor it backs up
+        along (its width and 5 cm each side); inf when none. Max-range readings are no
+        hits."""
+        cfg = self.config
+        hit = ranges < cfg.lidar_range - 1e-9
+        px = ranges[hit] * np.cos(angles[hit])
+        py = ranges[hit] * np.sin(angles[hit])
+        inside = (px < 0.0) & (np.abs(py) < cfg.robot_radius + 0.05)
+        return float((-px[inside]).min()) - cfg.robot_radius if inside.any() else math.inf
+
+    def _near_agents_cells(self, pose: tuple[float, float, float],
+                           agents: Any) -> NDArray[np.int64]:
+        """With full knowledge: the cells of the agents within ``replan_horizon`` of the
+        robot (their footprints, padded by half a cell). Agents farther away will have
+        moved on by the time the robot gets there: in its map they sent it round the far
+        way and back as they drove along its aisle (seed 777085, 10 agents)."""
+        lc = self.local
+        if agents is None or len(agents) == 0:
+            return np.zeros((0, 2), np.int64)
+        st = agents.state
+        bound = np.hypot(agents.half_length, agents.half_width)
+        d = np.hypot(st[:, 0] - pose[0], st[:, 1] - pose[1]) - bound
+        near = d <= self.config.replan_horizon
+        if not near.any():
+            return np.zeros((0, 2), np.int64)
+        return _footprints(np.ascontiguousarray(st[near]), 0.5 * lc.resolution, lc.resolution,
+                           lc.origin, lc.occupancy.shape)
 
     def _holding(self, t: float, pose: tuple[float, float, float], arc: float,
                  blocked: bool) -> bool:
@@ -481,6 +508,16 @@ class Navigator:
         """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""
         return bool(NK.blocked_ahead(self._cells, self._arc_cells, arc - 0.5,
                                      arc + self.config.replan_horizon, self.local.costs))
+
+
+def _footprints(state: NDArray[np.float64], pad: float, resolution: float,
+                origin: tuple[float, float], shape: tuple[int, ...]) -> NDArray[np.int64]:
+    """(row, col) of the cells inside the footprints of the agents ``state`` (rows of
+    :attr:`Agents.state`), grown by ``pad`` [m]."""
+    from ._kernels import agents as AK
+
+    return AK.footprints(state, float(pad), float(resolution), float(origin[0]),
+                         float(origin[1]), int(shape[0]), int(shape[1]))
 
 
 class _Timed:
