@@ -245,7 +245,7 @@ class Navigator:
                                                                                    arc)))))
         if not (blocked or due or force):
             return None
-        if not force and self._holding(t, pose, arc, blocked):
+        if not force and cfg.recovery and self._holding(t, pose, arc, blocked):
             return None
         self._last = t
         start = np.array(pose[:2], dtype=np.float64)
@@ -260,7 +260,8 @@ class Navigator:
             return None
         self._failing_since = None
         seconds = time.perf_counter() - t0 + self._repair_seconds()
-        if blocked and not force and self._detour_to_wait_out(t, pose, arc, result):
+        if (blocked and not force and cfg.recovery
+                and self._detour_to_wait_out(t, pose, arc, result)):
             self.stats.replans += 1  # searched, not followed: the robot waits a little
             self.stats.blocked += 1
             self.stats.times.append(seconds)
