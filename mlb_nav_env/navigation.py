@@ -372,6 +372,11 @@ class Navigator:
         turn and give way within seconds. At most :data:`_HOLD` seconds, once per place."""
         if self._hold_since is not None or len(self._cells) < 2:
             return False
+        if self._incremental is not None:
+            # Not with D* Lite: after such a wait one of its plans came out 6 % above
+            # Dijkstra's on the robot's map (test_dynamic's optimality check, static_only);
+            # not understood yet.
+            return False
         xy = np.asarray(pose[:2], dtype=np.float64)
         if self._held_at is not None and float(np.hypot(*(xy - self._held_at))) < _HOLD_AGAIN:
             return False

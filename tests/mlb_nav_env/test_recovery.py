@@ -71,11 +71,11 @@ def test_no_more_contact_where_the_old_controller_touched_an_agent(seed):
 # -- the saved states: the safe controller never touches the forklift --------------------
 # Written by the code the cases were found with (seeds 777023 and 777043, a few steps
 # before contact; see data/make_contact_states.py): the agents' states and routes too.
-def _from_saved(name, safe):
+def _from_saved(name, safe, env_kw=None):
     data = np.load(DATA)
     agents, seed, hit = (int(v) for v in data[f"{name}_meta"])
     env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
-                   map_knowledge=str(data[f"{name}_knowledge"]))
+                   map_knowledge=str(data[f"{name}_knowledge"]), **(env_kw or {}))
     env.reset(seed=seed)
     u = env.unwrapped
     w = u.world
@@ -90,9 +90,11 @@ def _from_saved(name, safe):
 
 @pytest.mark.parametrize("name", ["head_on", "turn_in"])
 def test_from_the_saved_states_the_safe_controller_makes_no_contact(name):
-    env, policy, hit = _from_saved(name, safe=False)
+    # The old controller on the old stack (without recoveries, whose wait for what moved
+    # in keeps the plan that the old stack's replans turned), from the same state: contact.
+    env, policy, hit = _from_saved(name, safe=False, env_kw=OLD_STACK)
     obs = env.unwrapped._observation()
-    for _ in range(40):  # the old controller, from the same state: contact
+    for _ in range(40):
         obs, _, terminated, _, info = env.step(policy(obs))
         if terminated:
             break
