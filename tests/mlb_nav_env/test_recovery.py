@@ -36,9 +36,16 @@ def former_search(monkeypatch):
     """MLB A*'s search as it was when these seeds were found: NBA*, then the one-sided
     search. The one-sided default picks other paths among equal-cost ones, so the same
     seeds are other episodes."""
+    import weakref
+
+    from mlb_nav_env import agents as agents_module
     from planners import _core
 
     monkeypatch.setattr(_core, "MLB_STAGES", (("nba", 5), ("uni", None)))
+    # The agents' legs are planned once per scene and kept: plan them afresh with this
+    # search too (legs that earlier tests planned with today's search made other routes,
+    # so the outcome depended on the tests run before), and keep them from later tests.
+    monkeypatch.setattr(agents_module, "_KIND_MAPS", weakref.WeakKeyDictionary())
 
 
 # The issue's seeds (777017, 777035, 777023, 777043) were episodes of the agents' routes
