@@ -37,8 +37,19 @@ _CLEAR_RADIUS = 2.0  # [m] the first recovery keeps the marks within this of the
 _ROTATE = 2.1  # [s] the second turns on the spot this long (about half a turn at 1.5 rad/s)
 _BACKUP = 1.5  # [s] the third backs up this long at _BACKUP_SPEED
 _BACKUP_SPEED = 0.2  # [m/s]
-_BACKUP_ROOM = 0.5  # [m] of lidar range behind needed beyond the robot's radius to back up
+_BACKUP_ROOM = 0.5  # [m] free behind the robot (in its width) needed to back up
+_BACKUP_STOP = 0.15  # [m] backing up stops when something behind gets this close
 _WAIT = 3.0  # [s] the fourth stands still this long
+#: Steady lidar marks (on cells not seen free shortly before: a shelf or pallet that was
+#: there when the robot looked) last this many times ``mark_persistence`` (200 s at 5 s,
+#: an episode's time limit): with partial knowledge a shelf forgotten after a minute sent
+#: the robot back to it, round detours longer than that.
+_STEADY_FACTOR = 40.0
+_MOVED_IN = 2  # planners' local costmap: a mark on a cell seen free shortly before
+_HOLD = 3.0  # [s] the robot waits at most this long for what moved into its way to go
+_DETOUR = 1.25  # a new plan this many times the rest of the old one is a detour worth a wait
+_DETOUR_CELLS = 20.0  # and at least this many cells of cost longer
+_HOLD_AGAIN = 1.0  # [m] after a wait, the next one only this far from where it was
 #: The recovery behaviours, in the order they are tried (then again from the first).
 RECOVERIES = ("clear", "rotate", "backup", "wait")
 
@@ -133,6 +144,8 @@ class Navigator:
         self._failing_since: float | None = None
         self._turn = 1.0
         self._changes = 0  # cells changed since the last plan
+        self._hold_since: float | None = None  # [s] waiting for a mover since then
+        self._held_at: NDArray[np.float64] | None = None  # where the last wait was
         #: The recovery behaviours of the episode as they started: (t [s], name, x [m],
         #: y [m]), for drawing.
         self.events: list[tuple[float, str, float, float]] = []
@@ -158,6 +171,8 @@ class Navigator:
                                   landmarks=landmarks,
                                   band=Band.INSCRIBED, margin=cfg.obstacle_margin)
         self.local.persistence = cfg.mark_persistence if cfg.mark_persistence > 0 else None
+        if self.local.persistence is not None:
+            self.local.steady_persistence = _STEADY_FACTOR * self.local.persistence
         model = self.local.replanner.model
         self._values = model.cell_values(
             planners.Costmap(np.arange(256, dtype=np.uint8).reshape(1, -1))).ravel()
@@ -176,6 +191,8 @@ class Navigator:
         self._anchor_t = 0.0
         self._failing_since = None
         self._changes = 0
+        self._hold_since = None
+        self._held_at = None
         self.events = []
         self.time = 0.0
         self._goal = np.asarray(goal, dtype=np.float64)
@@ -211,10 +228,7 @@ class Navigator:
         if lc is None:
             raise RuntimeError("Navigator.update before reset")
         if cfg.map_knowledge is MapKnowledge.FULL:
-            cells = (agents.footprint_cells(lc.resolution, lc.origin, lc.occupancy.shape,
-                                            0.5 * lc.resolution)
-                     if agents is not None else np.zeros((0, 2), np.int64))
-            changed = lc.track(cells)
+            changed = lc.track(self._near_agents_cells(pose, agents))
         else:
             changed = lc.observe(pose, ranges, angles, cfg.lidar_range, t, checked=True)
         if not cfg.replanning:
@@ -231,6 +245,8 @@ class Navigator:
                                                                                    arc)))))
         if not (blocked or due or force):
             return None
+        if not force and cfg.recovery and self._holding(t, pose, arc, blocked):
+            return None
         self._last = t
         start = np.array(pose[:2], dtype=np.float64)
         t0 = time.perf_counter()
@@ -243,8 +259,14 @@ class Navigator:
                 self._failing_since = t
             return None
         self._failing_since = None
-        self._changes = 0
         seconds = time.perf_counter() - t0 + self._repair_seconds()
+        if (blocked and not force and cfg.recovery
+                and self._detour_to_wait_out(t, pose, arc, result)):
+            self.stats.replans += 1  # searched, not followed: the robot waits a little
+            self.stats.blocked += 1
+            self.stats.times.append(seconds)
+            return None
+        self._changes = 0
         self.stats.replans += 1
         self.stats.blocked += int(blocked)
         self.stats.times.append(seconds)
@@ -262,6 +284,8 @@ class Navigator:
             if not self.recovery:
                 self._level = 0
         if self.recovery:
+            if self.recovery == "backup" and self._rear_gap(ranges, angles) < _BACKUP_STOP:
+                self._until = t  # something behind: stop backing up (seed 777017, full)
             if t < self._until - 1e-9:
                 return False
             self.recovery, self.command = "", None  # done: replan from here
@@ -279,9 +303,7 @@ class Navigator:
         name = RECOVERIES[self._level]
         self._level = (self._level + 1) % len(RECOVERIES)
         if name == "backup":
-            behind = np.abs(np.remainder(angles + math.pi, 2 * math.pi) - math.pi) > 2.6
-            room = float(ranges[behind].min()) if behind.any() else 0.0
-            if room < self.config.robot_radius + _BACKUP_ROOM:
+            if self._rear_gap(ranges, angles) < _BACKUP_ROOM:
                 name = RECOVERIES[self._level]  # no room: wait instead
                 self._level = (self._level + 1) % len(RECOVERIES)
         self.stats.recoveries[name] += 1
@@ -298,6 +320,105 @@ class Navigator:
         else:
             self._until, self.command = t + _WAIT, (-1.0, 0.0, 0.0)
         return False
+
+    def _rear_gap(self, ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> float:
+        """[m] from the robot's back to the nearest lidar hit in the corridor it backs up
+        along (its width and 5 cm each side); inf when none. Max-range readings are no
+        hits."""
+        cfg = self.config
+        hit = ranges < cfg.lidar_range - 1e-9
+        px = ranges[hit] * np.cos(angles[hit])
+        py = ranges[hit] * np.sin(angles[hit])
+        inside = (px < 0.0) & (np.abs(py) < cfg.robot_radius + 0.05)
+        return float((-px[inside]).min()) - cfg.robot_radius if inside.any() else math.inf
+
+    def _near_agents_cells(self, pose: tuple[float, float, float],
+                           agents: Any) -> NDArray[np.int64]:
+        """With full knowledge: the cells of the agents within ``replan_horizon`` of the
+        robot (their footprints, padded by half a cell). Agents farther away will have
+        moved on by the time the robot gets there: in its map they sent it round the far
+        way and back as they drove along its aisle (seed 777085, 10 agents)."""
+        lc = self.local
+        if agents is None or len(agents) == 0:
+            return np.zeros((0, 2), np.int64)
+        st = agents.state
+        bound = np.hypot(agents.half_length, agents.half_width)
+        d = np.hypot(st[:, 0] - pose[0], st[:, 1] - pose[1]) - bound
+        near = d <= self.config.replan_horizon
+        if not near.any():
+            return np.zeros((0, 2), np.int64)
+        return _footprints(np.ascontiguousarray(st[near]), 0.5 * lc.resolution, lc.resolution,
+                           lc.origin, lc.occupancy.shape)
+
+    def _holding(self, t: float, pose: tuple[float, float, float], arc: float,
+                 blocked: bool) -> bool:
+        """True while the robot waits for something that moved into its way (see
+        :meth:`_detour_to_wait_out`): no replan until the wait ends or the way is
+        open again."""
+        if self._hold_since is None:
+            return False
+        if t - self._hold_since >= _HOLD - 1e-9 or not (blocked or self._blocked_ahead(arc)):
+            self._hold_since = None  # over: replan now (the way is open, or detour)
+            return False
+        return True
+
+    def _detour_to_wait_out(self, t: float, pose: tuple[float, float, float], arc: float,
+                            result: planners.PlanResult) -> bool:
+        """Should the robot wait instead of following ``result``, the plan made because
+        its path ahead is blocked? Yes (and the wait starts) when the new plan is a long
+        detour (1.25 times the rest of the current plan and 2 m more) and what blocks the
+        path ahead moved in (lidar marks on cells seen free shortly before, or the
+        agents tracked with full knowledge) rather than a shelf or pallet: agents pause,
+        turn and give way within seconds. At most :data:`_HOLD` seconds, once per place."""
+        if self._hold_since is not None or len(self._cells) < 2:
+            return False
+        if self._incremental is not None:
+            # Not with D* Lite: after such a wait one of its plans came out 6 % above
+            # Dijkstra's on the robot's map (test_dynamic's optimality check, static_only);
+            # not understood yet.
+            return False
+        xy = np.asarray(pose[:2], dtype=np.float64)
+        if self._held_at is not None and float(np.hypot(*(xy - self._held_at))) < _HOLD_AGAIN:
+            return False
+        r, c = self._cell(xy)
+        i = int(NK.nearest_from(self._cells, int(np.searchsorted(self._arc_cells, arc - 1.0)),
+                                r, c))
+        rest = float(self._togo[i])
+        if result.cost < _DETOUR * rest + _DETOUR_CELLS:
+            return False
+        if not self._moved_in_ahead(arc):
+            return False
+        self._hold_since, self._held_at = t, xy
+        return True
+
+    def _moved_in_ahead(self, arc: float) -> bool:
+        """Is every impassable cell of the plan within ``replan_horizon`` ahead made so
+        by marks of things that moved in (or by tracked agents), none of a steady one?"""
+        lc = self.local
+        costs = lc.costs
+        h, w = costs.shape
+        lo = int(np.searchsorted(self._arc_cells, arc - 0.5))
+        hi = int(np.searchsorted(self._arc_cells, arc + self.config.replan_horizon))
+        ahead = self._cells[max(lo, 1):hi + 1]
+        bad = ahead[costs[ahead[:, 0], ahead[:, 1]] >= planners.INSCRIBED]
+        if len(bad) == 0:
+            return False
+        rad = lc._added.inscribed_radius / lc.resolution  # [cells] the band's radius
+        k = math.ceil(rad)
+        dr, dc = np.mgrid[-k:k + 1, -k:k + 1]
+        disc = dr * dr + dc * dc <= rad * rad
+        kind = lc._lidar.reshape(h, w)
+        tracked = lc._tracked.reshape(h, w)
+        for br, bc in bad:
+            r0, c0 = int(br) - k, int(bc) - k
+            if r0 < 0 or c0 < 0 or r0 + 2 * k + 1 > h or c0 + 2 * k + 1 > w:
+                return False
+            win = (slice(r0, r0 + 2 * k + 1), slice(c0, c0 + 2 * k + 1))
+            occ = lc.occupancy[win] & disc
+            moving = occ & ((kind[win] == _MOVED_IN) | (tracked[win] > 0))
+            if not moving.any() or (occ & ~moving & ~lc.known[win]).any():
+                return False
+        return True
 
     def _search(self, start: NDArray[np.float64]) -> planners.PlanResult:
         """A plan from ``start`` [m] (or the nearest passable cell to it) to the goal."""
@@ -393,6 +514,16 @@ class Navigator:
         """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""
         return bool(NK.blocked_ahead(self._cells, self._arc_cells, arc - 0.5,
                                      arc + self.config.replan_horizon, self.local.costs))
+
+
+def _footprints(state: NDArray[np.float64], pad: float, resolution: float,
+                origin: tuple[float, float], shape: tuple[int, ...]) -> NDArray[np.int64]:
+    """(row, col) of the cells inside the footprints of the agents ``state`` (rows of
+    :attr:`Agents.state`), grown by ``pad`` [m]."""
+    from ._kernels import agents as AK
+
+    return AK.footprints(state, float(pad), float(resolution), float(origin[0]),
+                         float(origin[1]), int(shape[0]), int(shape[1]))
 
 
 class _Timed:
