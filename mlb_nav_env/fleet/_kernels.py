@@ -24,6 +24,7 @@ from numba import njit
 
 from mlb_nav_env import _agent_kernels as AK
 from mlb_nav_env import _kernels as K
+from mlb_nav_env._kernels import agents as AKM
 from mlb_nav_env._kernels.robot import _put_vector
 
 # Extra slots of a robot's state row (after the single robot's K.N_STATE slots).
@@ -48,6 +49,10 @@ AGENT = 2
 ROBOT = 3
 
 NEIGHBOUR_WIDTH = 5  # present, dx, dy, dvx, dvy (robot frame)
+# The agents kernel's own tests of "about to drive" and "in its lane" (its private
+# _ALIGNED and _SIDE_MARGIN), to pick the robot an agent sees.
+_AGENT_ALIGNED = AKM._ALIGNED
+_AGENT_SIDE = AKM._SIDE_MARGIN
 
 
 @njit(cache=True, nogil=True)
@@ -95,20 +100,105 @@ def _integrate(st, a0, a1, rev, pr):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def _agent_way(a, rpts):  # pragma: no cover - compiled
+    """The segment an agent drives next, as :func:`AK.move_agents` takes it: ``(x0, y0,
+    x1, y1, seg, nxt)`` (``seg``/``nxt`` wrapped at the ends of its closed route)."""
+    seg = int(a[AK.A_SEG])
+    way = int(a[AK.A_DIR])
+    if way > 0 and seg >= int(a[AK.A_ROUTE_END]):
+        seg = int(a[AK.A_ROUTE_START])
+    elif way < 0 and seg <= int(a[AK.A_ROUTE_START]):
+        seg = int(a[AK.A_ROUTE_END])
+    nxt = seg + way
+    return rpts[seg, 0], rpts[seg, 1], rpts[nxt, 0], rpts[nxt, 1], seg, nxt
+
+
+@njit(cache=True, nogil=True)
 def _move_agents(agents, rpts, rpause, st, radius, dt):  # pragma: no cover - compiled
-    """Each agent moves seeing the robot nearest to it (where the robots were)."""
+    """Each agent moves seeing one robot (where the robots were): the nearest robot in
+    its lane ahead when it is about to drive (so that it stops for that one, not for a
+    nearer robot beside it), else the nearest robot (a forklift does not turn while a
+    robot is within reach of its corners)."""
     n = st.shape[0]
     for i in range(agents.shape[0]):
+        a = agents[i]
         best = math.inf
         bx = 1e9
         by = 1e9
         for r in range(n):
-            d = math.hypot(st[r, K.S_X] - agents[i, AK.A_X], st[r, K.S_Y] - agents[i, AK.A_Y])
+            d = math.hypot(st[r, K.S_X] - a[AK.A_X], st[r, K.S_Y] - a[AK.A_Y])
             if d < best:
                 best = d
                 bx = st[r, K.S_X]
                 by = st[r, K.S_Y]
+        if a[AK.A_WAIT] <= 0.0 and n > 0:
+            x0, y0, x1, y1, _, _ = _agent_way(a, rpts)
+            ex = x1 - x0
+            ey = y1 - y0
+            travel = math.atan2(ey, ex)
+            err = (travel + math.pi * a[AK.A_BACKWARDS] - a[AK.A_THETA] + math.pi) % (
+                2.0 * math.pi) - math.pi
+            if math.hypot(ex, ey) > 1e-9 and abs(err) <= _AGENT_ALIGNED:
+                c = math.cos(travel)
+                s = math.sin(travel)
+                reach = a[AK.A_HALF_LENGTH] + AKM.STOP_GAP + radius
+                side = a[AK.A_HALF_WIDTH] + radius + _AGENT_SIDE
+                first = math.inf
+                for r in range(n):
+                    dx = st[r, K.S_X] - a[AK.A_X]
+                    dy = st[r, K.S_Y] - a[AK.A_Y]
+                    fx = c * dx + s * dy
+                    fy = -s * dx + c * dy
+                    if 0.0 < fx < reach and abs(fy) < side and fx < first:
+                        first = fx
+                        bx = st[r, K.S_X]
+                        by = st[r, K.S_Y]
         AK.move_agents(agents[i:i + 1], rpts, rpause, bx, by, radius, dt)
+
+
+@njit(cache=True, nogil=True)
+def agent_keepout(agents, rpts, ahead, out):  # pragma: no cover - compiled
+    """Where each agent drives next: capsules ``(x0, y0, x1, y1, radius)`` [m] from the
+    agent along its route for ``half_length + ahead`` metres (at most 3 segments each),
+    of the radius of its footprint's bounding circle; written to ``out`` (at least
+    ``3 * len(agents)`` rows), returns their count."""
+    k = 0
+    for i in range(agents.shape[0]):
+        a = agents[i]
+        hl = a[AK.A_HALF_LENGTH]
+        hw = a[AK.A_HALF_WIDTH]
+        bound = hl if a[AK.A_SHAPE] == AK.SHAPE_DISC else math.hypot(hl, hw)
+        px = a[AK.A_X]
+        py = a[AK.A_Y]
+        left = hl + ahead
+        seg = int(a[AK.A_SEG])
+        way = int(a[AK.A_DIR])
+        for _ in range(3):
+            if way > 0 and seg >= int(a[AK.A_ROUTE_END]):
+                seg = int(a[AK.A_ROUTE_START])
+            elif way < 0 and seg <= int(a[AK.A_ROUTE_START]):
+                seg = int(a[AK.A_ROUTE_END])
+            nxt = seg + way
+            qx = rpts[nxt, 0]
+            qy = rpts[nxt, 1]
+            d = math.hypot(qx - px, qy - py)
+            if d > left:
+                qx = px + (qx - px) * (left / d)
+                qy = py + (qy - py) * (left / d)
+                d = left
+            out[k, 0] = px
+            out[k, 1] = py
+            out[k, 2] = qx
+            out[k, 3] = qy
+            out[k, 4] = bound
+            k += 1
+            left -= d
+            if left <= 1e-9:
+                break
+            px = qx
+            py = qy
+            seg = nxt
+    return k
 
 
 @njit(cache=True, nogil=True)

@@ -34,6 +34,10 @@ _COUNTS = ("tasks_done", "picks_done", "collisions_robot", "collisions_shelf",
            "collisions_agent", "charges")
 _SPAWN_TRIES = 20000
 _SPAWN_GAP = 1.2  # [m] between robot centres at reset
+#: [m] beyond a person's or forklift's front along its route where "mapf" plans no robot
+#: (its stop gap, 0.8 m, and some room to pass)
+KEEP_AHEAD = 1.5
+_AT_REST = 0.02  # [m/s] a robot slower than this counts as standing still
 _CONTACTS = {FK.NO_CONTACT: "", FK.SHELF: "shelf", FK.AGENT: "agent", FK.ROBOT: "robot"}
 
 
@@ -171,6 +175,7 @@ class FleetEnv(ParallelEnv):
         if self.coordinator is not None:  # face along a grid axis
             headings = np.round(headings / (math.pi / 2)) * (math.pi / 2)
         self.world.begin(scene, positions, headings, agents)
+        self._caps = np.zeros((3 * len(agents), 5))  # where the agents drive next
         if self.coordinator is not None:
             self.coordinator.reset(self._fleet_map, positions.copy(), rng)
         if spec.navigated:
@@ -442,6 +447,11 @@ class FleetEnv(ParallelEnv):
     def _coordinate(self) -> None:
         w = self.world
         if self.coordinator is not None:
+            ag = w.agents
+            if len(ag) and hasattr(self.coordinator, "keep_out"):
+                caps = self._caps
+                k = FK.agent_keepout(ag.state, ag.route_points, KEEP_AHEAD, caps)
+                self.coordinator.keep_out(caps[:k], np.abs(w.speeds) < _AT_REST)
             d = self.coordinator.update(w.positions.copy(), self.time)
             self.directives = d
             w.hold[:] = d.hold

@@ -126,7 +126,7 @@ def rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, heads, blocks):  # p
 @njit(cache=True, nogil=True)
 def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                occ_now, occ_next, q_to, cand, ckey, nxt, mark, heads, blocks,
-               attempts, budget):  # pragma: no cover - compiled
+               attempts, budget, closed):  # pragma: no cover - compiled
     """``n_steps`` lifelong PIBT steps from ``conf`` (advanced in place) towards
     ``goal_v``, without rotations; ``out[k]`` is the configuration after step ``k``.
     ``prio`` (PIBT's dynamic priorities) is carried over between calls.
@@ -134,6 +134,9 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
     ``budget`` (N,) int32: the moves robot ``i`` may still be given (decremented in
     place); a robot without any stays put, an obstacle the others plan around (it is
     never pushed: its next cell is taken before PIBT runs).
+
+    ``closed`` (int32 cells): no robot may end a step there (where a person or a
+    forklift drives next); a robot on one moves off if it can.
 
     A step whose PIBT configuration holds a rotation is redone with the cell that the
     rotation's lowest-priority member moved into closed for that step (up to
@@ -149,6 +152,8 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
             occ_now[conf[i]] = i
         n_blocks = 0
         for attempt in range(attempts + 1):
+            for j in range(closed.shape[0]):
+                occ_next[closed[j]] = n
             for j in range(n_blocks):
                 occ_next[blocks[j]] = n  # closed: no agent may end the step there
             for i in range(n):
@@ -172,10 +177,15 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                 occ_next[q_to[i]] = -1
             for j in range(n_blocks):
                 occ_next[blocks[j]] = -1
+            for j in range(closed.shape[0]):
+                occ_next[closed[j]] = -1
             n_blocks += found
         for j in range(n_blocks):
             if occ_next[blocks[j]] == n:
                 occ_next[blocks[j]] = -1
+        for j in range(closed.shape[0]):
+            if occ_next[closed[j]] == n:
+                occ_next[closed[j]] = -1
         cancelled += cancel_rotations(conf, q_to, occ_now, occ_next, nxt, mark, heads)
         for i in range(n):
             occ_now[conf[i]] = -1
@@ -352,3 +362,122 @@ def collect_chains(cur, rel, v_next_robot, v_cell, scratch):  # pragma: no cover
             v = v_next_robot[v]
         ends[i] = k
     return scratch[:k].copy(), ends
+
+
+@njit(cache=True, nogil=True)
+def drop_unreleased(cur, rel, last, v_cell, v_next_robot, v_next_cell, q_head, q_tail,
+                    free_stack, n_free):  # pragma: no cover - compiled
+    """Forget every visit that is not released yet (the plan is made again from the
+    released ends ``rel``). Their slots return to ``free_stack``; each robot's chain
+    ends at ``rel`` again (``last``). A cell then queues only its released visit, which
+    is its queue's head (a cell has at most one released visit that is not done), so
+    the queues are rebuilt from the released chains ``cur .. rel``. Returns the new
+    number of free slots."""
+    n = cur.shape[0]
+    for i in range(n):
+        v = v_next_robot[rel[i]]
+        while v >= 0:
+            nx = v_next_robot[v]
+            c = v_cell[v]
+            q_head[c] = -1
+            q_tail[c] = -1
+            v_next_robot[v] = -1
+            v_next_cell[v] = -1
+            free_stack[n_free] = v
+            n_free += 1
+            v = nx
+        v_next_robot[rel[i]] = -1
+        last[i] = rel[i]
+    for i in range(n):
+        v = cur[i]
+        while True:
+            c = v_cell[v]
+            q_head[c] = v
+            q_tail[c] = v
+            v_next_cell[v] = -1
+            if v == rel[i]:
+                break
+            v = v_next_robot[v]
+    return n_free
+
+
+@njit(cache=True, nogil=True)
+def capsule_cells(centres, caps, k, clearance, out):  # pragma: no cover - compiled
+    """``out[v]``: cell centre ``v`` lies within ``radius + clearance`` of one of the
+    first ``k`` capsules ``caps[j] = (x0, y0, x1, y1, radius)``; returns how many."""
+    out[:] = False
+    m = 0
+    for j in range(k):
+        ax = caps[j, 0]
+        ay = caps[j, 1]
+        bx = caps[j, 2]
+        by = caps[j, 3]
+        lim = caps[j, 4] + clearance
+        lim2 = lim * lim
+        x_lo = min(ax, bx) - lim
+        x_hi = max(ax, bx) + lim
+        y_lo = min(ay, by) - lim
+        y_hi = max(ay, by) + lim
+        for v in range(centres.shape[0]):
+            px = centres[v, 0]
+            py = centres[v, 1]
+            if out[v] or px < x_lo or px > x_hi or py < y_lo or py > y_hi:
+                continue
+            if _seg_dist2(px, py, ax, ay, bx, by) < lim2:
+                out[v] = True
+                m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
+def recall_released(pos, tol, centres, robots, closed, cur, rel, last, v_cell,
+                    v_next_robot, q_head, q_tail, free_stack, n_free):  # pragma: no cover
+    """Take back the released visits of each robot ``i`` with ``robots[i]`` (at rest)
+    that it has not entered, when one of them is in a ``closed`` cell: it keeps its
+    current visit, and the next one if its centre ``pos[i]`` is farther than ``tol``
+    from the current cell's centre (it is then within ``tol`` of the segment between
+    them, in both cells). When that next cell is closed itself, the two visits swap
+    places: the robot drives back to the current cell's centre (it holds both cells
+    meanwhile). Called right after :func:`drop_unreleased`, so the visits taken back
+    are alone in their cells' queues (and each chain ends at ``rel``). Returns ``(new
+    number of free slots, robots changed)``."""
+    n = cur.shape[0]
+    changed = 0
+    for i in range(n):
+        if not robots[i] or cur[i] == rel[i]:
+            continue
+        keep = cur[i]
+        c = v_cell[keep]
+        if (centres[c, 0] - pos[i, 0]) ** 2 + (centres[c, 1] - pos[i, 1]) ** 2 > tol * tol:
+            keep = v_next_robot[keep]
+        hit = False
+        v = keep
+        while v >= 0:
+            if closed[v_cell[v]] and v != cur[i]:
+                hit = True
+                break
+            v = v_next_robot[v]
+        if not hit:
+            continue
+        v = v_next_robot[keep]
+        while v >= 0:
+            nx = v_next_robot[v]
+            c = v_cell[v]
+            q_head[c] = -1
+            q_tail[c] = -1
+            v_next_robot[v] = -1
+            free_stack[n_free] = v
+            n_free += 1
+            v = nx
+        v_next_robot[keep] = -1
+        rel[i] = keep
+        last[i] = keep
+        if keep != cur[i] and closed[v_cell[keep]]:  # back to the current cell
+            a = cur[i]
+            v_next_robot[keep] = a
+            v_next_robot[a] = -1
+            cur[i] = keep
+            rel[i] = a
+            last[i] = a
+        changed += 1
+    return n_free, changed

@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ._kernels import append_steps, collect_chains, track_and_release
+from ._kernels import (append_steps, collect_chains, drop_unreleased, recall_released,
+                       track_and_release)
 
 __all__ = ["DependencyGraph"]
 
@@ -111,6 +112,25 @@ class DependencyGraph:
             self._grow()
         self._n_free = n_free
         self.t_end += int(configs.shape[0])
+
+    def drop_unreleased(self) -> None:
+        """Forget the visits not released yet: every robot's chain ends at its last
+        released visit again (the plan is then made anew from there)."""
+        self._n_free = drop_unreleased(self.cur, self.rel, self.last, self.v_cell,
+                                       self.v_next_robot, self.v_next_cell, self.q_head,
+                                       self.q_tail, self._free_stack, self._n_free)
+
+    def recall(self, positions: NDArray[np.float64], robots: NDArray[np.bool_],
+               closed: NDArray[np.bool_]) -> int:
+        """Take back the released visits that the robots flagged in ``robots`` (which
+        must be at rest at ``positions``) have not entered, where one of them is in a
+        ``closed`` cell; call right after :meth:`drop_unreleased`. Returns how many
+        robots it changed."""
+        self._n_free, changed = recall_released(
+            positions, self.tolerance, self.centres, robots, closed, self.cur, self.rel,
+            self.last, self.v_cell, self.v_next_robot, self.q_head, self.q_tail,
+            self._free_stack, self._n_free)
+        return int(changed)
 
     def track(self, positions: NDArray[np.float64]) -> None:
         """Mark what the robots at ``positions`` (N, 2) [m] completed, then release."""

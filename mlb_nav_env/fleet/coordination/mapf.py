@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from planners.mapf._kernels.pibt import initial_priorities
 
-from ._kernels import count_pending, plan_steps
+from ._kernels import capsule_cells, count_pending, plan_steps
 from .adg import DependencyGraph
 from .coarse_grid import CoarseGrid, build_coarse_grid
 from .errors import CoordinationError
@@ -65,6 +65,12 @@ class MAPFOptions:
     rotation_retries : int
         Times a PIBT step holding a rotation is redone with a cell of the rotation
         closed, before the rotation is made to wait.
+    replan : bool
+        Make the plan anew from the released ends whenever it is extended: the visits
+        not released yet are forgotten, so a robot that is slow or stopped only holds
+        the cells released to it and the others are planned around it (no lag limit,
+        nobody is pinned). False: extend the plan from its end, never more than
+        ``horizon`` steps ahead of the slowest robot that is not pinned (``stall``).
     straight : bool
         Break PIBT's ties between equally short moves towards L-shaped paths (few
         turns, each of which costs a differential-drive robot a turn on the spot)
@@ -83,6 +89,7 @@ class MAPFOptions:
     oracle: str = "bfs"
     swap: bool = True
     rotation_retries: int = 4
+    replan: bool = True
     straight: bool = False
 
     def __post_init__(self) -> None:
@@ -110,6 +117,8 @@ _HANDOVER = 2
 #: [s] after an extension that moved no robot that needed moves, the next one is tried
 #: this much later at the latest (PIBT's priorities have grown meanwhile)
 _RETRY_S = 1.0
+#: [s] between replans for a changed keep-out (the agents move every tick)
+_KEEP_OUT_S = 0.3
 #: Distance scale of PIBT's rows with ``straight`` (the tie-break term stays below it).
 _STRAIGHT = 64
 
@@ -229,6 +238,7 @@ class MAPFCoordinator:
             raise CoordinationError(f"robots {who} are in one coarse cell "
                                     f"{tuple(g.graph.cells[v].tolist())}")
         self._n = n
+        self._fm_radius = float(fleet_map.robot_radius) + self.options.margin
         self._oracle = DistanceOracle(g, self.options.oracle)
         n_v = g.n_cells
         o = self.options
@@ -270,9 +280,58 @@ class MAPFCoordinator:
         self._blocks = np.empty(n_v + n, np.int32)
         self._waypoints: list[NDArray[np.float64]] | None = None
         self._seen: tuple[bytes, bytes] | None = None
+        self._closed = np.zeros(n_v, dtype=bool)  # the keep-out cells (keep_out)
+        self._closed_ids = np.zeros(0, dtype=np.int32)
+        self._no_cells = self._closed_ids
+        self._at_rest = np.zeros(n, dtype=bool)
+        self._keep_dirty = False
+        self._keep_t = -np.inf
+        self._caps = np.zeros((0, 5))
         self.stats = {"extensions": 0, "steps": 0, "rotations_redone": 0,
-                      "rotations_cancelled": 0,
+                      "rotations_cancelled": 0, "recalled": 0,
                       "off_track_ticks": 0, "planning_ms_total": 0.0}
+
+    # ---------------------------------------------------------------------- keep_out
+    def keep_out(self, capsules: ArrayLike | None, at_rest: ArrayLike | None = None
+                 ) -> None:
+        """Where people and forklifts drive next, for the plan to keep robots out of
+        their way (with ``replan``; they are not on the grid otherwise).
+
+        ``capsules`` (K, 5): ``(x0, y0, x1, y1, radius)`` [m], an agent's footprint
+        swept along its next few metres (None or K = 0: none). A coarse cell whose
+        centre lies within ``radius + robot_radius + tolerance`` of one is *closed*: no
+        robot is planned to end a step there, and one on it is planned off it. A robot
+        flagged in ``at_rest`` (N,) (standing still) whose released visits lead into a
+        closed cell gets back those it has not entered, so that it can be planned out
+        of the agent's way (a robot at rest stays within the tolerance of what it
+        keeps). Used from the next ``update`` on.
+
+        Raises
+        ------
+        CoordinationError
+            Malformed capsules or ``at_rest``, or called before ``reset``.
+        """
+        g = self._need_grid()
+        if self._n == 0:
+            raise CoordinationError("call reset(fleet_map, positions, rng) first")
+        caps = np.zeros((0, 5)) if capsules is None else np.asarray(capsules, np.float64)
+        if caps.ndim != 2 or caps.shape[1] != 5 or not np.isfinite(caps).all() or \
+                (caps[:, 4] < 0).any():
+            raise CoordinationError(f"capsules must be a finite (K, 5) array of (x0, y0, "
+                                    f"x1, y1, radius >= 0) [m], got shape {caps.shape}")
+        rest = np.zeros(self._n, bool) if at_rest is None else np.asarray(at_rest)
+        if rest.shape != (self._n,):
+            raise CoordinationError(f"at_rest must have shape ({self._n},), got "
+                                    f"{rest.shape}")
+        self._at_rest = rest.astype(bool)
+        closed = np.empty(g.n_cells, dtype=bool)
+        capsule_cells(g.centres, np.ascontiguousarray(caps), len(caps),
+                      float(self._fm_radius) + g.tolerance, closed)
+        if not np.array_equal(closed, self._closed):
+            self._closed = closed
+            self._closed_ids = np.flatnonzero(closed).astype(np.int32)
+            self._keep_dirty = True
+        self._caps = caps
 
     # ---------------------------------------------------------------------- set_goal
     def set_goal(self, robot: int, goal: ArrayLike | None) -> None:
@@ -410,8 +469,27 @@ class MAPFCoordinator:
         planned = self._goals_dirty
         if planned:
             self._need_progress = None
-            self._assign_goals()
-        steps = self._steps_wanted()
+        if self.options.replan:
+            keep = self._keep_dirty and self._t_last - self._keep_t >= _KEEP_OUT_S
+            steps = self.options.batch if planned or keep or self._replan_wanted() else 0
+            if steps:
+                adg.drop_unreleased()
+                if keep:
+                    self._keep_dirty = False
+                    self._keep_t = self._t_last
+                    self._need_progress = None
+                if len(self._closed_ids) and self._at_rest.any():
+                    self.stats["recalled"] += adg.recall(pos, self._at_rest, self._closed)
+                self._conf[:] = adg.end_cells
+                if planned:
+                    self._assign_goals()
+                _, left, _ = adg.pending(self.options.min_pending)
+                self._starving = (left < self.options.min_pending) & \
+                    (self._conf != self._goal_v)
+        else:
+            if planned:
+                self._assign_goals()
+            steps = self._steps_wanted()
         if steps:
             self._extend(steps)
             adg.track(pos)
@@ -449,6 +527,17 @@ class MAPFCoordinator:
             self._need_progress = None
         self._pinned = pinned
 
+    def _replan_wanted(self) -> bool:
+        """With ``replan``: a robot has fewer than ``min_pending`` planned moves left and
+        its plan does not end on its goal; not after a replan that gave no such robot a
+        move, until a visit is completed, a goal changes or ``_RETRY_S`` has passed."""
+        if self._need_progress is not None and \
+                self._t_last - self._need_progress < _RETRY_S:
+            return False
+        _, left, _ = self.adg.pending(self.options.min_pending)
+        self._starving = (left < self.options.min_pending) & (self._conf != self._goal_v)
+        return bool(self._starving.any())
+
     def _steps_wanted(self) -> int:
         """Coarse steps to plan now: ``batch`` when a robot has fewer than
         ``min_pending`` planned moves left and its plan does not end on its goal, fewer
@@ -483,7 +572,8 @@ class MAPFCoordinator:
             steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v, self._conf,
             self._prio, self._rng_state, self.options.swap, out, self._occ_now,
             self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
-            self._heads, self._blocks, self.options.rotation_retries, self._budget)
+            self._heads, self._blocks, self.options.rotation_retries, self._budget,
+            self._closed_ids if self.options.replan else self._no_cells)
         if not (out != before)[:, self._starving].any():
             self._need_progress = self._t_last
         self.adg.append(out)
