@@ -140,11 +140,16 @@ def test_off_track_robot_keeps_its_cells():
     assert adg.chain(0, True) == [0, 1]
 
 
-def pibt_plan(grid: np.ndarray, n: int, steps: int, seed: int) -> np.ndarray:
-    """A lifelong plan by the coordinator's kernel, goals redrawn when reached."""
+def pibt_plan(grid: np.ndarray, n: int, steps: int, seed: int,
+              closed_share: float = 0.0) -> np.ndarray:
+    """A lifelong plan by the coordinator's kernel, goals redrawn when reached; with
+    ``closed_share``, that share of the cells not started on is closed (``closed``)."""
     g = Graph.from_grid(grid)
     rng = np.random.default_rng(seed)
     conf = rng.choice(g.n_vertices, n, replace=False).astype(np.int32)
+    others = np.setdiff1d(np.arange(g.n_vertices), conf)
+    closed = np.sort(rng.choice(others, int(closed_share * len(others)),
+                                replace=False)).astype(np.int32)
     goal = rng.integers(g.n_vertices, size=n).astype(np.int32)
     from planners.mapf._kernels.bfs import bfs_tables
 
@@ -161,12 +166,14 @@ def pibt_plan(grid: np.ndarray, n: int, steps: int, seed: int) -> np.ndarray:
     for _ in range(steps):
         out = np.empty((1, n), np.int32)
         plan_steps(1, g.nbr, g.deg, dist, goal, conf, prio, state, True, out, *scratch, 4,
-                   np.full(n, 1 << 30, np.int32))
+                   np.full(n, 1 << 30, np.int32), closed)
         configs.append(out[0].copy())
         at = conf == goal
         if at.any():
             goal[at] = rng.integers(g.n_vertices, size=int(at.sum()))
             bfs_tables(g.nbr, g.deg, goal, dist)
+    if closed_share:
+        return g, np.array(configs), closed
     return g, np.array(configs)
 
 
@@ -229,3 +236,17 @@ def test_rotation_kernels_on_a_square():
     assert cancel_rotations(q_from, q_to, occ_now, occ_next, nxt[:2], mark[:2],
                             heads[:2]) == 0
     assert q_to.tolist() == [1, 2]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_no_robot_is_planned_into_a_closed_cell(seed):
+    # where a person or a forklift drives next (keep_out): no step ends there, and the
+    # steps stay valid MAPF steps without rotations
+    grid = np.zeros((12, 12), bool)
+    grid[3:9:2, 2:10] = True  # racks: one-lane aisles
+    g, configs, closed = pibt_plan(grid, 12, 150, seed, closed_share=0.15)
+    assert len(closed) > 5
+    assert not np.isin(configs, closed).any()
+    for a, b in zip(configs[:-1], configs[1:], strict=True):
+        assert not has_rotation(a, b)
+        assert len(set(b.tolist())) == len(b)
