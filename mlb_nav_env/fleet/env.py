@@ -37,7 +37,8 @@ _SPAWN_GAP = 1.2  # [m] between robot centres at reset
 #: [m] beyond a person's or forklift's front along its route where "mapf" plans no robot
 #: (its stop gap, 0.8 m, and some room to pass)
 KEEP_AHEAD = 1.5
-_AT_REST = 0.02  # [m/s] a robot slower than this counts as standing still
+_STILL = 0.02  # [m/s], [rad/s] a robot slower than this (and turning slower) stands still
+_AT_REST = 1.0  # [s] of standing still before its released visits into a keep-out go back
 _CONTACTS = {FK.NO_CONTACT: "", FK.SHELF: "shelf", FK.AGENT: "agent", FK.ROBOT: "robot"}
 
 
@@ -176,6 +177,7 @@ class FleetEnv(ParallelEnv):
             headings = np.round(headings / (math.pi / 2)) * (math.pi / 2)
         self.world.begin(scene, positions, headings, agents)
         self._caps = np.zeros((3 * len(agents), 5))  # where the agents drive next
+        self._still = np.zeros(cfg.robots)  # [s] each robot has stood still
         if self.coordinator is not None:
             self.coordinator.reset(self._fleet_map, positions.copy(), rng)
         if spec.navigated:
@@ -451,7 +453,9 @@ class FleetEnv(ParallelEnv):
             if len(ag) and hasattr(self.coordinator, "keep_out"):
                 caps = self._caps
                 k = FK.agent_keepout(ag.state, ag.route_points, KEEP_AHEAD, caps)
-                self.coordinator.keep_out(caps[:k], np.abs(w.speeds) < _AT_REST)
+                still = (np.abs(w.speeds) < _STILL) & (np.abs(w.state[:, FK.K.S_W]) < _STILL)
+                self._still = np.where(still, self._still + self.config.env.dt, 0.0)
+                self.coordinator.keep_out(caps[:k], self._still >= _AT_REST - 1e-9)
             d = self.coordinator.update(w.positions.copy(), self.time)
             self.directives = d
             w.hold[:] = d.hold

@@ -126,7 +126,7 @@ def rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, heads, blocks):  # p
 @njit(cache=True, nogil=True)
 def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                occ_now, occ_next, q_to, cand, ckey, nxt, mark, heads, blocks,
-               attempts, budget, closed):  # pragma: no cover - compiled
+               attempts, budget, closed, is_closed):  # pragma: no cover - compiled
     """``n_steps`` lifelong PIBT steps from ``conf`` (advanced in place) towards
     ``goal_v``, without rotations; ``out[k]`` is the configuration after step ``k``.
     ``prio`` (PIBT's dynamic priorities) is carried over between calls.
@@ -135,8 +135,10 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
     place); a robot without any stays put, an obstacle the others plan around (it is
     never pushed: its next cell is taken before PIBT runs).
 
-    ``closed`` (int32 cells): no robot may end a step there (where a person or a
-    forklift drives next); a robot on one moves off if it can.
+    ``closed`` (int32 cells, ``is_closed`` the (V,) mask of them): no robot may enter
+    one (where a person or a forklift drives next). The robots standing on one choose
+    their moves first, before the cells are closed, so that they can leave through
+    closed cells (their rows lead out: see ``MAPFCoordinator``).
 
     A step whose PIBT configuration holds a rotation is redone with the cell that the
     rotation's lowest-priority member moved into closed for that step (up to
@@ -152,8 +154,6 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
             occ_now[conf[i]] = i
         n_blocks = 0
         for attempt in range(attempts + 1):
-            for j in range(closed.shape[0]):
-                occ_next[closed[j]] = n
             for j in range(n_blocks):
                 occ_next[blocks[j]] = n  # closed: no agent may end the step there
             for i in range(n):
@@ -163,6 +163,15 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                     q_to[i] = conf[i]
                     occ_next[conf[i]] = i
             order = order_of(prio)
+            if closed.shape[0]:
+                for kk in range(n):  # those on closed cells first, which may cross them
+                    i = order[kk]
+                    if q_to[i] < 0 and is_closed[conf[i]]:
+                        pibt(i, nbr, deg, dist, goal_v, occ_now, occ_next, conf, q_to,
+                             cand, ckey, rng, swap)
+                for j in range(closed.shape[0]):
+                    if occ_next[closed[j]] < 0:
+                        occ_next[closed[j]] = n
             for kk in range(n):
                 i = order[kk]
                 if q_to[i] < 0:
@@ -481,3 +490,31 @@ def recall_released(pos, tol, centres, robots, closed, cur, rel, last, v_cell,
             last[i] = a
         changed += 1
     return n_free, changed
+
+
+@njit(cache=True, nogil=True)
+def escape_row(nbr, deg, is_closed, dist, src, queue):  # pragma: no cover - compiled
+    """``dist[v]``: steps from cell ``v`` to the nearest cell that is not closed (a BFS
+    from all of them at once); ``src[v]``: that cell. ``queue`` (V,) int32 scratch."""
+    n_v = nbr.shape[0]
+    head = 0
+    tail = 0
+    for v in range(n_v):
+        if is_closed[v]:
+            dist[v] = -1
+            src[v] = -1
+        else:
+            dist[v] = 0
+            src[v] = v
+            queue[tail] = v
+            tail += 1
+    while head < tail:
+        v = queue[head]
+        head += 1
+        for k in range(deg[v]):
+            u = nbr[v, k]
+            if dist[u] < 0:
+                dist[u] = dist[v] + 1
+                src[u] = src[v]
+                queue[tail] = u
+                tail += 1

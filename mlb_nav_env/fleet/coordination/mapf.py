@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from planners.mapf._kernels.pibt import initial_priorities
 
-from ._kernels import capsule_cells, count_pending, plan_steps
+from ._kernels import capsule_cells, count_pending, escape_row, plan_steps
 from .adg import DependencyGraph
 from .coarse_grid import CoarseGrid, build_coarse_grid
 from .errors import CoordinationError
@@ -568,12 +568,25 @@ class MAPFCoordinator:
                       self._budget)
         np.subtract(self.options.horizon, self._budget, out=self._budget)
         before = self._conf.copy()
+        dist, goal_v = self._dist, self._goal_v
+        closed = self._closed_ids if self.options.replan else self._no_cells
+        if len(closed):
+            inside = self._closed[self._conf]
+            if inside.any():  # they head for the nearest cell that is not closed
+                row = np.empty(g.n_cells, np.int32)
+                src = np.empty(g.n_cells, np.int32)
+                escape_row(g.graph.nbr, g.graph.deg, self._closed, row, src,
+                           np.empty(g.n_cells, np.int32))
+                dist = dist.copy()
+                dist[inside] = row
+                goal_v = goal_v.copy()
+                goal_v[inside] = src[self._conf[inside]]
         redone, cancelled = plan_steps(
-            steps, g.graph.nbr, g.graph.deg, self._dist, self._goal_v, self._conf,
+            steps, g.graph.nbr, g.graph.deg, dist, goal_v, self._conf,
             self._prio, self._rng_state, self.options.swap, out, self._occ_now,
             self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
             self._heads, self._blocks, self.options.rotation_retries, self._budget,
-            self._closed_ids if self.options.replan else self._no_cells)
+            closed, self._closed)
         if not (out != before)[:, self._starving].any():
             self._need_progress = self._t_last
         self.adg.append(out)

@@ -150,6 +150,8 @@ def pibt_plan(grid: np.ndarray, n: int, steps: int, seed: int,
     others = np.setdiff1d(np.arange(g.n_vertices), conf)
     closed = np.sort(rng.choice(others, int(closed_share * len(others)),
                                 replace=False)).astype(np.int32)
+    is_closed = np.zeros(g.n_vertices, bool)
+    is_closed[closed] = True
     goal = rng.integers(g.n_vertices, size=n).astype(np.int32)
     from planners.mapf._kernels.bfs import bfs_tables
 
@@ -166,7 +168,7 @@ def pibt_plan(grid: np.ndarray, n: int, steps: int, seed: int,
     for _ in range(steps):
         out = np.empty((1, n), np.int32)
         plan_steps(1, g.nbr, g.deg, dist, goal, conf, prio, state, True, out, *scratch, 4,
-                   np.full(n, 1 << 30, np.int32), closed)
+                   np.full(n, 1 << 30, np.int32), closed, is_closed)
         configs.append(out[0].copy())
         at = conf == goal
         if at.any():
