@@ -481,8 +481,11 @@ def _next_corner(pts, arc, p0, p1, seg, s_arc, angle, skip):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, out):  # pragma: no cover
-    """Regulated pure pursuit of every robot on its own path (see ``controller``)."""
+def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, agent_rays,
+           out):  # pragma: no cover
+    """Regulated pure pursuit of every robot on its own path (see ``controller``);
+    ``ranges`` along ``rays`` see everything, ``agent_ranges`` along ``agent_rays`` only
+    the moving agents."""
     n = st.shape[0]
     vmax = pr[K.P_VMAX]
     wmax = pr[K.P_WMAX]
@@ -532,9 +535,14 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, out):  #
         alpha = math.atan2(ly, lx)
         ahead = math.inf
         if cp[CP_STOP] > 0.0:
-            rng = ranges[i] if cp[CP_SEE_ROBOTS] > 0.0 else agent_ranges[i]
-            ahead = min(_gap_ahead(x, y, c, s, radius, rng, rays, 0.0, max_range),
-                        _gap_ahead(x, y, c, s, radius, rng, rays, alpha, max_range))
+            if cp[CP_SEE_ROBOTS] > 0.0:
+                rng = ranges[i]
+                rr = rays
+            else:
+                rng = agent_ranges[i]
+                rr = agent_rays
+            ahead = min(_gap_ahead(x, y, c, s, radius, rng, rr, 0.0, max_range),
+                        _gap_ahead(x, y, c, s, radius, rng, rr, alpha, max_range))
         if abs(alpha) > cp[CP_ROTATE] or ahead < cp[CP_STOP]:
             v = 0.0
             w = max(-wmax, min(wmax, cp[CP_ROT_GAIN] * alpha))

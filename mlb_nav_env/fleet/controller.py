@@ -73,7 +73,7 @@ class FleetController:
         """The actions (N, 2) of every robot, in robot order (a reused array)."""
         w = self.env.world
         FK.pursue(w.state, w.params, self.params, w.pts, w.arc, w.off, w.hold, w.ranges,
-                  w.agent_ranges, w.rays, self._out)
+                  w.agent_ranges, w.rays, w.stop_rays, self._out)
         return self._out
 
     def actions(self, env: Any = None) -> dict[str, NDArray[np.float32]]:

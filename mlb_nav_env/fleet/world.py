@@ -24,6 +24,9 @@ from .config import FleetConfig
 __all__ = ["PHASES", "FleetWorld"]
 
 #: Task phases of a robot, in the order of the observation's one-hot.
+#: Rays of the scan that sees the moving agents for the controller's stop.
+STOP_RAYS = 73
+
 PHASES = ("idle", "to_pick", "picking", "to_drop", "dropping", "to_charger", "charging")
 
 
@@ -73,7 +76,11 @@ class FleetWorld:
         self.action = np.zeros((n, 3))
         self.obs = np.zeros((n, self.obs_size), dtype=np.float32)
         self.ranges = np.zeros((n, cfg.n_rays))
-        self.agent_ranges = np.full((n, cfg.n_rays), cfg.lidar_range)
+        #: Rays [-90, 90] deg every 2.5 deg that see only people and forklifts, for the
+        #: controller's stop (the observation's lidar has ``n_rays``, 16 by default:
+        #: 22.5 deg apart, a forklift's corner slipped between them and was hit)
+        self.stop_rays = ray_directions(STOP_RAYS, math.pi)
+        self.agent_ranges = np.full((n, STOP_RAYS), cfg.lidar_range)
         self.terms = np.zeros((n, K.N_TERMS))
         self.contact = np.zeros(n, dtype=np.int64)
         self.phase = np.zeros(n, dtype=np.int64)
@@ -186,7 +193,7 @@ class FleetWorld:
                          self.pts, self.arc, self.off, self.rays, self.obs, self.ranges,
                          a.state, self.phase, self.hold)
         if len(a):
-            FK.agent_scan(self.state, self.params, self.rays, a.state, self.agent_ranges)
+            FK.agent_scan(self.state, self.params, self.stop_rays, a.state, self.agent_ranges)
 
     def free_disc(self, xy: NDArray[np.float64], margin: float = 0.0) -> bool:
         """True when a robot's disc grown by ``margin`` [m] at ``xy`` touches no shelf."""
