@@ -433,7 +433,62 @@ CP_STOP = 8  # [m] stop for what is this close in the way
 CP_SEE_ROBOTS = 9  # 1: stop for robots too (reactive), 0: for agents only
 CP_ARRIVE = 10  # [m] from the path's end at which the robot stops
 CP_CORNER = 11  # [rad] >0: stop at vertices that turn more than this, then turn on the spot
-N_CPARAMS = 12
+CP_PREDICT = 12  # [s] of a moving agent's way ahead the robot keeps out of its braking path
+N_CPARAMS = 13
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _pt_seg2(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
+    dx = bx - ax
+    dy = by - ay
+    ll = dx * dx + dy * dy
+    t = 0.0
+    if ll > 0.0:
+        t = min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / ll))
+    ex = ax + t * dx - px
+    ey = ay + t * dy - py
+    return ex * ex + ey * ey
+
+
+@njit(cache=True, nogil=True)
+def _seg_seg_dist(ax, ay, bx, by, cx, cy, dx, dy):  # pragma: no cover - compiled
+    """Distance between segments ab and cd."""
+    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+        return 0.0
+    return math.sqrt(min(_pt_seg2(ax, ay, cx, cy, dx, dy), _pt_seg2(bx, by, cx, cy, dx, dy),
+                         _pt_seg2(cx, cy, ax, ay, bx, by), _pt_seg2(dx, dy, ax, ay, bx, by)))
+
+
+@njit(cache=True, nogil=True)
+def _crossing_agent(x, y, c, s, v, radius, acc, stop, horizon, agents):  # pragma: no cover
+    """True when a moving agent's way over the next ``horizon`` seconds (its footprint's
+    bounding circle swept along its motion) meets the robot's braking path: the robot's
+    disc swept ``v^2 / 2 acc + stop`` metres straight ahead. The lidar stop sees what is
+    in the robot's way now; this sees an agent about to cross it."""
+    reach = v * v / (2.0 * acc) + stop
+    ex = x + c * reach
+    ey = y + s * reach
+    for a in range(agents.shape[0]):
+        va = agents[a, AK.A_V]
+        if va <= 0.0:
+            continue
+        hl = agents[a, AK.A_HALF_LENGTH]
+        hw = agents[a, AK.A_HALF_WIDTH]
+        bound = hl if agents[a, AK.A_SHAPE] == AK.SHAPE_DISC else math.hypot(hl, hw)
+        ax = agents[a, AK.A_X]
+        ay = agents[a, AK.A_Y]
+        if math.hypot(ax - x, ay - y) > reach + bound + radius + va * horizon:
+            continue
+        th = agents[a, AK.A_THETA] + math.pi * agents[a, AK.A_BACKWARDS]
+        bx = ax + math.cos(th) * va * horizon
+        by = ay + math.sin(th) * va * horizon
+        if _seg_seg_dist(x, y, ex, ey, ax, ay, bx, by) < bound + radius:
+            return True
+    return False
 
 
 @njit(cache=True, nogil=True)
@@ -482,10 +537,10 @@ def _next_corner(pts, arc, p0, p1, seg, s_arc, angle, skip):  # pragma: no cover
 
 @njit(cache=True, nogil=True)
 def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, agent_rays,
-           out):  # pragma: no cover
+           agents, out):  # pragma: no cover
     """Regulated pure pursuit of every robot on its own path (see ``controller``);
     ``ranges`` along ``rays`` see everything, ``agent_ranges`` along ``agent_rays`` only
-    the moving agents."""
+    the moving agents (``agents``, whose motion the robot also looks ahead on)."""
     n = st.shape[0]
     vmax = pr[K.P_VMAX]
     wmax = pr[K.P_WMAX]
@@ -543,6 +598,10 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, agent_ra
                 rr = agent_rays
             ahead = min(_gap_ahead(x, y, c, s, radius, rng, rr, 0.0, max_range),
                         _gap_ahead(x, y, c, s, radius, rng, rr, alpha, max_range))
+            if cp[CP_PREDICT] > 0.0 and agents.shape[0] and _crossing_agent(
+                    x, y, c, s, max(v_now, 0.0), radius, pr[K.P_ACC], cp[CP_STOP],
+                    cp[CP_PREDICT], agents):
+                ahead = 0.0
         if abs(alpha) > cp[CP_ROTATE] or ahead < cp[CP_STOP]:
             v = 0.0
             w = max(-wmax, min(wmax, cp[CP_ROT_GAIN] * alpha))

@@ -22,7 +22,9 @@ class FleetController:
     coordinator released), turns on the spot when that point lies more than
     ``rotate_threshold`` off its heading, slows on tight curves and near the path's end,
     and stops when told ``hold``. It stops for moving agents (people, forklifts) seen by
-    its lidar within ``stop_distance`` in its way, as the dynamic env's controller does;
+    its lidar within ``stop_distance`` in its way, as the dynamic env's controller does,
+    and for a moving agent whose way over the next ``predict`` seconds crosses its
+    braking path (an agent crossing from the side, which the lidar sees too late);
     with ``coordination="reactive"`` it stops for anything seen there (other robots too).
     Look-ahead and rotate threshold come from the coordination mode (short with
     ``"mapf"``, so the robot stays on the released polyline).
@@ -49,6 +51,7 @@ class FleetController:
     goal_gain: float = 1.2
     min_speed: float = 0.15
     stop_distance: float = 0.4
+    predict: float = 1.5
 
     def __post_init__(self) -> None:
         env = getattr(self.env, "unwrapped", self.env)
@@ -66,6 +69,7 @@ class FleetController:
         cp[FK.CP_SEE_ROBOTS] = 1.0 if spec.navigated else 0.0
         cp[FK.CP_ARRIVE] = spec.arrive
         cp[FK.CP_CORNER] = spec.corner
+        cp[FK.CP_PREDICT] = self.predict
         self.params = cp
         self._out = np.zeros((env.config.robots, 2))
 
@@ -73,7 +77,7 @@ class FleetController:
         """The actions (N, 2) of every robot, in robot order (a reused array)."""
         w = self.env.world
         FK.pursue(w.state, w.params, self.params, w.pts, w.arc, w.off, w.hold, w.ranges,
-                  w.agent_ranges, w.rays, w.stop_rays, self._out)
+                  w.agent_ranges, w.rays, w.stop_rays, w.agents.state, self._out)
         return self._out
 
     def actions(self, env: Any = None) -> dict[str, NDArray[np.float32]]:
