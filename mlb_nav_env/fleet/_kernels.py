@@ -159,45 +159,51 @@ def _move_agents(agents, rpts, rpause, st, radius, dt):  # pragma: no cover - co
 @njit(cache=True, nogil=True)
 def agent_keepout(agents, rpts, ahead, out):  # pragma: no cover - compiled
     """Where each agent drives next: capsules ``(x0, y0, x1, y1, radius)`` [m] from the
-    agent along its route for ``half_length + ahead`` metres (at most 3 segments each),
-    of the radius of its footprint's bounding circle; written to ``out`` (at least
-    ``3 * len(agents)`` rows), returns their count."""
+    agent along its route for ``half_length + ahead`` metres (at most 3 segments), of
+    the radius of its footprint's bounding circle; for an agent standing still (kept
+    waiting, turning or pausing) both ways along its route, since a blocked agent turns
+    back. Written to ``out`` (at least ``6 * len(agents)`` rows); returns their count."""
     k = 0
     for i in range(agents.shape[0]):
         a = agents[i]
         hl = a[AK.A_HALF_LENGTH]
         hw = a[AK.A_HALF_WIDTH]
         bound = hl if a[AK.A_SHAPE] == AK.SHAPE_DISC else math.hypot(hl, hw)
-        px = a[AK.A_X]
-        py = a[AK.A_Y]
-        left = hl + ahead
-        seg = int(a[AK.A_SEG])
-        way = int(a[AK.A_DIR])
-        for _ in range(3):
-            if way > 0 and seg >= int(a[AK.A_ROUTE_END]):
-                seg = int(a[AK.A_ROUTE_START])
-            elif way < 0 and seg <= int(a[AK.A_ROUTE_START]):
-                seg = int(a[AK.A_ROUTE_END])
-            nxt = seg + way
-            qx = rpts[nxt, 0]
-            qy = rpts[nxt, 1]
-            d = math.hypot(qx - px, qy - py)
-            if d > left:
-                qx = px + (qx - px) * (left / d)
-                qy = py + (qy - py) * (left / d)
-                d = left
-            out[k, 0] = px
-            out[k, 1] = py
-            out[k, 2] = qx
-            out[k, 3] = qy
-            out[k, 4] = bound
-            k += 1
-            left -= d
-            if left <= 1e-9:
-                break
-            px = qx
-            py = qy
-            seg = nxt
+        ways = 1 if a[AK.A_V] > 0.0 else 2
+        for w in range(ways):
+            px = a[AK.A_X]
+            py = a[AK.A_Y]
+            left = hl + ahead
+            way = int(a[AK.A_DIR])
+            seg = int(a[AK.A_SEG])
+            if w == 1:  # back along the same segment first
+                seg = seg + way
+                way = -way
+            for _ in range(3):
+                if way > 0 and seg >= int(a[AK.A_ROUTE_END]):
+                    seg = int(a[AK.A_ROUTE_START])
+                elif way < 0 and seg <= int(a[AK.A_ROUTE_START]):
+                    seg = int(a[AK.A_ROUTE_END])
+                nxt = seg + way
+                qx = rpts[nxt, 0]
+                qy = rpts[nxt, 1]
+                d = math.hypot(qx - px, qy - py)
+                if d > left:
+                    qx = px + (qx - px) * (left / d)
+                    qy = py + (qy - py) * (left / d)
+                    d = left
+                out[k, 0] = px
+                out[k, 1] = py
+                out[k, 2] = qx
+                out[k, 3] = qy
+                out[k, 4] = bound
+                k += 1
+                left -= d
+                if left <= 1e-9:
+                    break
+                px = qx
+                py = qy
+                seg = nxt
     return k
 
 
@@ -603,10 +609,11 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, agent_ra
                     cp[CP_PREDICT], agents):
                 ahead = 0.0
         if abs(alpha) > cp[CP_ROTATE] or ahead < cp[CP_STOP]:
+            # stopped, it still turns towards its way (turning a disc on the spot
+            # touches nothing): a heading askew towards a forklift beside the way
+            # kept it seeing the forklift "ahead" for good
             v = 0.0
             w = max(-wmax, min(wmax, cp[CP_ROT_GAIN] * alpha))
-            if ahead < cp[CP_STOP] and abs(alpha) <= cp[CP_ROTATE]:
-                w = 0.0
         else:
             curv = 2.0 * math.sin(alpha) / d
             v = vmax

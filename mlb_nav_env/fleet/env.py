@@ -176,7 +176,7 @@ class FleetEnv(ParallelEnv):
         if self.coordinator is not None:  # face along a grid axis
             headings = np.round(headings / (math.pi / 2)) * (math.pi / 2)
         self.world.begin(scene, positions, headings, agents)
-        self._caps = np.zeros((3 * len(agents), 5))  # where the agents drive next
+        self._caps = np.zeros((6 * len(agents), 5))  # where the agents drive next
         self._still = np.zeros(cfg.robots)  # [s] each robot has stood still
         if self.coordinator is not None:
             self.coordinator.reset(self._fleet_map, positions.copy(), rng)
