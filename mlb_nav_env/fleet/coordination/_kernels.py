@@ -439,15 +439,15 @@ def capsule_cells(centres, caps, k, clearance, out):  # pragma: no cover - compi
 
 
 @njit(cache=True, nogil=True)
-def recall_released(pos, tol, centres, robots, closed, cur, rel, last, v_cell,
+def recall_released(pos, tol, centres, robots, closed, may_swap, cur, rel, last, v_cell,
                     v_next_robot, q_head, q_tail, free_stack, n_free):  # pragma: no cover
     """Take back the released visits of each robot ``i`` with ``robots[i]`` (at rest)
     that it has not entered, when one of them is in a ``closed`` cell: it keeps its
     current visit, and the next one if its centre ``pos[i]`` is farther than ``tol``
     from the current cell's centre (it is then within ``tol`` of the segment between
-    them, in both cells). When that next cell is closed itself, the two visits swap
-    places: the robot drives back to the current cell's centre (it holds both cells
-    meanwhile). Called right after :func:`drop_unreleased`, so the visits taken back
+    them, in both cells). When that next cell is closed and ``may_swap[i]``, the two
+    visits swap places: the robot drives back to the current cell's centre (it holds
+    both cells meanwhile). Called right after :func:`drop_unreleased`, so the visits taken back
     are alone in their cells' queues (and each chain ends at ``rel``). Returns ``(new
     number of free slots, robots changed)``."""
     n = cur.shape[0]
@@ -481,7 +481,11 @@ def recall_released(pos, tol, centres, robots, closed, cur, rel, last, v_cell,
         v_next_robot[keep] = -1
         rel[i] = keep
         last[i] = keep
-        if keep != cur[i] and closed[v_cell[keep]]:  # back to the current cell
+        if keep != cur[i] and closed[v_cell[keep]] and may_swap[i]:
+            # back to the current cell (once: may_swap is cleared, and set again when
+            # the robot completes a visit; else, with both cells closed, it would turn
+            # back and forth between the two)
+            may_swap[i] = False
             a = cur[i]
             v_next_robot[keep] = a
             v_next_robot[a] = -1

@@ -284,6 +284,7 @@ class MAPFCoordinator:
         self._closed_ids = np.zeros(0, dtype=np.int32)
         self._no_cells = self._closed_ids
         self._at_rest = np.zeros(n, dtype=bool)
+        self._may_swap = np.ones(n, dtype=bool)  # recall may send it back a cell
         self._keep_dirty = False
         self._keep_t = -np.inf
         self._caps = np.zeros((0, 5))
@@ -479,7 +480,9 @@ class MAPFCoordinator:
                     self._keep_t = self._t_last
                     self._need_progress = None
                 if len(self._closed_ids) and self._at_rest.any():
-                    self.stats["recalled"] += adg.recall(pos, self._at_rest, self._closed)
+                    self.stats["recalled"] += adg.recall(pos, self._at_rest, self._closed,
+                                                         self._may_swap)
+                    self._cur_seen[:] = adg.cur  # a visit sent back is no completion
                 self._conf[:] = adg.end_cells
                 if planned:
                     self._assign_goals()
@@ -517,6 +520,7 @@ class MAPFCoordinator:
         self._t_last = t = max(t, self._t_last)
         done = adg.cur != self._cur_seen
         if done.any():
+            self._may_swap[done] = True
             self._moved_at[done] = t
             self._cur_seen[done] = adg.cur[done]
             self._need_progress = None
