@@ -15,8 +15,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from ._kernels import (append_steps, collect_chains, drop_unreleased, recall_released,
-                       track_and_release)
+from ._kernels import (
+    append_steps,
+    collect_chains,
+    drop_unreleased,
+    recall_released,
+    track_and_release,
+)
 
 __all__ = ["DependencyGraph"]
 

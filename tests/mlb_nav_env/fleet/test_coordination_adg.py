@@ -246,9 +246,65 @@ def test_no_robot_is_planned_into_a_closed_cell(seed):
     # steps stay valid MAPF steps without rotations
     grid = np.zeros((12, 12), bool)
     grid[3:9:2, 2:10] = True  # racks: one-lane aisles
-    g, configs, closed = pibt_plan(grid, 12, 150, seed, closed_share=0.15)
+    _, configs, closed = pibt_plan(grid, 12, 150, seed, closed_share=0.15)
     assert len(closed) > 5
     assert not np.isin(configs, closed).any()
-    for a, b in zip(configs[:-1], configs[1:], strict=True):
+    for k in range(1, len(configs)):
+        a, b = configs[k - 1], configs[k]
         assert not has_rotation(a, b)
         assert len(set(b.tolist())) == len(b)
+
+
+def test_dropping_the_unreleased_visits_keeps_what_is_released():
+    # three robots in a row of 8 cells, planned right then held up: dropping the plan
+    # that is not released yet leaves every robot its released cells, each queue only
+    # its released visit, and a new plan appends behind them
+    centres = line_graph(8)
+    adg = DependencyGraph(centres, np.array([0, 2, 4], np.int32), TOL)
+    plan = np.array([[1, 3, 5], [2, 4, 6], [3, 5, 7]], np.int32)
+    adg.append(plan)
+    adg.track(centres[[0, 2, 4]])
+    released = [adg.chain(i, True) for i in range(3)]
+    assert released == [[0, 1], [2, 3], [4, 5, 6, 7]]  # the front robot is free
+    adg.drop_unreleased()
+    assert [adg.chain(i) for i in range(3)] == released
+    for i, cells in enumerate(released):
+        for c in cells:  # one visit per queue: the released one
+            assert adg.v_robot[adg.q_head[c]] == i and adg.q_head[c] == adg.q_tail[c]
+    assert adg.slots_in_use == sum(len(c) for c in released)
+    # planned anew from the released ends: robot 0 follows robot 1, which waits
+    adg.append(np.array([[2, 4, 7]], np.int32))
+    adg.track(centres[[0, 2, 4]])
+    assert adg.chain(0, True) == [0, 1] and adg.waiting_for[0] == 1
+
+
+def test_recall_takes_back_visits_into_closed_cells_from_robots_at_rest():
+    centres = line_graph(8)
+    adg = DependencyGraph(centres, np.array([0, 7], np.int32), TOL)
+    adg.append(np.array([[1, 7], [2, 7], [3, 7], [4, 7]], np.int32))
+    pos = centres[[0, 7]].copy()
+    adg.track(pos)
+    assert adg.chain(0, True) == [0, 1, 2, 3, 4]
+    closed = np.zeros(8, bool)
+    closed[3] = True
+    adg.drop_unreleased()
+    swap = np.ones(2, bool)
+    moving = np.array([False, False])
+    assert adg.recall(pos, moving, closed, swap) == 0  # not at rest: it keeps them
+    assert adg.recall(pos, np.array([True, True]), closed, swap) == 1
+    assert adg.chain(0, True) == [0]  # within the tolerance of its cell: keeps that one
+    assert adg.q_head[3] < 0 and adg.q_head[1] < 0  # the cells are free for others
+    # between two cells, with the next one closed: it drives back to the current one
+    adg.append(np.array([[1, 7], [2, 7]], np.int32))
+    pos[0] = (0.5, 0.0)
+    adg.track(pos)
+    closed[:] = False
+    closed[1] = True
+    adg.drop_unreleased()
+    assert adg.recall(pos, np.array([True, False]), closed, swap) == 1
+    assert adg.chain(0, True) == [1, 0] and not swap[0]
+    adg.track(pos)
+    assert adg.chain(0, True) == [1, 0]  # still on the segment: it holds both
+    pos[0] = (0.05, 0.0)
+    adg.track(pos)
+    assert adg.chain(0, True) == [0] and adg.q_head[1] < 0

@@ -280,3 +280,58 @@ def test_a_goal_passes_to_an_asker_much_nearer_than_its_owner():
             pos[i] = w[1] if len(w) > 1 else w[0]
     assert c._goal_owner[1] == 1 and g.vertex_of(pos[1]) == goal
     assert d.waiting_for[0] == 1 or g.vertex_of(pos[0]) != goal
+
+
+def test_robots_keep_out_of_where_people_drive_and_leave_it():
+    # A person's way across the long room (a capsule) closes a band of cells: a robot
+    # driving through the room stops before it, one inside it leaves it, and once the
+    # person has passed the first one gets to its goal.
+    fm = long_room()
+    c = make_coordinator("mapf", offset=(0.0, 0.0))
+    g = c.prepare(fm)
+    xs, ys = g.centres[:, 0], g.centres[:, 1]
+    left = int(np.flatnonzero((xs == xs.min()) & (ys == ys.min()))[0])
+    right = int(np.flatnonzero((xs == xs.max()) & (ys == ys.min()))[0])
+    mid_x = float(np.median(np.unique(xs)))
+    inside = int(np.flatnonzero((np.abs(xs - mid_x) < 1e-9) & (ys == ys.max()))[0])
+    pos = g.centres[[left, inside]].copy()
+    c.reset(fm, pos, np.random.default_rng(0))
+    c.set_goal(0, g.centres[right])
+    person = np.array([[mid_x, 0.0, mid_x, 5.0, 0.3]])
+    c.keep_out(person, np.ones(2, bool))
+    band = np.abs(xs - mid_x) < 0.3 + 0.3 + g.tolerance
+    # closed: the centres within the radii and the tolerance of the person's way
+    assert np.array_equal(c._closed, band) and band[inside]
+    assert len(np.unique(ys[band])) == len(np.unique(ys))  # across the whole room
+    t = 0.0
+    for _ in range(60):
+        d = c.update(pos, t)
+        for i, w in enumerate(d.waypoints):
+            pos[i] = w[1] if len(w) > 1 else w[0]
+            if i == 0:  # nothing released into the band
+                assert not band[[g.vertex_of(p) for p in w]].any()
+        t += 1.0
+    assert not band[g.vertex_of(pos[1])]  # the one inside left it
+    assert g.vertex_of(pos[0]) != right
+    c.keep_out(None, np.zeros(2, bool))  # the person has passed
+    for _ in range(80):
+        d = c.update(pos, t)
+        w = d.waypoints[0]
+        pos[0] = w[1] if len(w) > 1 else w[0]
+        t += 1.0
+    assert g.vertex_of(pos[0]) == right
+
+
+def test_keep_out_bad_input():
+    fm = long_room()
+    c = make_coordinator("mapf", offset=(0.0, 0.0))
+    g = c.prepare(fm)
+    with pytest.raises(CoordinationError, match="reset"):
+        c.keep_out(None)
+    c.reset(fm, g.centres[[0]], np.random.default_rng(0))
+    with pytest.raises(CoordinationError, match="capsules"):
+        c.keep_out(np.zeros((1, 4)))
+    with pytest.raises(CoordinationError, match="capsules"):
+        c.keep_out(np.array([[0.0, 0.0, 1.0, 1.0, -0.1]]))
+    with pytest.raises(CoordinationError, match="at_rest"):
+        c.keep_out(None, np.zeros(3, bool))
