@@ -117,6 +117,11 @@ _HANDOVER = 2
 #: [s] after an extension that moved no robot that needed moves, the next one is tried
 #: this much later at the latest (PIBT's priorities have grown meanwhile)
 _RETRY_S = 1.0
+#: [s] without a completed visit after which a waiting robot goes to the top of PIBT's
+#: priorities at the next replan (N = 40, seed 1009: a robot at a drop slot waited 30 s
+#: to enter the busy aisle in front of it; every replan gave the cell to a robot on a
+#: longer trip, of higher priority)
+_LATE_S = 10.0
 #: [s] between replans for a changed keep-out (the agents move every tick)
 _KEEP_OUT_S = 0.3
 #: Distance scale of PIBT's rows with ``straight`` (the tie-break term stays below it).
@@ -572,6 +577,12 @@ class MAPFCoordinator:
                       self._budget)
         np.subtract(self.options.horizon, self._budget, out=self._budget)
         before = self._conf.copy()
+        if self.options.replan:
+            waited = self._t_last - self._moved_at
+            late = waited >= _LATE_S
+            if late.any():  # the longest waiting first
+                top = float(self._prio[~late].max()) if (~late).any() else 0.0
+                self._prio[late] = np.maximum(self._prio[late], top + waited[late])
         dist, goal_v = self._dist, self._goal_v
         closed = self._closed_ids if self.options.replan else self._no_cells
         if len(closed):
