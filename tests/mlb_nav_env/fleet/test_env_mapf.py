@@ -77,3 +77,18 @@ def test_forty_robots_seed_1001_no_deadlock():
     e = run_fleet_episode(env, 1001)
     assert e.deadlocks == 0 and e.robot_pairs == 0 and e.collisions_shelf == 0
     assert e.tasks >= 100
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("robots", "seed"), [(10, 1013), (40, 1009)])
+def test_no_robot_waits_30_s(robots, seed):
+    # Deadlock events of the last benchmarks, each one robot that waited 30 s: N = 10,
+    # seed 1013 (for a robot that PIBT moved back and forth 16 steps ahead of it; fixed
+    # by replanning from the released ends) and N = 40, seed 1009 (to enter the busy
+    # aisle before a drop slot; fixed by putting the longest waiting first).
+    from mlb_nav_env.fleet.episodes import run_fleet_episode
+
+    env = fleet.parallel_env(robots=robots, coordination="mapf")
+    e = run_fleet_episode(env, seed)
+    assert e.deadlocks == 0 and e.robot_pairs == 0 and e.collisions_shelf == 0
+    assert e.tasks >= 3 * robots
