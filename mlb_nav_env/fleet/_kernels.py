@@ -24,6 +24,7 @@ from numba import njit
 
 from mlb_nav_env import _agent_kernels as AK
 from mlb_nav_env import _kernels as K
+from mlb_nav_env._kernels import agents as AKM
 from mlb_nav_env._kernels.robot import _put_vector
 
 # Extra slots of a robot's state row (after the single robot's K.N_STATE slots).
@@ -48,6 +49,10 @@ AGENT = 2
 ROBOT = 3
 
 NEIGHBOUR_WIDTH = 5  # present, dx, dy, dvx, dvy (robot frame)
+# The agents kernel's own tests of "about to drive" and "in its lane" (its private
+# _ALIGNED and _SIDE_MARGIN), to pick the robot an agent sees.
+_AGENT_ALIGNED = AKM._ALIGNED
+_AGENT_SIDE = AKM._SIDE_MARGIN
 
 
 @njit(cache=True, nogil=True)
@@ -95,20 +100,111 @@ def _integrate(st, a0, a1, rev, pr):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def _agent_way(a, rpts):  # pragma: no cover - compiled
+    """The segment an agent drives next, as :func:`AK.move_agents` takes it: ``(x0, y0,
+    x1, y1, seg, nxt)`` (``seg``/``nxt`` wrapped at the ends of its closed route)."""
+    seg = int(a[AK.A_SEG])
+    way = int(a[AK.A_DIR])
+    if way > 0 and seg >= int(a[AK.A_ROUTE_END]):
+        seg = int(a[AK.A_ROUTE_START])
+    elif way < 0 and seg <= int(a[AK.A_ROUTE_START]):
+        seg = int(a[AK.A_ROUTE_END])
+    nxt = seg + way
+    return rpts[seg, 0], rpts[seg, 1], rpts[nxt, 0], rpts[nxt, 1], seg, nxt
+
+
+@njit(cache=True, nogil=True)
 def _move_agents(agents, rpts, rpause, st, radius, dt):  # pragma: no cover - compiled
-    """Each agent moves seeing the robot nearest to it (where the robots were)."""
+    """Each agent moves seeing one robot (where the robots were): the nearest robot in
+    its lane ahead when it is about to drive (so that it stops for that one, not for a
+    nearer robot beside it), else the nearest robot (a forklift does not turn while a
+    robot is within reach of its corners)."""
     n = st.shape[0]
     for i in range(agents.shape[0]):
+        a = agents[i]
         best = math.inf
         bx = 1e9
         by = 1e9
         for r in range(n):
-            d = math.hypot(st[r, K.S_X] - agents[i, AK.A_X], st[r, K.S_Y] - agents[i, AK.A_Y])
+            d = math.hypot(st[r, K.S_X] - a[AK.A_X], st[r, K.S_Y] - a[AK.A_Y])
             if d < best:
                 best = d
                 bx = st[r, K.S_X]
                 by = st[r, K.S_Y]
+        if a[AK.A_WAIT] <= 0.0 and n > 0:
+            x0, y0, x1, y1, _, _ = _agent_way(a, rpts)
+            ex = x1 - x0
+            ey = y1 - y0
+            travel = math.atan2(ey, ex)
+            err = (travel + math.pi * a[AK.A_BACKWARDS] - a[AK.A_THETA] + math.pi) % (
+                2.0 * math.pi) - math.pi
+            if math.hypot(ex, ey) > 1e-9 and abs(err) <= _AGENT_ALIGNED:
+                c = math.cos(travel)
+                s = math.sin(travel)
+                reach = a[AK.A_HALF_LENGTH] + AKM.STOP_GAP + radius
+                side = a[AK.A_HALF_WIDTH] + radius + _AGENT_SIDE
+                first = math.inf
+                for r in range(n):
+                    dx = st[r, K.S_X] - a[AK.A_X]
+                    dy = st[r, K.S_Y] - a[AK.A_Y]
+                    fx = c * dx + s * dy
+                    fy = -s * dx + c * dy
+                    if 0.0 < fx < reach and abs(fy) < side and fx < first:
+                        first = fx
+                        bx = st[r, K.S_X]
+                        by = st[r, K.S_Y]
         AK.move_agents(agents[i:i + 1], rpts, rpause, bx, by, radius, dt)
+
+
+@njit(cache=True, nogil=True)
+def agent_keepout(agents, rpts, ahead, out):  # pragma: no cover - compiled
+    """Where each agent drives next: capsules ``(x0, y0, x1, y1, radius)`` [m] from the
+    agent along its route for ``half_length + ahead`` metres (at most 3 segments), of
+    the radius of its footprint's bounding circle; for an agent standing still (kept
+    waiting, turning or pausing) both ways along its route, since a blocked agent turns
+    back. Written to ``out`` (at least ``6 * len(agents)`` rows); returns their count."""
+    k = 0
+    for i in range(agents.shape[0]):
+        a = agents[i]
+        hl = a[AK.A_HALF_LENGTH]
+        hw = a[AK.A_HALF_WIDTH]
+        bound = hl if a[AK.A_SHAPE] == AK.SHAPE_DISC else math.hypot(hl, hw)
+        ways = 1 if a[AK.A_V] > 0.0 else 2
+        for w in range(ways):
+            px = a[AK.A_X]
+            py = a[AK.A_Y]
+            left = hl + ahead
+            way = int(a[AK.A_DIR])
+            seg = int(a[AK.A_SEG])
+            if w == 1:  # back along the same segment first
+                seg = seg + way
+                way = -way
+            for _ in range(3):
+                if way > 0 and seg >= int(a[AK.A_ROUTE_END]):
+                    seg = int(a[AK.A_ROUTE_START])
+                elif way < 0 and seg <= int(a[AK.A_ROUTE_START]):
+                    seg = int(a[AK.A_ROUTE_END])
+                nxt = seg + way
+                qx = rpts[nxt, 0]
+                qy = rpts[nxt, 1]
+                d = math.hypot(qx - px, qy - py)
+                if d > left:
+                    qx = px + (qx - px) * (left / d)
+                    qy = py + (qy - py) * (left / d)
+                    d = left
+                out[k, 0] = px
+                out[k, 1] = py
+                out[k, 2] = qx
+                out[k, 3] = qy
+                out[k, 4] = bound
+                k += 1
+                left -= d
+                if left <= 1e-9:
+                    break
+                px = qx
+                py = qy
+                seg = nxt
+    return k
 
 
 @njit(cache=True, nogil=True)
@@ -343,7 +439,62 @@ CP_STOP = 8  # [m] stop for what is this close in the way
 CP_SEE_ROBOTS = 9  # 1: stop for robots too (reactive), 0: for agents only
 CP_ARRIVE = 10  # [m] from the path's end at which the robot stops
 CP_CORNER = 11  # [rad] >0: stop at vertices that turn more than this, then turn on the spot
-N_CPARAMS = 12
+CP_PREDICT = 12  # [s] of a moving agent's way ahead the robot keeps out of its braking path
+N_CPARAMS = 13
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _pt_seg2(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
+    dx = bx - ax
+    dy = by - ay
+    ll = dx * dx + dy * dy
+    t = 0.0
+    if ll > 0.0:
+        t = min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / ll))
+    ex = ax + t * dx - px
+    ey = ay + t * dy - py
+    return ex * ex + ey * ey
+
+
+@njit(cache=True, nogil=True)
+def _seg_seg_dist(ax, ay, bx, by, cx, cy, dx, dy):  # pragma: no cover - compiled
+    """Distance between segments ab and cd."""
+    d1 = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+    d2 = (bx - ax) * (dy - ay) - (by - ay) * (dx - ax)
+    d3 = (dx - cx) * (ay - cy) - (dy - cy) * (ax - cx)
+    d4 = (dx - cx) * (by - cy) - (dy - cy) * (bx - cx)
+    if d1 * d2 < 0.0 and d3 * d4 < 0.0:
+        return 0.0
+    return math.sqrt(min(_pt_seg2(ax, ay, cx, cy, dx, dy), _pt_seg2(bx, by, cx, cy, dx, dy),
+                         _pt_seg2(cx, cy, ax, ay, bx, by), _pt_seg2(dx, dy, ax, ay, bx, by)))
+
+
+@njit(cache=True, nogil=True)
+def _crossing_agent(x, y, c, s, v, radius, acc, stop, horizon, agents):  # pragma: no cover
+    """True when a moving agent's way over the next ``horizon`` seconds (its footprint's
+    bounding circle swept along its motion) meets the robot's braking path: the robot's
+    disc swept ``v^2 / 2 acc + stop`` metres straight ahead. The lidar stop sees what is
+    in the robot's way now; this sees an agent about to cross it."""
+    reach = v * v / (2.0 * acc) + stop
+    ex = x + c * reach
+    ey = y + s * reach
+    for a in range(agents.shape[0]):
+        va = agents[a, AK.A_V]
+        if va <= 0.0:
+            continue
+        hl = agents[a, AK.A_HALF_LENGTH]
+        hw = agents[a, AK.A_HALF_WIDTH]
+        bound = hl if agents[a, AK.A_SHAPE] == AK.SHAPE_DISC else math.hypot(hl, hw)
+        ax = agents[a, AK.A_X]
+        ay = agents[a, AK.A_Y]
+        if math.hypot(ax - x, ay - y) > reach + bound + radius + va * horizon:
+            continue
+        th = agents[a, AK.A_THETA] + math.pi * agents[a, AK.A_BACKWARDS]
+        bx = ax + math.cos(th) * va * horizon
+        by = ay + math.sin(th) * va * horizon
+        if _seg_seg_dist(x, y, ex, ey, ax, ay, bx, by) < bound + radius:
+            return True
+    return False
 
 
 @njit(cache=True, nogil=True)
@@ -391,8 +542,11 @@ def _next_corner(pts, arc, p0, p1, seg, s_arc, angle, skip):  # pragma: no cover
 
 
 @njit(cache=True, nogil=True)
-def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, out):  # pragma: no cover
-    """Regulated pure pursuit of every robot on its own path (see ``controller``)."""
+def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, agent_rays,
+           agents, out):  # pragma: no cover
+    """Regulated pure pursuit of every robot on its own path (see ``controller``);
+    ``ranges`` along ``rays`` see everything, ``agent_ranges`` along ``agent_rays`` only
+    the moving agents (``agents``, whose motion the robot also looks ahead on)."""
     n = st.shape[0]
     vmax = pr[K.P_VMAX]
     wmax = pr[K.P_WMAX]
@@ -442,14 +596,24 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, out):  #
         alpha = math.atan2(ly, lx)
         ahead = math.inf
         if cp[CP_STOP] > 0.0:
-            rng = ranges[i] if cp[CP_SEE_ROBOTS] > 0.0 else agent_ranges[i]
-            ahead = min(_gap_ahead(x, y, c, s, radius, rng, rays, 0.0, max_range),
-                        _gap_ahead(x, y, c, s, radius, rng, rays, alpha, max_range))
+            if cp[CP_SEE_ROBOTS] > 0.0:
+                rng = ranges[i]
+                rr = rays
+            else:
+                rng = agent_ranges[i]
+                rr = agent_rays
+            ahead = min(_gap_ahead(x, y, c, s, radius, rng, rr, 0.0, max_range),
+                        _gap_ahead(x, y, c, s, radius, rng, rr, alpha, max_range))
+            if cp[CP_PREDICT] > 0.0 and agents.shape[0] and _crossing_agent(
+                    x, y, c, s, max(v_now, 0.0), radius, pr[K.P_ACC], cp[CP_STOP],
+                    cp[CP_PREDICT], agents):
+                ahead = 0.0
         if abs(alpha) > cp[CP_ROTATE] or ahead < cp[CP_STOP]:
+            # stopped, it still turns towards its way (turning a disc on the spot
+            # touches nothing): a heading askew towards a forklift beside the way
+            # kept it seeing the forklift "ahead" for good
             v = 0.0
             w = max(-wmax, min(wmax, cp[CP_ROT_GAIN] * alpha))
-            if ahead < cp[CP_STOP] and abs(alpha) <= cp[CP_ROTATE]:
-                w = 0.0
         else:
             curv = 2.0 * math.sin(alpha) / d
             v = vmax
