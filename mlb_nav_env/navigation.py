@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 import planners
 from planners import Band, LocalCostmap
 
+from ._kernels import agents as AK
 from ._kernels import navigation as NK
 from .config import EnvConfig, MapKnowledge
 from .reference import ReferencePath, reference_from_result
@@ -133,6 +134,8 @@ class Navigator:
         self._failing_since: float | None = None
         self._turn = 1.0
         self._changes = 0  # cells changed since the last plan
+        self._foot: NDArray[np.int64] = np.zeros((0, 2), np.int64)  # footprint cells
+        self._foot_of: NDArray[np.float64] | None = None  # the agents they were sized for
         #: The recovery behaviours of the episode as they started: (t [s], name, x [m],
         #: y [m]), for drawing.
         self.events: list[tuple[float, str, float, float]] = []
@@ -176,6 +179,7 @@ class Navigator:
         self._anchor_t = 0.0
         self._failing_since = None
         self._changes = 0
+        self._foot_of = None
         self.events = []
         self.time = 0.0
         self._goal = np.asarray(goal, dtype=np.float64)
@@ -211,10 +215,7 @@ class Navigator:
         if lc is None:
             raise RuntimeError("Navigator.update before reset")
         if cfg.map_knowledge is MapKnowledge.FULL:
-            cells = (agents.footprint_cells(lc.resolution, lc.origin, lc.occupancy.shape,
-                                            0.5 * lc.resolution)
-                     if agents is not None else np.zeros((0, 2), np.int64))
-            changed = lc.track(cells)
+            changed = lc.track(*self._footprints(agents))
         else:
             changed = lc.observe(pose, ranges, angles, cfg.lidar_range, t, checked=True)
         if not cfg.replanning:
@@ -251,6 +252,23 @@ class Navigator:
         path = reference_from_result(result, start, self._goal, seconds)
         self._adopt(result, path)
         return path
+
+    def _footprints(self, agents: Any) -> tuple[NDArray[np.int64], int]:
+        """The agents' footprint cells (grown by half a cell) in a buffer kept over the
+        episode, and their count."""
+        lc = self.local
+        state = agents.state if agents is not None else None
+        if state is None or len(state) == 0:
+            return self._foot, 0
+        if state is not self._foot_of:
+            need = AK.footprint_capacity(state, 0.5 * lc.resolution, lc.resolution)
+            if len(self._foot) < need:
+                self._foot = np.zeros((need, 2), np.int64)
+            self._foot_of = state
+        h, w = lc.occupancy.shape
+        n = AK.footprints_into(state, 0.5 * lc.resolution, lc.resolution, lc.origin[0],
+                               lc.origin[1], h, w, self._foot)
+        return self._foot, n
 
     def _recover(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
                  angles: NDArray[np.float64]) -> bool:

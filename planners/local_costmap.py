@@ -177,7 +177,8 @@ class LocalCostmap:
             self._cover = np.zeros(n, np.int32)
             self._base_flat = np.ascontiguousarray(self._base).reshape(-1)
             self._costs_flat = self._costs.reshape(-1)
-            self._off = NK.disc_offsets(self._added.inscribed_radius, self.resolution)
+            self._disc = NK.disc_rows(self._added.inscribed_radius, self.resolution)
+            self._touched = np.zeros(n, np.int64)
             self._out_cells = np.zeros((n, 2), np.int64)
             self._out_costs = np.zeros(n, np.uint8)
         extra = np.argwhere(self.known & ~self.occupancy)
@@ -257,8 +258,8 @@ class LocalCostmap:
                 self.origin[1], h, w, self._occ, self._known, self._lidar, self._seen,
                 self._free_seen, _MOTION_WINDOW, self._stamps, self._stamp + 1, self._marked,
                 self._cleared, self._marks_list, self._n_marks, keep, steady,
-                self._base_flat, self._cover, self._costs_flat, *self._off, self._out_cells,
-                self._out_costs, self._dirty, self._dirty_list, self._n_dirty)
+                self._base_flat, self._cover, self._costs_flat, *self._disc, self._touched,
+                self._out_cells, self._out_costs, self._dirty, self._dirty_list, self._n_dirty)
             self._stamp += 2
             if n and self.listeners:
                 self._tell(self._out_cells[:n].copy(), self._out_costs[:n].copy())
@@ -297,14 +298,32 @@ class LocalCostmap:
             self._apply(np.zeros(0, np.int64), self._cleared[:nc])
         return int(nc)
 
-    def track(self, cells: ArrayLike) -> int:
+    def track(self, cells: ArrayLike, count: int | None = None) -> int:
         """Make ``cells`` ((N, 2) row, col) the obstacles known from outside the lidar (the
         moving agents' footprints, with full map knowledge): marked now, and cleared when
-        a later call leaves them out. Returns the number of cells that changed."""
+        a later call leaves them out. Returns the number of cells that changed.
+        ``count``: only the first ``count`` rows of ``cells`` (a buffer filled anew each
+        time; then ``cells`` must be a C-contiguous (N, 2) int64 array)."""
         new = cells if (type(cells) is np.ndarray and cells.dtype == np.int64
                         and cells.ndim == 2 and cells.shape[1] == 2) else (
             np.asarray(cells, dtype=np.int64).reshape(-1, 2))
-        w = self.occupancy.shape[1]
+        h, w = self.occupancy.shape
+        n_new = len(new) if count is None else int(count)
+        if not 0 <= n_new <= len(new):
+            raise ValueError(f"count must be in [0, {len(new)}], got {count!r}")
+        if self._fast:  # the whole of it in one compiled call
+            self._stamp += 1
+            self._n_tracked, nm, nc, n, self._n_dirty = NK.track_band(
+                new, n_new, h, w, self._occ, self._known, self._tracked, self._tracked_list,
+                self._n_tracked, self._stamps, self._stamp, self._marked, self._cleared,
+                self._base_flat, self._cover, self._costs_flat, *self._disc, self._touched,
+                self._out_cells, self._out_costs, self._dirty, self._dirty_list,
+                self._n_dirty)
+            self._stamp += 1
+            if n and self.listeners:
+                self._tell(self._out_cells[:n].copy(), self._out_costs[:n].copy())
+            return nm + nc
+        new = new[:n_new]
         self._stamp += 1
         self._n_tracked, nm, nc = NK.track(
             new, w, self._occ, self._known,
@@ -322,8 +341,8 @@ class LocalCostmap:
         if self._fast:
             self._stamp += 1
             n = NK.band_update(marked, len(marked), cleared, len(cleared), self._occ,
-                               self._base_flat, self._cover, self._costs_flat, *self._off,
-                               h, w, self._stamps, self._stamp, self._out_cells,
+                               self._base_flat, self._cover, self._costs_flat, *self._disc,
+                               h, w, self._stamps, self._stamp, self._touched, self._out_cells,
                                self._out_costs)
             if n == 0:
                 return

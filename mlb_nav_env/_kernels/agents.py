@@ -228,15 +228,20 @@ def ray_to_agents(x, y, dx, dy, agents, limit):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def footprints(agents, pad, res, ox, oy, h, w):  # pragma: no cover - compiled
-    """(row, col) of every in-grid cell whose centre lies within ``pad`` [m] of an agent's
-    footprint (several agents may list a cell twice), as an (n, 2) int64 array."""
+def footprint_capacity(agents, pad, res):  # pragma: no cover - compiled
+    """Rows enough for :func:`footprints_into` of these agents (their sizes)."""
     total = 0
     for i in range(agents.shape[0]):
         a = agents[i]
         side = 2.0 * (math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH]) + pad) / res + 2.0
         total += int(side * side) + 1
-    out = np.empty((total, 2), dtype=np.int64)
+    return total
+
+
+@njit(cache=True, nogil=True)
+def footprints_into(agents, pad, res, ox, oy, h, w, out):  # pragma: no cover - compiled
+    """:func:`footprints` written to the first rows of ``out`` (at least
+    :func:`footprint_capacity` rows); returns their count."""
     n = 0
     for i in range(agents.shape[0]):
         a = agents[i]
@@ -263,4 +268,13 @@ def footprints(agents, pad, res, ox, oy, h, w):  # pragma: no cover - compiled
                     out[n, 0] = r
                     out[n, 1] = col
                     n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
+def footprints(agents, pad, res, ox, oy, h, w):  # pragma: no cover - compiled
+    """(row, col) of every in-grid cell whose centre lies within ``pad`` [m] of an agent's
+    footprint (several agents may list a cell twice), as an (n, 2) int64 array."""
+    out = np.empty((footprint_capacity(agents, pad, res), 2), dtype=np.int64)
+    n = footprints_into(agents, pad, res, ox, oy, h, w, out)
     return out[:n]

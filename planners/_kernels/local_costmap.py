@@ -154,13 +154,16 @@ def track(new, w, occ, known, tracked, old, n_old, stamp_grid, stamp, marks,
 
 
 @njit(cache=True, nogil=True)
-def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, off_r,
-                off_c, h, w, touched_stamp, stamp, out_cells, out_costs):  # pragma: no cover
+def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, rows, half,
+                h, w, touched_stamp, stamp, touched, out_cells, out_costs):  # pragma: no cover
     """Update the inscribed band over ``base`` after ``marked`` cells became obstacles and
     ``cleared`` ones free: ``cover`` counts the added obstacles within the inscribed
-    radius (the offsets ``off_r``, ``off_c``) of each cell; a cell's cost is
-    max(base, 254 on an added obstacle, 253 where covered, else 0). Writes the cells
-    whose cost changed to ``out_cells`` ((n, 2) row, col) and ``out_costs``; returns n."""
+    radius of each cell (the disc of :func:`disc_rows`: row offsets ``rows``, each
+    spanning columns -``half`` to ``half``); a cell's cost is max(base, 254 on an added
+    obstacle, 253 where covered, else 0). Writes the cells whose cost changed to
+    ``out_cells`` ((n, 2) row, col) and ``out_costs`` in the order they were first
+    reached (marked cells, then cleared ones, each's disc row by row, left to right);
+    ``touched`` is scratch. Returns n."""
     n_out = 0
     for pass_ in range(2):
         src = marked if pass_ == 0 else cleared
@@ -172,20 +175,22 @@ def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, o
                 continue  # a base obstacle is not an added one
             r0 = k // w
             c0 = k % w
-            for j in range(off_r.shape[0]):
-                r = r0 + off_r[j]
-                c = c0 + off_c[j]
-                if r < 0 or r >= h or c < 0 or c >= w:
+            for j in range(rows.shape[0]):
+                r = r0 + rows[j]
+                if r < 0 or r >= h:
                     continue
-                q = r * w + c
-                cover[q] += sign
-                if touched_stamp[q] != stamp:
-                    touched_stamp[q] = stamp
-                    out_cells[n_out, 0] = q
-                    n_out += 1
+                lo = max(c0 - half[j], 0)
+                hi = min(c0 + half[j], w - 1)
+                q0 = r * w
+                for q in range(q0 + lo, q0 + hi + 1):
+                    cover[q] += sign
+                    if touched_stamp[q] != stamp:
+                        touched_stamp[q] = stamp
+                        touched[n_out] = q
+                        n_out += 1
     n = 0
     for i in range(n_out):
-        q = out_cells[i, 0]
+        q = touched[i]
         b = base[q]
         v = b
         if occ[q] != 0 and b < LETHAL:
@@ -199,6 +204,23 @@ def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, o
             out_costs[n] = v
             n += 1
     return n
+
+
+@njit(cache=True, nogil=True)
+def track_band(new, n_new, h, w, occ, known, tracked, old, n_old, stamps, stamp, marked,
+               cleared, base, cover, costs, rows, half, touched, out_cells, out_costs, dirty,
+               dirty_list, n_dirty):  # pragma: no cover - compiled
+    """:func:`track` of ``new[:n_new]`` (with ``stamp``), then :func:`band_update` (with
+    ``stamp + 1``) and :func:`note_dirty` of its output, in one call. Returns (the
+    tracked set's length, n_marked, n_cleared, n_out, n_dirty)."""
+    nn, nm, nc = track(new[:n_new], w, occ, known, tracked, old, n_old, stamps, stamp,
+                       marked, cleared)
+    n_out = 0
+    if nm > 0 or nc > 0:
+        n_out = band_update(marked, nm, cleared, nc, occ, base, cover, costs, rows, half, h,
+                            w, stamps, stamp + 1, touched, out_cells, out_costs)
+        n_dirty = note_dirty(out_cells, n_out, w, dirty, dirty_list, n_dirty)
+    return nn, nm, nc, n_out, n_dirty
 
 
 @njit(cache=True, nogil=True)
@@ -217,8 +239,8 @@ def note_dirty(cells, n, w, dirty, dirty_list, n_dirty):  # pragma: no cover - c
 @njit(cache=True, nogil=True)
 def sense(x, y, th, ranges, angles, max_range, t, res, ox, oy, h, w, occ, known, lidar,
           seen, free_seen, motion_window, stamps, stamp, marked, cleared, marks_list,
-          n_marks, persistence, steady_persistence, base, cover, costs, off_r, off_c,
-          out_cells, out_costs, dirty, dirty_list, n_dirty):  # pragma: no cover - compiled
+          n_marks, persistence, steady_persistence, base, cover, costs, rows, half,
+          touched, out_cells, out_costs, dirty, dirty_list, n_dirty):  # pragma: no cover - compiled
     """One scan under the inscribed band in one call: :func:`scan` (with ``stamp``), the
     new marks appended to ``marks_list``, :func:`expire` (``persistence`` < 0: none),
     :func:`band_update` (with ``stamp + 1``) and :func:`note_dirty` of its output.
@@ -233,8 +255,8 @@ def sense(x, y, th, ranges, angles, max_range, t, res, ox, oy, h, w, occ, known,
                              steady_persistence, 0.0, 0.0, -1.0, res, ox, oy, w, cleared, nc)
     n_out = 0
     if nm > 0 or nc > 0:
-        n_out = band_update(marked, nm, cleared, nc, occ, base, cover, costs, off_r, off_c,
-                            h, w, stamps, stamp + 1, out_cells, out_costs)
+        n_out = band_update(marked, nm, cleared, nc, occ, base, cover, costs, rows, half,
+                            h, w, stamps, stamp + 1, touched, out_cells, out_costs)
         n_dirty = note_dirty(out_cells, n_out, w, dirty, dirty_list, n_dirty)
     return nm, nc, n_out, n_marks, n_dirty
 
@@ -249,3 +271,13 @@ def disc_offsets(radius: float, resolution: float) -> tuple[np.ndarray, np.ndarr
     inside = d <= radius
     return (np.ascontiguousarray(rr[inside].astype(np.int64)),
             np.ascontiguousarray(cc[inside].astype(np.int64)))
+
+
+def disc_rows(radius: float, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """The disc of :func:`disc_offsets` row by row: the row offsets (ascending) and, for
+    each, the half-width of its columns (a disc's row is one run: row ``rows[j]`` holds
+    the columns ``-half[j] .. half[j]``, in :func:`disc_offsets`'s order)."""
+    off_r, off_c = disc_offsets(radius, resolution)
+    rows = np.unique(off_r)
+    half = np.array([off_c[off_r == r].max() for r in rows], dtype=np.int64)
+    return np.ascontiguousarray(rows.astype(np.int64)), np.ascontiguousarray(half)
