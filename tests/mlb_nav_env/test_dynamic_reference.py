@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from dynamic_runs import CASES, REFERENCE, replay
+from dynamic_runs import CASES, REFERENCE, make_env, replay
 
 REF = np.load(REFERENCE)
 
@@ -27,9 +27,6 @@ def test_episode_matches_reference(name: str, kwargs: dict, seed: int) -> None:
 
 def test_reference_covers_replans_and_recoveries() -> None:
     """The reference is no trivial run: its episodes replan, and one runs recoveries."""
-    import mlb_nav_env  # noqa: F401
-    from dynamic_runs import make_env
-
     env = make_env({"map_knowledge": "partial"})
     env.reset(seed=777017)
     info: dict = {}
