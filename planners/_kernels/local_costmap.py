@@ -32,6 +32,19 @@ def _cell(x, y, res, ox, oy, h, w):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def _count_samples(reach, step):  # pragma: no cover - compiled
+    """How many j >= 0 have j * step <= reach (as computed in floating point)."""
+    if not reach >= 0.0:
+        return 0
+    m = int(reach / step) + 1
+    while m > 0 and (m - 1) * step > reach:
+        m -= 1
+    while m * step <= reach:
+        m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
 def scan(x, y, th, ranges, angles, max_range, res, ox, oy, h, w, occ, known, lidar, seen,
          free_seen, motion_window, t, hit_stamp, stamp, marks,
          cleared):  # pragma: no cover - compiled
@@ -61,17 +74,35 @@ def scan(x, y, th, ranges, angles, max_range, res, ox, oy, h, w, occ, known, lid
                         marks[nm] = k
                         nm += 1
     step = 0.5 * res
+    most = _count_samples(max_range, step)
+    gr = np.empty(most)
+    gc = np.empty(most)
     for i in range(n):
         a = angles[i] + th
         dx = math.cos(a)
         dy = math.sin(a)
         reach = min(ranges[i], max_range) - step
-        j = 0
-        while j * step <= reach:
+        m = _count_samples(reach, step)
+        # The sample points in cell units first (a loop the compiler vectorises), ...
+        for j in range(m):
             s = j * step
-            k = _cell(x + dx * s, y + dy * s, res, ox, oy, h, w)
-            j += 1
-            if k < 0 or hit_stamp[k] == stamp:
+            gc[j] = (x + dx * s - ox) / res
+            gr[j] = (y + dy * s - oy) / res
+        # ... then their cells' effects, in order (u in the grid iff 0 <= u < its size,
+        # and then int(u) is floor(u), as in _cell); a point in the cell of the one
+        # before it changes nothing more.
+        last = -1
+        for j in range(m):
+            r = gr[j]
+            c = gc[j]
+            if not (r >= 0.0 and r < h and c >= 0.0 and c < w):
+                last = -1
+                continue
+            k = int(r) * w + int(c)
+            if k == last:
+                continue
+            last = k
+            if hit_stamp[k] == stamp:
                 continue
             free_seen[k] = t
             if occ[k] == 0 or known[k] != 0:
