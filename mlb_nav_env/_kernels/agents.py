@@ -208,11 +208,49 @@ def ray_to_agent(x, y, dx, dy, a):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def ray_to_agents(x, y, dx, dy, agents, limit):  # pragma: no cover - compiled
     """min(limit, the distance to the nearest agent along the ray)."""
-    best = limit
+    return ray_to_agents_bounded(x, y, dx, dy, agents, agent_bounds(agents), limit)
+
+
+@njit(cache=True, nogil=True)
+def agent_bounds(agents):  # pragma: no cover - compiled
+    """The radius [m] of each agent's bounding circle."""
+    out = np.empty(agents.shape[0])
     for i in range(agents.shape[0]):
+        out[i] = math.hypot(agents[i, A_HALF_LENGTH], agents[i, A_HALF_WIDTH])
+    return out
+
+
+@njit(cache=True, nogil=True)
+def agents_within(agents, bounds, x, y, reach, near):  # pragma: no cover - compiled
+    """Write to ``near`` the indices of the agents any ray from (x, y) of length ``reach``
+    [m] could reach (their bounding circle's nearest point closer than ``reach`` plus a
+    centimetre, against rounding); returns their count."""
+    n = 0
+    for i in range(agents.shape[0]):
+        if math.hypot(agents[i, A_X] - x, agents[i, A_Y] - y) - bounds[i] <= reach + 0.01:
+            near[n] = i
+            n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
+def ray_to_agents_bounded(x, y, dx, dy, agents, bounds, limit):  # pragma: no cover - compiled
+    """:func:`ray_to_agents` with the agents' :func:`agent_bounds` given (many rays)."""
+    near = np.arange(agents.shape[0])
+    return ray_to_agents_among(x, y, dx, dy, agents, bounds, near, agents.shape[0], limit)
+
+
+@njit(cache=True, nogil=True)
+def ray_to_agents_among(x, y, dx, dy, agents, bounds, near, n_near,
+                        limit):  # pragma: no cover - compiled
+    """:func:`ray_to_agents` over the agents ``near[:n_near]`` only (those the ray can
+    reach within ``limit``: :func:`agents_within`), with their :func:`agent_bounds`."""
+    best = limit
+    for j in range(n_near):
+        i = near[j]
         a = agents[i]
         # Cheap reject: the agent's bounding circle lies beyond ``best`` or behind.
-        bound = math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH])
+        bound = bounds[i]
         ox = a[A_X] - x
         oy = a[A_Y] - y
         along = ox * dx + oy * dy

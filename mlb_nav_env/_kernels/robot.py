@@ -13,9 +13,10 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
-from .agents import hits_agent, move_agents, ray_to_agents
+from .agents import agent_bounds, agents_within, hits_agent, move_agents, ray_to_agents_among
 
 # Slots of the parameter vector (float64).
 P_DT = 0
@@ -293,12 +294,15 @@ def observe(st, pr, occ, clearance, pts, arc, rays, obs, ranges, agents):  # pra
     ox = pr[P_OX]
     oy = pr[P_OY]
     base = 2 * k
+    bounds = agent_bounds(agents)
+    near = np.empty(agents.shape[0], np.int64)
+    n_near = agents_within(agents, bounds, x, y, max_range, near)
     for i in range(n):
         dx = c * rays[i, 0] - s * rays[i, 1]
         dy = s * rays[i, 0] + c * rays[i, 1]
         d = cast_ray(x, y, dx, dy, max_range, occ, clearance, res, ox, oy)
-        if agents.shape[0]:
-            d = ray_to_agents(x, y, dx, dy, agents, d)
+        if n_near:
+            d = ray_to_agents_among(x, y, dx, dy, agents, bounds, near, n_near, d)
         ranges[i] = d
         obs[base + i] = d / max_range
     base += n
