@@ -131,19 +131,12 @@ def driving_steps_per_second(n_steps: int, kwargs: dict, cart_sps: float) -> lis
                 "", f"{sps / cart_sps:.2f}x the CartPole-v1 median above (timer per step)")]
 
 
-def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 10,
-                       cart_sps: float | None = None, clock=time.perf_counter) -> Row:
-    """Steps/s of ``MLBWarehouseDynamic-v0`` through ``gymnasium.make``: the scripted
-    controller's actions are recorded first, episode by episode, then replayed on the same
-    seeds (the env is deterministic, so the same trips) with only ``env.step`` timed.
-    ``cart_sps``: CartPole-v1's steps/s of the same run, for the ratio in the note;
-    ``clock``: ``time.process_time`` counts this process's CPU time only (a busy machine
-    slows it less than wall clock)."""
-    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
-                   map_knowledge=knowledge)
+def scripted_episodes(env: gym.Env, n_steps: int) -> tuple[list[tuple[int, list]], int]:
+    """Whole episodes of the scripted controller on seeds 0, 1, ... until ``n_steps``
+    steps: [(seed, its actions)] and the number of steps (the scenes preloaded first)."""
     env.unwrapped.preload()
     policy = mlb_nav_env.PurePursuit.for_env(env)
-    episodes: list[tuple[int, list[np.ndarray]]] = []
+    episodes: list[tuple[int, list]] = []
     total, seed = 0, 0
     while total < n_steps:
         obs, _ = env.reset(seed=seed)
@@ -157,6 +150,20 @@ def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 
         episodes.append((seed, actions))
         total += len(actions)
         seed += 1
+    return episodes, total
+
+
+def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 10,
+                       cart_sps: float | None = None, clock=time.perf_counter) -> Row:
+    """Steps/s of ``MLBWarehouseDynamic-v0`` through ``gymnasium.make``: the scripted
+    controller's actions are recorded first, episode by episode, then replayed on the same
+    seeds (the env is deterministic, so the same trips) with only ``env.step`` timed.
+    ``cart_sps``: CartPole-v1's steps/s of the same run, for the ratio in the note;
+    ``clock``: ``time.process_time`` counts this process's CPU time only (a busy machine
+    slows it less than wall clock)."""
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
+                   map_knowledge=knowledge)
+    episodes, total = scripted_episodes(env, n_steps)
     sps = []
     for _ in tqdm(range(rounds), desc=f"dynamic {knowledge}", unit="round", leave=False):
         spent, steps = 0.0, 0
@@ -170,12 +177,85 @@ def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 
             steps += len(actions)
         sps.append(steps / spent)
     env.close()
-    target = {"static_only": ">= 10,000", "full": ">= 5,000"}.get(knowledge, "")
+    target = ({"static_only": ">= 10,000", "full": ">= 5,000"}.get(knowledge, "")
+              if agents == 10 else "")
     return Row(f"{mlb_nav_env.DYNAMIC_ENV_ID} steps/s, {agents} agents, {knowledge} "
                "(scripted actions replayed, gymnasium.make)", f"{statistics.median(sps):,.0f}",
                target, f"median of {rounds} rounds over {len(episodes)} episodes "
                f"({total:,} steps); min {min(sps):,.0f}, max {max(sps):,.0f}"
                + (f"; {statistics.median(sps) / cart_sps:.3f}x CartPole-v1" if cart_sps else ""))
+
+
+#: The parts of a dynamic step timed by :func:`dynamic_sections`: (label, owner, method).
+SECTIONS = (
+    ("world step (robot, agents, lidar, observation)", "mlb_nav_env.world:World", "step"),
+    ("navigation update, all of it", "mlb_nav_env.navigation:Navigator", "update"),
+    ("  lidar marking, clearing, expiry, band (observe)", "planners.local_costmap:LocalCostmap",
+     "observe"),
+    ("  agents' footprints into the costmap (track, full)",
+     "planners.local_costmap:LocalCostmap", "track"),
+    ("  recovery bookkeeping", "mlb_nav_env.navigation:Navigator", "_recover"),
+    ("  blocked-ahead check", "mlb_nav_env.navigation:Navigator", "_blocked_ahead"),
+    ("  replan: edits handed to the replanner (flush)", "planners.local_costmap:LocalCostmap",
+     "flush"),
+    ("  replan: the search (Replanner.plan)", "planners.replanning:Replanner", "plan"),
+    ("  replan: the new reference path and its tables", "mlb_nav_env.navigation:Navigator",
+     "_adopt"),
+    ("new path followed (World.follow)", "mlb_nav_env.world:World", "follow"),
+)
+
+
+def dynamic_sections(n_steps: int, knowledge: str, agents: int = 10) -> list[Row]:
+    """Where a dynamic step's CPU time goes: the scripted episodes of
+    :func:`dynamic_throughput` replayed once with a CPU timer around each part of
+    :data:`SECTIONS` (nested parts are inside their parents; "the rest" is the env's own
+    Python, the wrappers', the info dicts)."""
+    import importlib
+
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
+                   map_knowledge=knowledge)
+    episodes, total = scripted_episodes(env, n_steps)
+    spent = dict.fromkeys([label for label, _, _ in SECTIONS], 0.0)
+    clock = time.process_time
+    originals = []
+    for label, owner, name in SECTIONS:
+        module, cls = owner.split(":")
+        klass = getattr(importlib.import_module(module), cls)
+        original = getattr(klass, name)
+        originals.append((klass, name, original))
+
+        def timed(*a, _f=original, _label=label, **k):
+            t = clock()
+            try:
+                return _f(*a, **k)
+            finally:
+                spent[_label] += clock() - t
+
+        setattr(klass, name, timed)
+    try:
+        whole = 0.0
+        for seed, actions in episodes:
+            env.reset(seed=seed)
+            step = env.step
+            t0 = clock()
+            for a in actions:
+                step(a)
+            whole += clock() - t0
+    finally:
+        for klass, name, original in originals:
+            setattr(klass, name, original)
+        env.close()
+    rows = [Row(f"{knowledge}, {agents} agents: one step, timers on", f"{whole / total * 1e6:.1f}",
+                "", f"us/step over {total:,} steps; CPU time")]
+    for label, _, _ in SECTIONS:
+        rows.append(Row(f"{knowledge}, {agents} agents: {label}",
+                        f"{spent[label] / total * 1e6:.1f}", "",
+                        f"{100 * spent[label] / whole:.0f} %"))
+    top = spent[SECTIONS[0][0]] + spent[SECTIONS[1][0]] + spent[SECTIONS[-1][0]]
+    rows.append(Row(f"{knowledge}, {agents} agents: the rest (env, wrappers, infos)",
+                    f"{(whole - top) / total * 1e6:.1f}", "",
+                    f"{100 * (whole - top) / whole:.0f} %"))
+    return rows
 
 
 def dynamic_reset_times(n: int, knowledge: str, agents: int = 10) -> Row:
@@ -309,6 +389,14 @@ def main(argv: list[str] | None = None) -> int:
                    help="only CartPole and the rows of MLBWarehouseDynamic-v0")
     p.add_argument("--dynamic-steps", type=int, default=20_000,
                    help="scripted steps replayed per dynamic throughput round")
+    p.add_argument("--agents", default="10",
+                   help="comma-separated numbers of moving agents of the dynamic rows "
+                        "(e.g. 0,10,20); the reset rows use the first")
+    p.add_argument("--knowledge", default="static_only,full,partial",
+                   help="comma-separated map knowledge modes of the dynamic rows")
+    p.add_argument("--sections", action="store_true",
+                   help="only where a dynamic step's CPU time goes (timers around its "
+                        "parts), per knowledge mode and number of agents")
     p.add_argument("--cpu-time", action="store_true",
                    help="time the steps in this process's CPU time (a shared machine), "
                         "CartPole-v1 too")
@@ -322,15 +410,25 @@ def main(argv: list[str] | None = None) -> int:
     if not (args.skip_fine or args.only_dynamic):
         variants.append(("thesis at 0.05 m", {"layout": "thesis", "resolution": 0.05}))
     clock = time.process_time if args.cpu_time else time.perf_counter
+    if args.sections:
+        for agents in _int_list(args.agents, "--agents"):
+            for knowledge in [k for k in args.knowledge.split(",") if k]:
+                rows += dynamic_sections(args.dynamic_steps, knowledge, agents)
+        _print(rows)
+        return 0
     thr, _ = throughput(args.steps, args.rounds, variants, clock)
     rows += thr
     cart_sps = float(thr[0].value.replace(",", ""))
     if not args.skip_dynamic:
-        for knowledge in ("static_only", "full", "partial"):
-            rows.append(dynamic_throughput(args.dynamic_steps, args.rounds, knowledge,
-                                           cart_sps=cart_sps, clock=clock))
-        for knowledge in ("static_only", "full", "partial"):
-            rows.append(dynamic_reset_times(max(args.resets // 3, 10), knowledge))
+        agent_counts = _int_list(args.agents, "--agents")
+        modes = [k for k in args.knowledge.split(",") if k]
+        for agents in agent_counts:
+            for knowledge in modes:
+                rows.append(dynamic_throughput(args.dynamic_steps, args.rounds, knowledge,
+                                               agents, cart_sps=cart_sps, clock=clock))
+        for knowledge in modes:
+            rows.append(dynamic_reset_times(max(args.resets // 3, 10), knowledge,
+                                            agent_counts[0]))
     if args.only_dynamic:
         _print(rows)
         return 0
@@ -345,6 +443,17 @@ def main(argv: list[str] | None = None) -> int:
     rows += memory(args.memory_steps, kwargs)
     _print(rows)
     return 0
+
+
+def _int_list(text: str, option: str) -> list[int]:
+    """``"0,10,20"`` as [0, 10, 20]; a clear error for anything else."""
+    try:
+        values = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise SystemExit(f"{option} must be comma-separated integers, got {text!r}") from None
+    if not values or min(values) < 0:
+        raise SystemExit(f"{option} must list integers >= 0, got {text!r}")
+    return values
 
 
 def _print(rows: list[Row]) -> None:
