@@ -153,6 +153,19 @@ def scripted_episodes(env: gym.Env, n_steps: int) -> tuple[list[tuple[int, list]
     return episodes, total
 
 
+def replayed_seconds(env: gym.Env, episodes: list[tuple[int, list]], clock) -> float:
+    """Time of ``env.step`` alone over the recorded ``episodes``, each from its seed."""
+    spent = 0.0
+    for seed, actions in episodes:
+        env.reset(seed=seed)
+        step = env.step
+        t0 = clock()
+        for a in actions:
+            step(a)
+        spent += clock() - t0
+    return spent
+
+
 def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 10,
                        cart_sps: float | None = None, clock=time.perf_counter) -> Row:
     """Steps/s of ``MLBWarehouseDynamic-v0`` through ``gymnasium.make``: the scripted
@@ -166,16 +179,7 @@ def dynamic_throughput(n_steps: int, rounds: int, knowledge: str, agents: int = 
     episodes, total = scripted_episodes(env, n_steps)
     sps = []
     for _ in tqdm(range(rounds), desc=f"dynamic {knowledge}", unit="round", leave=False):
-        spent, steps = 0.0, 0
-        for seed, actions in episodes:
-            env.reset(seed=seed)
-            step = env.step
-            t0 = clock()
-            for a in actions:
-                step(a)
-            spent += clock() - t0
-            steps += len(actions)
-        sps.append(steps / spent)
+        sps.append(total / replayed_seconds(env, episodes, clock))
     env.close()
     target = ({"static_only": ">= 10,000", "full": ">= 5,000"}.get(knowledge, "")
               if agents == 10 else "")
@@ -233,14 +237,7 @@ def dynamic_sections(n_steps: int, knowledge: str, agents: int = 10) -> list[Row
 
         setattr(klass, name, timed)
     try:
-        whole = 0.0
-        for seed, actions in episodes:
-            env.reset(seed=seed)
-            step = env.step
-            t0 = clock()
-            for a in actions:
-                step(a)
-            whole += clock() - t0
+        whole = replayed_seconds(env, episodes, clock)
     finally:
         for klass, name, original in originals:
             setattr(klass, name, original)
