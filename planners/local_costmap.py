@@ -318,7 +318,7 @@ class LocalCostmap:
                 self._n_tracked, self._stamps, self._stamp, self._marked, self._cleared,
                 self._base_flat, self._cover, self._costs_flat, *self._disc, self._touched,
                 self._out_cells, self._out_costs, self._dirty, self._dirty_list,
-                self._n_dirty)
+                self._n_dirty, bool(self.listeners))  # listeners (D* Lite) get the order
             self._stamp += 1
             if n and self.listeners:
                 self._tell(self._out_cells[:n].copy(), self._out_costs[:n].copy())

@@ -238,18 +238,80 @@ def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, r
 
 
 @njit(cache=True, nogil=True)
+def band_update_unordered(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, rows,
+                          half, h, w, touched_stamp, stamp, touched, out_cells,
+                          out_costs):  # pragma: no cover - compiled
+    """:func:`band_update`'s cells and costs, in another order (for a caller that has no
+    use for the order): only the cells whose cover crossed zero, or whose occupancy
+    changed, are looked at again (a cell's cost can change only so), so the stamps are
+    touched for those only. Returns n."""
+    n_cand = 0
+    for pass_ in range(2):
+        src = marked if pass_ == 0 else cleared
+        count = n_marked if pass_ == 0 else n_cleared
+        sign = 1 if pass_ == 0 else -1
+        crossed = 1 if pass_ == 0 else 0  # the cover after crossing zero
+        for i in range(count):
+            k = src[i]
+            if base[k] >= LETHAL:
+                continue  # a base obstacle is not an added one
+            if touched_stamp[k] != stamp:  # its occupancy changed
+                touched_stamp[k] = stamp
+                touched[n_cand] = k
+                n_cand += 1
+            r0 = k // w
+            c0 = k % w
+            for j in range(rows.shape[0]):
+                r = r0 + rows[j]
+                if r < 0 or r >= h:
+                    continue
+                lo = max(c0 - half[j], 0)
+                hi = min(c0 + half[j], w - 1)
+                q0 = r * w
+                for q in range(q0 + lo, q0 + hi + 1):
+                    c = cover[q] + sign
+                    cover[q] = c
+                    if c == crossed and touched_stamp[q] != stamp:
+                        touched_stamp[q] = stamp
+                        touched[n_cand] = q
+                        n_cand += 1
+    n = 0
+    for i in range(n_cand):
+        q = touched[i]
+        b = base[q]
+        v = b
+        if occ[q] != 0 and b < LETHAL:
+            v = LETHAL
+        elif cover[q] > 0 and b < INSCRIBED:
+            v = INSCRIBED
+        if v != costs[q]:
+            costs[q] = v
+            out_cells[n, 0] = q // w
+            out_cells[n, 1] = q % w
+            out_costs[n] = v
+            n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
 def track_band(new, n_new, h, w, occ, known, tracked, old, n_old, stamps, stamp, marked,
                cleared, base, cover, costs, rows, half, touched, out_cells, out_costs, dirty,
-               dirty_list, n_dirty):  # pragma: no cover - compiled
+               dirty_list, n_dirty, ordered):  # pragma: no cover - compiled
     """:func:`track` of ``new[:n_new]`` (with ``stamp``), then :func:`band_update` (with
-    ``stamp + 1``) and :func:`note_dirty` of its output, in one call. Returns (the
-    tracked set's length, n_marked, n_cleared, n_out, n_dirty)."""
+    ``stamp + 1``; :func:`band_update_unordered` unless ``ordered``) and
+    :func:`note_dirty` of its output, in one call. Returns (the tracked set's length,
+    n_marked, n_cleared, n_out, n_dirty)."""
     nn, nm, nc = track(new[:n_new], w, occ, known, tracked, old, n_old, stamps, stamp,
                        marked, cleared)
     n_out = 0
-    if nm > 0 or nc > 0:
+    if (nm > 0 or nc > 0) and ordered:
         n_out = band_update(marked, nm, cleared, nc, occ, base, cover, costs, rows, half, h,
                             w, stamps, stamp + 1, touched, out_cells, out_costs)
+    elif nm > 0 or nc > 0:
+        n_out = band_update_unordered(marked, nm, cleared, nc, occ, base, cover, costs, rows,
+                                      half, h, w, stamps, stamp + 1, touched, out_cells,
+                                      out_costs)
+    if n_out:
         n_dirty = note_dirty(out_cells, n_out, w, dirty, dirty_list, n_dirty)
     return nn, nm, nc, n_out, n_dirty
 

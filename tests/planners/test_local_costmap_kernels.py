@@ -143,6 +143,7 @@ def test_band_update_matches_offset_by_offset_reference(seed: int) -> None:
     touched = np.zeros(n, np.int64)
     out_cells, out_costs = np.zeros((n, 2), np.int64), np.zeros(n, np.uint8)
     ref_cover, ref_costs = cover.copy(), costs.copy()
+    un_cover, un_costs, un_stamps = cover.copy(), costs.copy(), stamps.copy()
     added = np.zeros(n, bool)
     for stamp in range(1, 6):  # marks, then some cleared again, in turn
         free = np.flatnonzero(~added & (base < 254))
@@ -163,6 +164,15 @@ def test_band_update_matches_offset_by_offset_reference(seed: int) -> None:
         assert got == want
         np.testing.assert_array_equal(cover, ref_cover)
         np.testing.assert_array_equal(costs, ref_costs)
+        # The unordered kernel: the same changes (each once), in any order.
+        k = NK.band_update_unordered(marked, len(marked), cleared, len(cleared), occ, base,
+                                     un_cover, un_costs, rows, half, h, w, un_stamps, stamp,
+                                     touched, out_cells, out_costs)
+        got = [(int(r), int(c), int(v)) for (r, c), v in zip(out_cells[:k], out_costs[:k],
+                                                              strict=True)]
+        assert sorted(got) == sorted(want) and len(set(got)) == len(got)
+        np.testing.assert_array_equal(un_cover, ref_cover)
+        np.testing.assert_array_equal(un_costs, ref_costs)
     assert (costs[added & (base < 254)] == 254).all()
 
 
