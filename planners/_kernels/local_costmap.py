@@ -185,6 +185,30 @@ def track(new, w, occ, known, tracked, old, n_old, stamp_grid, stamp, marks,
 
 
 @njit(cache=True, nogil=True)
+def _settle(touched, n_touched, occ, base, cover, costs, w, out_cells,
+            out_costs):  # pragma: no cover - compiled
+    """The cost now of each cell of ``touched[:n_touched]``: max(base, 254 on an added
+    obstacle, 253 where covered, else 0); the cells whose cost changed, in that order,
+    to ``out_cells`` ((n, 2) row, col) and ``out_costs``. Returns n."""
+    n = 0
+    for i in range(n_touched):
+        q = touched[i]
+        b = base[q]
+        v = b
+        if occ[q] != 0 and b < LETHAL:
+            v = LETHAL
+        elif cover[q] > 0 and b < INSCRIBED:
+            v = INSCRIBED
+        if v != costs[q]:
+            costs[q] = v
+            out_cells[n, 0] = q // w
+            out_cells[n, 1] = q % w
+            out_costs[n] = v
+            n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
 def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, rows, half,
                 h, w, touched_stamp, stamp, touched, out_cells, out_costs):  # pragma: no cover
     """Update the inscribed band over ``base`` after ``marked`` cells became obstacles and
@@ -219,22 +243,7 @@ def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, r
                         touched_stamp[q] = stamp
                         touched[n_out] = q
                         n_out += 1
-    n = 0
-    for i in range(n_out):
-        q = touched[i]
-        b = base[q]
-        v = b
-        if occ[q] != 0 and b < LETHAL:
-            v = LETHAL
-        elif cover[q] > 0 and b < INSCRIBED:
-            v = INSCRIBED
-        if v != costs[q]:
-            costs[q] = v
-            out_cells[n, 0] = q // w
-            out_cells[n, 1] = q % w
-            out_costs[n] = v
-            n += 1
-    return n
+    return _settle(touched, n_out, occ, base, cover, costs, w, out_cells, out_costs)
 
 
 @njit(cache=True, nogil=True)
@@ -275,22 +284,7 @@ def band_update_unordered(marked, n_marked, cleared, n_cleared, occ, base, cover
                         touched_stamp[q] = stamp
                         touched[n_cand] = q
                         n_cand += 1
-    n = 0
-    for i in range(n_cand):
-        q = touched[i]
-        b = base[q]
-        v = b
-        if occ[q] != 0 and b < LETHAL:
-            v = LETHAL
-        elif cover[q] > 0 and b < INSCRIBED:
-            v = INSCRIBED
-        if v != costs[q]:
-            costs[q] = v
-            out_cells[n, 0] = q // w
-            out_cells[n, 1] = q % w
-            out_costs[n] = v
-            n += 1
-    return n
+    return _settle(touched, n_cand, occ, base, cover, costs, w, out_cells, out_costs)
 
 
 @njit(cache=True, nogil=True)
