@@ -255,8 +255,10 @@ def dynamic_sections(n_steps: int, knowledge: str, agents: int = 10) -> list[Row
     return rows
 
 
-def dynamic_reset_times(n: int, knowledge: str, agents: int = 10) -> Row:
-    """Reset time of ``MLBWarehouseDynamic-v0`` with every scene built first."""
+def dynamic_reset_times(n: int, knowledge: str, agents: int = 10,
+                        clock=time.perf_counter) -> Row:
+    """Reset time of ``MLBWarehouseDynamic-v0`` with every scene built first (``clock``:
+    ``time.process_time`` for this process's CPU time)."""
     env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, dynamic_obstacles=agents,
                    map_knowledge=knowledge)
     env.unwrapped.preload()
@@ -264,14 +266,16 @@ def dynamic_reset_times(n: int, knowledge: str, agents: int = 10) -> Row:
         env.reset(seed=20_000 + i)
     times = []
     for i in tqdm(range(n), desc=f"dynamic reset {knowledge}", unit="reset", leave=False):
-        t = time.perf_counter()
+        t = clock()
         env.reset(seed=i)
-        times.append(time.perf_counter() - t)
+        times.append(clock() - t)
     env.close()
     med = statistics.median(times) * 1e3
     p95 = float(np.percentile(times, 95)) * 1e3
+    kind = "CPU time" if clock is time.process_time else "wall clock"
     return Row(f"{mlb_nav_env.DYNAMIC_ENV_ID} reset, {agents} agents, {knowledge}: median / "
-               "p95 [ms]", f"{med:.1f} / {p95:.1f}", "<= 50 ms", f"{n} resets, scenes built")
+               "p95 [ms]", f"{med:.1f} / {p95:.1f}", "<= 50 ms",
+               f"{n} resets, scenes built; {kind}")
 
 
 def gym_benchmark_step(duration: float, kwargs: dict) -> list[Row]:
@@ -395,8 +399,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="only where a dynamic step's CPU time goes (timers around its "
                         "parts), per knowledge mode and number of agents")
     p.add_argument("--cpu-time", action="store_true",
-                   help="time the steps in this process's CPU time (a shared machine), "
-                        "CartPole-v1 too")
+                   help="time the steps (and the dynamic resets) in this process's CPU "
+                        "time (a shared machine), CartPole-v1 too")
     args = p.parse_args(argv)
     if args.quick:
         args.steps, args.rounds, args.resets, args.frames = 5_000, 3, 30, 30
@@ -425,7 +429,7 @@ def main(argv: list[str] | None = None) -> int:
                                                agents, cart_sps=cart_sps, clock=clock))
         for knowledge in modes:
             rows.append(dynamic_reset_times(max(args.resets // 3, 10), knowledge,
-                                            agent_counts[0]))
+                                            agent_counts[0], clock))
     if args.only_dynamic:
         _print(rows)
         return 0
