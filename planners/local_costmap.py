@@ -311,6 +311,8 @@ class LocalCostmap:
         n_new = len(new) if count is None else int(count)
         if not 0 <= n_new <= len(new):
             raise ValueError(f"count must be in [0, {len(new)}], got {count!r}")
+        if n_new == 0 and self._n_tracked == 0:
+            return 0  # nothing tracked, nothing to track
         if self._fast:  # the whole of it in one compiled call
             self._stamp += 1
             self._n_tracked, nm, nc, n, self._n_dirty = NK.track_band(
