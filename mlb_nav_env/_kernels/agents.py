@@ -208,7 +208,14 @@ def ray_to_agent(x, y, dx, dy, a):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def ray_to_agents(x, y, dx, dy, agents, limit):  # pragma: no cover - compiled
     """min(limit, the distance to the nearest agent along the ray)."""
-    return ray_to_agents_bounded(x, y, dx, dy, agents, agent_bounds(agents), limit)
+    best = limit
+    for i in range(agents.shape[0]):
+        a = agents[i]
+        t = _ray_to_bounded(x, y, dx, dy, a, math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH]),
+                            best)
+        if t < best:
+            best = t
+    return best
 
 
 @njit(cache=True, nogil=True)
@@ -234,13 +241,6 @@ def agents_within(agents, bounds, x, y, reach, near):  # pragma: no cover - comp
 
 
 @njit(cache=True, nogil=True)
-def ray_to_agents_bounded(x, y, dx, dy, agents, bounds, limit):  # pragma: no cover - compiled
-    """:func:`ray_to_agents` with the agents' :func:`agent_bounds` given (many rays)."""
-    near = np.arange(agents.shape[0])
-    return ray_to_agents_among(x, y, dx, dy, agents, bounds, near, agents.shape[0], limit)
-
-
-@njit(cache=True, nogil=True)
 def ray_to_agents_among(x, y, dx, dy, agents, bounds, near, n_near,
                         limit):  # pragma: no cover - compiled
     """:func:`ray_to_agents` over the agents ``near[:n_near]`` only (those the ray can
@@ -248,21 +248,25 @@ def ray_to_agents_among(x, y, dx, dy, agents, bounds, near, n_near,
     best = limit
     for j in range(n_near):
         i = near[j]
-        a = agents[i]
-        # Cheap reject: the agent's bounding circle lies beyond ``best`` or behind.
-        bound = bounds[i]
-        ox = a[A_X] - x
-        oy = a[A_Y] - y
-        along = ox * dx + oy * dy
-        if along + bound < 0.0 or along - bound > best:
-            continue
-        across = ox * dy - oy * dx
-        if abs(across) > bound:
-            continue
-        t = ray_to_agent(x, y, dx, dy, a)
+        t = _ray_to_bounded(x, y, dx, dy, agents[i], bounds[i], best)
         if t < best:
             best = t
     return best
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ray_to_bounded(x, y, dx, dy, a, bound, best):  # pragma: no cover - compiled
+    """:func:`ray_to_agent` of agent row ``a``, or inf at once when its bounding circle
+    (radius ``bound``) lies behind the ray, beside it or beyond ``best``."""
+    ox = a[A_X] - x
+    oy = a[A_Y] - y
+    along = ox * dx + oy * dy
+    if along + bound < 0.0 or along - bound > best:
+        return math.inf
+    across = ox * dy - oy * dx
+    if abs(across) > bound:
+        return math.inf
+    return ray_to_agent(x, y, dx, dy, a)
 
 
 @njit(cache=True, nogil=True)
