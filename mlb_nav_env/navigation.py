@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 import planners
 from planners import Band, LocalCostmap
 
+from ._kernels import agents as AK
 from ._kernels import navigation as NK
 from .config import EnvConfig, MapKnowledge
 from .reference import ReferencePath, reference_from_result
@@ -146,6 +147,8 @@ class Navigator:
         self._changes = 0  # cells changed since the last plan
         self._hold_since: float | None = None  # [s] waiting for a mover since then
         self._held_at: NDArray[np.float64] | None = None  # where the last wait was
+        self._foot: NDArray[np.int64] = np.zeros((0, 2), np.int64)  # footprint cells
+        self._foot_of: NDArray[np.float64] | None = None  # the agents they were sized for
         #: The recovery behaviours of the episode as they started: (t [s], name, x [m],
         #: y [m]), for drawing.
         self.events: list[tuple[float, str, float, float]] = []
@@ -193,6 +196,7 @@ class Navigator:
         self._changes = 0
         self._hold_since = None
         self._held_at = None
+        self._foot_of = None
         self.events = []
         self.time = 0.0
         self._goal = np.asarray(goal, dtype=np.float64)
@@ -228,7 +232,7 @@ class Navigator:
         if lc is None:
             raise RuntimeError("Navigator.update before reset")
         if cfg.map_knowledge is MapKnowledge.FULL:
-            changed = lc.track(self._near_agents_cells(pose, agents))
+            changed = lc.track(*self._footprints(self._near_agents(pose, agents)))
         else:
             changed = lc.observe(pose, ranges, angles, cfg.lidar_range, t, checked=True)
         if not cfg.replanning:
@@ -273,6 +277,22 @@ class Navigator:
         path = reference_from_result(result, start, self._goal, seconds)
         self._adopt(result, path)
         return path
+
+    def _footprints(self, state: NDArray[np.float64] | None) -> tuple[NDArray[np.int64], int]:
+        """The footprint cells (grown by half a cell) of the agents ``state`` (rows of
+        :attr:`Agents.state`) in a buffer kept over the episode, and their count."""
+        lc = self.local
+        if state is None or len(state) == 0:
+            return self._foot, 0
+        if state is not self._foot_of:
+            need = AK.footprint_capacity(state, 0.5 * lc.resolution, lc.resolution)
+            if len(self._foot) < need:
+                self._foot = np.zeros((need, 2), np.int64)
+            self._foot_of = state
+        h, w = lc.occupancy.shape
+        n = AK.footprints_into(state, 0.5 * lc.resolution, lc.resolution, lc.origin[0],
+                               lc.origin[1], h, w, self._foot)
+        return self._foot, n
 
     def _recover(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
                  angles: NDArray[np.float64]) -> bool:
@@ -332,23 +352,27 @@ class Navigator:
         inside = (px < 0.0) & (np.abs(py) < cfg.robot_radius + 0.05)
         return float((-px[inside]).min()) - cfg.robot_radius if inside.any() else math.inf
 
-    def _near_agents_cells(self, pose: tuple[float, float, float],
-                           agents: Any) -> NDArray[np.int64]:
-        """With full knowledge: the cells of the agents within ``replan_horizon`` of the
-        robot (their footprints, padded by half a cell). Agents farther away will have
-        moved on by the time the robot gets there: in its map they sent it round the far
-        way and back as they drove along its aisle (seed 777085, 10 agents)."""
-        lc = self.local
+    def _near_agents(self, pose: tuple[float, float, float],
+                     agents: Any) -> NDArray[np.float64] | None:
+        """With full knowledge: the state rows of the agents within ``replan_horizon`` of
+        the robot (all of :attr:`Agents.state` when every one is). Agents farther away
+        will have moved on by the time the robot gets there: in its map they sent it
+        round the far way and back as they drove along its aisle (seed 777085, 10
+        agents)."""
         if agents is None or len(agents) == 0:
-            return np.zeros((0, 2), np.int64)
+            return None
         st = agents.state
         bound = np.hypot(agents.half_length, agents.half_width)
-        d = np.hypot(st[:, 0] - pose[0], st[:, 1] - pose[1]) - bound
-        near = d <= self.config.replan_horizon
-        if not near.any():
-            return np.zeros((0, 2), np.int64)
-        return _footprints(np.ascontiguousarray(st[near]), 0.5 * lc.resolution, lc.resolution,
-                           lc.origin, lc.occupancy.shape)
+        near = np.hypot(st[:, 0] - pose[0], st[:, 1] - pose[1]) - bound <= (
+            self.config.replan_horizon)
+        return st if near.all() else np.ascontiguousarray(st[near])
+
+    def _near_agents_cells(self, pose: tuple[float, float, float],
+                           agents: Any) -> NDArray[np.int64]:
+        """The cells :meth:`update` marks with full knowledge: the footprints of
+        :meth:`_near_agents`, padded by half a cell."""
+        cells, n = self._footprints(self._near_agents(pose, agents))
+        return cells[:n].copy()
 
     def _holding(self, t: float, pose: tuple[float, float, float], arc: float,
                  blocked: bool) -> bool:
@@ -514,16 +538,6 @@ class Navigator:
         """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""
         return bool(NK.blocked_ahead(self._cells, self._arc_cells, arc - 0.5,
                                      arc + self.config.replan_horizon, self.local.costs))
-
-
-def _footprints(state: NDArray[np.float64], pad: float, resolution: float,
-                origin: tuple[float, float], shape: tuple[int, ...]) -> NDArray[np.int64]:
-    """(row, col) of the cells inside the footprints of the agents ``state`` (rows of
-    :attr:`Agents.state`), grown by ``pad`` [m]."""
-    from ._kernels import agents as AK
-
-    return AK.footprints(state, float(pad), float(resolution), float(origin[0]),
-                         float(origin[1]), int(shape[0]), int(shape[1]))
 
 
 class _Timed:

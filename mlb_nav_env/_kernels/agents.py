@@ -211,32 +211,79 @@ def ray_to_agents(x, y, dx, dy, agents, limit):  # pragma: no cover - compiled
     best = limit
     for i in range(agents.shape[0]):
         a = agents[i]
-        # Cheap reject: the agent's bounding circle lies beyond ``best`` or behind.
-        bound = math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH])
-        ox = a[A_X] - x
-        oy = a[A_Y] - y
-        along = ox * dx + oy * dy
-        if along + bound < 0.0 or along - bound > best:
-            continue
-        across = ox * dy - oy * dx
-        if abs(across) > bound:
-            continue
-        t = ray_to_agent(x, y, dx, dy, a)
+        t = _ray_to_bounded(x, y, dx, dy, a, math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH]),
+                            best)
         if t < best:
             best = t
     return best
 
 
 @njit(cache=True, nogil=True)
-def footprints(agents, pad, res, ox, oy, h, w):  # pragma: no cover - compiled
-    """(row, col) of every in-grid cell whose centre lies within ``pad`` [m] of an agent's
-    footprint (several agents may list a cell twice), as an (n, 2) int64 array."""
+def agent_bounds(agents):  # pragma: no cover - compiled
+    """The radius [m] of each agent's bounding circle."""
+    out = np.empty(agents.shape[0])
+    for i in range(agents.shape[0]):
+        out[i] = math.hypot(agents[i, A_HALF_LENGTH], agents[i, A_HALF_WIDTH])
+    return out
+
+
+@njit(cache=True, nogil=True)
+def agents_within(agents, bounds, x, y, reach, near):  # pragma: no cover - compiled
+    """Write to ``near`` the indices of the agents any ray from (x, y) of length ``reach``
+    [m] could reach (their bounding circle's nearest point closer than ``reach`` plus a
+    centimetre, against rounding); returns their count."""
+    n = 0
+    for i in range(agents.shape[0]):
+        if math.hypot(agents[i, A_X] - x, agents[i, A_Y] - y) - bounds[i] <= reach + 0.01:
+            near[n] = i
+            n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
+def ray_to_agents_among(x, y, dx, dy, agents, bounds, near, n_near,
+                        limit):  # pragma: no cover - compiled
+    """:func:`ray_to_agents` over the agents ``near[:n_near]`` only (those the ray can
+    reach within ``limit``: :func:`agents_within`), with their :func:`agent_bounds`."""
+    best = limit
+    for j in range(n_near):
+        i = near[j]
+        t = _ray_to_bounded(x, y, dx, dy, agents[i], bounds[i], best)
+        if t < best:
+            best = t
+    return best
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ray_to_bounded(x, y, dx, dy, a, bound, best):  # pragma: no cover - compiled
+    """:func:`ray_to_agent` of agent row ``a``, or inf at once when its bounding circle
+    (radius ``bound``) lies behind the ray, beside it or beyond ``best``."""
+    ox = a[A_X] - x
+    oy = a[A_Y] - y
+    along = ox * dx + oy * dy
+    if along + bound < 0.0 or along - bound > best:
+        return math.inf
+    across = ox * dy - oy * dx
+    if abs(across) > bound:
+        return math.inf
+    return ray_to_agent(x, y, dx, dy, a)
+
+
+@njit(cache=True, nogil=True)
+def footprint_capacity(agents, pad, res):  # pragma: no cover - compiled
+    """Rows enough for :func:`footprints_into` of these agents (their sizes)."""
     total = 0
     for i in range(agents.shape[0]):
         a = agents[i]
         side = 2.0 * (math.hypot(a[A_HALF_LENGTH], a[A_HALF_WIDTH]) + pad) / res + 2.0
         total += int(side * side) + 1
-    out = np.empty((total, 2), dtype=np.int64)
+    return total
+
+
+@njit(cache=True, nogil=True)
+def footprints_into(agents, pad, res, ox, oy, h, w, out):  # pragma: no cover - compiled
+    """:func:`footprints` written to the first rows of ``out`` (at least
+    :func:`footprint_capacity` rows); returns their count."""
     n = 0
     for i in range(agents.shape[0]):
         a = agents[i]
@@ -263,4 +310,13 @@ def footprints(agents, pad, res, ox, oy, h, w):  # pragma: no cover - compiled
                     out[n, 0] = r
                     out[n, 1] = col
                     n += 1
+    return n
+
+
+@njit(cache=True, nogil=True)
+def footprints(agents, pad, res, ox, oy, h, w):  # pragma: no cover - compiled
+    """(row, col) of every in-grid cell whose centre lies within ``pad`` [m] of an agent's
+    footprint (several agents may list a cell twice), as an (n, 2) int64 array."""
+    out = np.empty((footprint_capacity(agents, pad, res), 2), dtype=np.int64)
+    n = footprints_into(agents, pad, res, ox, oy, h, w, out)
     return out[:n]

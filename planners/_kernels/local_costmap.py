@@ -32,6 +32,19 @@ def _cell(x, y, res, ox, oy, h, w):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def _count_samples(reach, step):  # pragma: no cover - compiled
+    """How many j >= 0 have j * step <= reach (as computed in floating point)."""
+    if not reach >= 0.0:
+        return 0
+    m = int(reach / step) + 1
+    while m > 0 and (m - 1) * step > reach:
+        m -= 1
+    while m * step <= reach:
+        m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
 def scan(x, y, th, ranges, angles, max_range, res, ox, oy, h, w, occ, known, lidar, seen,
          free_seen, motion_window, t, hit_stamp, stamp, marks,
          cleared):  # pragma: no cover - compiled
@@ -61,17 +74,35 @@ def scan(x, y, th, ranges, angles, max_range, res, ox, oy, h, w, occ, known, lid
                         marks[nm] = k
                         nm += 1
     step = 0.5 * res
+    most = _count_samples(max_range, step)
+    gr = np.empty(most)
+    gc = np.empty(most)
     for i in range(n):
         a = angles[i] + th
         dx = math.cos(a)
         dy = math.sin(a)
         reach = min(ranges[i], max_range) - step
-        j = 0
-        while j * step <= reach:
+        m = _count_samples(reach, step)
+        # The sample points in cell units first (a loop the compiler vectorises), ...
+        for j in range(m):
             s = j * step
-            k = _cell(x + dx * s, y + dy * s, res, ox, oy, h, w)
-            j += 1
-            if k < 0 or hit_stamp[k] == stamp:
+            gc[j] = (x + dx * s - ox) / res
+            gr[j] = (y + dy * s - oy) / res
+        # ... then their cells' effects, in order (u in the grid iff 0 <= u < its size,
+        # and then int(u) is floor(u), as in _cell); a point in the cell of the one
+        # before it changes nothing more.
+        last = -1
+        for j in range(m):
+            r = gr[j]
+            c = gc[j]
+            if not (r >= 0.0 and r < h and c >= 0.0 and c < w):
+                last = -1
+                continue
+            k = int(r) * w + int(c)
+            if k == last:
+                continue
+            last = k
+            if hit_stamp[k] == stamp:
                 continue
             free_seen[k] = t
             if occ[k] == 0 or known[k] != 0:
@@ -154,38 +185,14 @@ def track(new, w, occ, known, tracked, old, n_old, stamp_grid, stamp, marks,
 
 
 @njit(cache=True, nogil=True)
-def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, off_r,
-                off_c, h, w, touched_stamp, stamp, out_cells, out_costs):  # pragma: no cover
-    """Update the inscribed band over ``base`` after ``marked`` cells became obstacles and
-    ``cleared`` ones free: ``cover`` counts the added obstacles within the inscribed
-    radius (the offsets ``off_r``, ``off_c``) of each cell; a cell's cost is
-    max(base, 254 on an added obstacle, 253 where covered, else 0). Writes the cells
-    whose cost changed to ``out_cells`` ((n, 2) row, col) and ``out_costs``; returns n."""
-    n_out = 0
-    for pass_ in range(2):
-        src = marked if pass_ == 0 else cleared
-        count = n_marked if pass_ == 0 else n_cleared
-        sign = 1 if pass_ == 0 else -1
-        for i in range(count):
-            k = src[i]
-            if base[k] >= LETHAL:
-                continue  # a base obstacle is not an added one
-            r0 = k // w
-            c0 = k % w
-            for j in range(off_r.shape[0]):
-                r = r0 + off_r[j]
-                c = c0 + off_c[j]
-                if r < 0 or r >= h or c < 0 or c >= w:
-                    continue
-                q = r * w + c
-                cover[q] += sign
-                if touched_stamp[q] != stamp:
-                    touched_stamp[q] = stamp
-                    out_cells[n_out, 0] = q
-                    n_out += 1
+def _settle(touched, n_touched, occ, base, cover, costs, w, out_cells,
+            out_costs):  # pragma: no cover - compiled
+    """The cost now of each cell of ``touched[:n_touched]``: max(base, 254 on an added
+    obstacle, 253 where covered, else 0); the cells whose cost changed, in that order,
+    to ``out_cells`` ((n, 2) row, col) and ``out_costs``. Returns n."""
     n = 0
-    for i in range(n_out):
-        q = out_cells[i, 0]
+    for i in range(n_touched):
+        q = touched[i]
         b = base[q]
         v = b
         if occ[q] != 0 and b < LETHAL:
@@ -199,6 +206,108 @@ def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, o
             out_costs[n] = v
             n += 1
     return n
+
+
+@njit(cache=True, nogil=True)
+def band_update(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, rows, half,
+                h, w, touched_stamp, stamp, touched, out_cells, out_costs):  # pragma: no cover
+    """Update the inscribed band over ``base`` after ``marked`` cells became obstacles and
+    ``cleared`` ones free: ``cover`` counts the added obstacles within the inscribed
+    radius of each cell (the disc of :func:`disc_rows`: row offsets ``rows``, each
+    spanning columns -``half`` to ``half``); a cell's cost is max(base, 254 on an added
+    obstacle, 253 where covered, else 0). Writes the cells whose cost changed to
+    ``out_cells`` ((n, 2) row, col) and ``out_costs`` in the order they were first
+    reached (marked cells, then cleared ones, each's disc row by row, left to right);
+    ``touched`` is scratch. Returns n."""
+    n_out = 0
+    for pass_ in range(2):
+        src = marked if pass_ == 0 else cleared
+        count = n_marked if pass_ == 0 else n_cleared
+        sign = 1 if pass_ == 0 else -1
+        for i in range(count):
+            k = src[i]
+            if base[k] >= LETHAL:
+                continue  # a base obstacle is not an added one
+            r0 = k // w
+            c0 = k % w
+            for j in range(rows.shape[0]):
+                r = r0 + rows[j]
+                if r < 0 or r >= h:
+                    continue
+                lo = max(c0 - half[j], 0)
+                hi = min(c0 + half[j], w - 1)
+                q0 = r * w
+                for q in range(q0 + lo, q0 + hi + 1):
+                    cover[q] += sign
+                    if touched_stamp[q] != stamp:
+                        touched_stamp[q] = stamp
+                        touched[n_out] = q
+                        n_out += 1
+    return _settle(touched, n_out, occ, base, cover, costs, w, out_cells, out_costs)
+
+
+@njit(cache=True, nogil=True)
+def band_update_unordered(marked, n_marked, cleared, n_cleared, occ, base, cover, costs, rows,
+                          half, h, w, touched_stamp, stamp, touched, out_cells,
+                          out_costs):  # pragma: no cover - compiled
+    """:func:`band_update`'s cells and costs, in another order (for a caller that has no
+    use for the order): only the cells whose cover crossed zero, or whose occupancy
+    changed, are looked at again (a cell's cost can change only so), so the stamps are
+    touched for those only. Returns n."""
+    n_cand = 0
+    for pass_ in range(2):
+        src = marked if pass_ == 0 else cleared
+        count = n_marked if pass_ == 0 else n_cleared
+        sign = 1 if pass_ == 0 else -1
+        crossed = 1 if pass_ == 0 else 0  # the cover after crossing zero
+        for i in range(count):
+            k = src[i]
+            if base[k] >= LETHAL:
+                continue  # a base obstacle is not an added one
+            if touched_stamp[k] != stamp:  # its occupancy changed
+                touched_stamp[k] = stamp
+                touched[n_cand] = k
+                n_cand += 1
+            r0 = k // w
+            c0 = k % w
+            for j in range(rows.shape[0]):
+                r = r0 + rows[j]
+                if r < 0 or r >= h:
+                    continue
+                lo = max(c0 - half[j], 0)
+                hi = min(c0 + half[j], w - 1)
+                q0 = r * w
+                for q in range(q0 + lo, q0 + hi + 1):
+                    c = cover[q] + sign
+                    cover[q] = c
+                    if c == crossed and touched_stamp[q] != stamp:
+                        touched_stamp[q] = stamp
+                        touched[n_cand] = q
+                        n_cand += 1
+    return _settle(touched, n_cand, occ, base, cover, costs, w, out_cells, out_costs)
+
+
+@njit(cache=True, nogil=True)
+def track_band(new, n_new, h, w, occ, known, tracked, old, n_old, stamps, stamp, marked,
+               cleared, base, cover, costs, rows, half, touched, out_cells, out_costs, dirty,
+               dirty_list, n_dirty, ordered):  # pragma: no cover - compiled
+    """:func:`track` of ``new[:n_new]`` (with ``stamp``), then :func:`band_update` (with
+    ``stamp + 1``; :func:`band_update_unordered` unless ``ordered``) and
+    :func:`note_dirty` of its output, in one call. Returns (the tracked set's length,
+    n_marked, n_cleared, n_out, n_dirty)."""
+    nn, nm, nc = track(new[:n_new], w, occ, known, tracked, old, n_old, stamps, stamp,
+                       marked, cleared)
+    n_out = 0
+    if (nm > 0 or nc > 0) and ordered:
+        n_out = band_update(marked, nm, cleared, nc, occ, base, cover, costs, rows, half, h,
+                            w, stamps, stamp + 1, touched, out_cells, out_costs)
+    elif nm > 0 or nc > 0:
+        n_out = band_update_unordered(marked, nm, cleared, nc, occ, base, cover, costs, rows,
+                                      half, h, w, stamps, stamp + 1, touched, out_cells,
+                                      out_costs)
+    if n_out:
+        n_dirty = note_dirty(out_cells, n_out, w, dirty, dirty_list, n_dirty)
+    return nn, nm, nc, n_out, n_dirty
 
 
 @njit(cache=True, nogil=True)
@@ -217,8 +326,8 @@ def note_dirty(cells, n, w, dirty, dirty_list, n_dirty):  # pragma: no cover - c
 @njit(cache=True, nogil=True)
 def sense(x, y, th, ranges, angles, max_range, t, res, ox, oy, h, w, occ, known, lidar,
           seen, free_seen, motion_window, stamps, stamp, marked, cleared, marks_list,
-          n_marks, persistence, steady_persistence, base, cover, costs, off_r, off_c,
-          out_cells, out_costs, dirty, dirty_list, n_dirty):  # pragma: no cover - compiled
+          n_marks, persistence, steady_persistence, base, cover, costs, rows, half,
+          touched, out_cells, out_costs, dirty, dirty_list, n_dirty):  # pragma: no cover - compiled
     """One scan under the inscribed band in one call: :func:`scan` (with ``stamp``), the
     new marks appended to ``marks_list``, :func:`expire` (``persistence`` < 0: none),
     :func:`band_update` (with ``stamp + 1``) and :func:`note_dirty` of its output.
@@ -233,8 +342,8 @@ def sense(x, y, th, ranges, angles, max_range, t, res, ox, oy, h, w, occ, known,
                              steady_persistence, 0.0, 0.0, -1.0, res, ox, oy, w, cleared, nc)
     n_out = 0
     if nm > 0 or nc > 0:
-        n_out = band_update(marked, nm, cleared, nc, occ, base, cover, costs, off_r, off_c,
-                            h, w, stamps, stamp + 1, out_cells, out_costs)
+        n_out = band_update(marked, nm, cleared, nc, occ, base, cover, costs, rows, half,
+                            h, w, stamps, stamp + 1, touched, out_cells, out_costs)
         n_dirty = note_dirty(out_cells, n_out, w, dirty, dirty_list, n_dirty)
     return nm, nc, n_out, n_marks, n_dirty
 
@@ -249,3 +358,13 @@ def disc_offsets(radius: float, resolution: float) -> tuple[np.ndarray, np.ndarr
     inside = d <= radius
     return (np.ascontiguousarray(rr[inside].astype(np.int64)),
             np.ascontiguousarray(cc[inside].astype(np.int64)))
+
+
+def disc_rows(radius: float, resolution: float) -> tuple[np.ndarray, np.ndarray]:
+    """The disc of :func:`disc_offsets` row by row: the row offsets (ascending) and, for
+    each, the half-width of its columns (a disc's row is one run: row ``rows[j]`` holds
+    the columns ``-half[j] .. half[j]``, in :func:`disc_offsets`'s order)."""
+    off_r, off_c = disc_offsets(radius, resolution)
+    rows = np.unique(off_r)
+    half = np.array([off_c[off_r == r].max() for r in rows], dtype=np.int64)
+    return np.ascontiguousarray(rows.astype(np.int64)), np.ascontiguousarray(half)
