@@ -173,18 +173,19 @@ class _KindMap:
         # Anchors: a seeded draw (the same in every process), the same for every episode.
         pick = np.random.default_rng(_ANCHOR_SEED).permutation(len(self.free))[:_ANCHORS]
         self.anchors = self.free[np.sort(pick)]
-        self._legs: dict[tuple[int, int], tuple[NDArray[np.float64], NDArray[np.int64]]
-                         | None] = {}
+        self._legs: dict[tuple, tuple[NDArray[np.float64], NDArray[np.int64]] | None] = {}
         self._replanner: planners.Replanner | None = None
         self.scene = scene
 
     def leg(self, i: int, j: int) -> tuple[NDArray[np.float64], NDArray[np.int64]] | None:
         """The leg from anchor ``i`` to anchor ``j``: its waypoints after the first [m]
         and the flat indices of the cells it passes; None when there is none. A leg is
-        planned once (uniform costs: the way back is the same leg reversed)."""
-        key = (min(i, j), max(i, j))
+        planned once per set of MLB A* search stages (uniform costs: the way back is the
+        same leg reversed); other stages may pick another of the equal-cost paths, so a
+        leg planned under them is not this process's episode."""
+        key = (min(i, j), max(i, j), planners.active_search_stages())
         if key not in self._legs:
-            self._legs[key] = self._plan(*key)
+            self._legs[key] = self._plan(key[0], key[1])
         leg = self._legs[key]
         if leg is None:
             return None

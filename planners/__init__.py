@@ -27,6 +27,7 @@ from .landmarks import STRATEGIES as LANDMARK_STRATEGIES
 from .landmarks import Landmarks
 from .local_costmap import Band, LocalCostmap
 from .planning import (
+    active_search_stages,
     astar,
     bidirectional_astar,
     default_landmarks,
@@ -80,6 +81,7 @@ __all__ = [
     "Search",
     "Tables",
     "ThesisInflation",
+    "active_search_stages",
     "astar",
     "bidirectional_astar",
     "cell_to_world",

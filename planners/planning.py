@@ -70,6 +70,18 @@ def landmark_default(strategy: str = REBUILT_STRATEGY,
 STAGE_KINDS = ("uni", "nba")
 
 
+def active_search_stages() -> tuple[tuple[str, int | None], ...]:
+    """The search stages exact MLB A* runs now (see :func:`search_stages`): a key for
+    caches of its paths, since other stages may pick other paths among equal-cost ones.
+
+    Examples
+    --------
+    >>> active_search_stages()
+    (('uni', None),)
+    """
+    return tuple(_core.MLB_STAGES)
+
+
 @contextmanager
 def search_stages(stages: Sequence[tuple[str, int | None]]) -> Iterator[None]:
     """Run exact MLB A* with these search stages inside the block (benchmarks, studies).
