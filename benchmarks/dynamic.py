@@ -195,8 +195,6 @@ def failure(env: Any, seed: int, info: dict[str, Any], steps: int) -> dict[str, 
     and how fast it drove towards the robot ([m/s], negative: away); for a time-out the
     distance left to the goal and how long the robot had been within 0.5 m of where it
     ended."""
-    from mlb_nav_env._kernels import agents as AK
-
     w = env.world
     nav = env.navigator
     x, y, _ = w.pose
@@ -211,13 +209,12 @@ def failure(env: Any, seed: int, info: dict[str, Any], steps: int) -> dict[str, 
         "recoveries": dict(nav.stats.recoveries),
     }
     if info["collided_with_agent"]:
-        a = w.agents.state[w.agent_hit]
-        way = a[AK.A_THETA] + (math.pi if a[AK.A_BACKWARDS] > 0 else 0.0)
-        dx, dy = x - a[AK.A_X], y - a[AK.A_Y]
+        i, ag = w.agent_hit, w.agents
+        way, v = float(ag.travel_heading[i]), float(ag.speed[i])
+        dx, dy = x - float(ag.xy[i, 0]), y - float(ag.xy[i, 1])
         d = max(math.hypot(dx, dy), 1e-9)
-        rec.update(agent=w.agents.kinds[w.agent_hit], agent_v=round(float(a[AK.A_V]), 2),
-                   agent_towards=round(float(a[AK.A_V]) * (math.cos(way) * dx
-                                                           + math.sin(way) * dy) / d, 2))
+        rec.update(agent=ag.kinds[i], agent_v=round(v, 2),
+                   agent_towards=round(v * (math.cos(way) * dx + math.sin(way) * dy) / d, 2))
     elif not info["collision"]:
         rec["stuck_for"] = round(steps * env.config.dt - nav._anchor_t, 1)
     return rec

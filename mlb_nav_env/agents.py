@@ -120,6 +120,13 @@ class Agents:
         return self.state[:, AK.A_THETA]
 
     @property
+    def travel_heading(self) -> NDArray[np.float64]:
+        """(N,) [rad] the direction each agent drives in: its heading, or the opposite
+        while it reverses."""
+        st = self.state
+        return st[:, AK.A_THETA] + np.where(st[:, AK.A_BACKWARDS] > 0, math.pi, 0.0)
+
+    @property
     def half_length(self) -> NDArray[np.float64]:
         """(N,) [m] a disc's radius, half a rectangle's length along its heading."""
         return self.state[:, AK.A_HALF_LENGTH]
