@@ -59,7 +59,7 @@ _EMPTY_TABLE = np.zeros((1, 1))
 _EMPTY_ROW = np.zeros(1)
 _NO_CLEAR = np.zeros((1, 1), np.int32)
 _NO_ZERO = np.zeros(1, np.uint8)
-_NO_CLEARANCE = np.zeros(1, np.int64)
+_NO_CLEARANCE = np.zeros(1, np.int16)
 _UNBOUNDED = 2**62
 
 

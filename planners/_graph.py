@@ -193,7 +193,7 @@ class GridGraph(_PicklesWithoutLock):
     @property
     def sight_tables(
         self,
-    ) -> tuple[NDArray[np.int32], NDArray[np.uint8], NDArray[np.int64]] | None:
+    ) -> tuple[NDArray[np.int32], NDArray[np.uint8], NDArray[np.int16]] | None:
         """What the smoothing reads besides the graph: :attr:`clear_table`; the flat uint8
         mask of the passable cost-0 cells; and each cell's Chebyshev distance to the
         nearest other cell (``chessboard_clearance``). Built on first use; None on a

@@ -82,11 +82,12 @@ def line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting):  # 
 @njit(cache=True, nogil=True)
 def chessboard_clearance(zero, H, W):  # pragma: no cover - compiled
     """Per cell, the Chebyshev distance to the nearest cell that is not in ``zero`` (uint8
-    flat, 1: passable with cost value 0); 0 on those cells, 2**40 when there are none.
-    Every cell closer than that to a cell is in ``zero``. Two passes of the 3 x 3 unit
-    chamfer, which is exact for this metric."""
-    big = 1 << 40
-    d = np.empty(H * W, np.int64)
+    flat, 1: passable with cost value 0), capped at 32767 (int16, a fifth of the cache
+    int64 would take beside the planner's tables); 0 on those cells. Every cell closer
+    than that to a cell is in ``zero``. Two passes of the 3 x 3 unit chamfer, which is
+    exact for this metric."""
+    big = 32767
+    d = np.empty(H * W, np.int16)
     for i in range(H * W):
         d[i] = big if zero[i] else 0
     for r in range(H):

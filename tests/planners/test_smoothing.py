@@ -102,14 +102,15 @@ def test_smooth_path_bad_input(path, threshold, what):
        st.integers(0, 2**32 - 1))
 def test_chessboard_clearance_is_the_distance_transform(h, w, density, seed):
     """Against scipy's chessboard distance transform (which marks -1 where no cell is
-    outside the mask)."""
+    outside the mask), capped at 32767."""
     from scipy.ndimage import distance_transform_cdt
 
     from planners._kernels.smoothing import chessboard_clearance
 
     zero = np.random.default_rng(seed).random((h, w)) >= density
     want = distance_transform_cdt(zero, metric="chessboard").astype(np.int64)
-    want[want < 0] = 1 << 40
+    want[want < 0] = 32767
+    want = np.minimum(want, 32767)
     got = chessboard_clearance(zero.ravel().astype(np.uint8), h, w).reshape(h, w)
     np.testing.assert_array_equal(got, want)
 
