@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from . import _graph
 from ._kernels.bidirectional import bidir_search, nba_search, thesis_search
-from ._kernels.paths import extract
+from ._kernels.paths import extract, extract_chain
 from ._kernels.search import (
     MODE_LANDMARKS,
     MODE_NONE,
@@ -24,9 +24,7 @@ from ._kernels.search import (
     STATUS_BUDGET,
     STATUS_HEAP_FULL,
     STATUS_NO_PATH,
-    join,
     octile,
-    trace,
     uni_search,
 )
 from ._kernels.smoothing import smooth
@@ -61,6 +59,9 @@ _NO_CLEAR = np.zeros((1, 1), np.int32)
 _NO_ZERO = np.zeros(1, np.uint8)
 _NO_CLEARANCE = np.zeros(1, np.int16)
 _UNBOUNDED = 2**62
+#: A found path as :func:`~planners._kernels.paths.extract` gives it: (row, col) cells
+#: int64[N, 2], cost, straight moves, diagonal moves, highest cell cost.
+Extracted = tuple[NDArray[np.int64], float, int, int, int]
 
 
 def as_costmap(costmap: Costmap | NDArray[np.uint8]) -> Costmap:
@@ -267,7 +268,10 @@ def run(
     graph, model, s, t = q.graph, q.model, q.start, q.goal
     table, ds, dt = _EMPTY_TABLE, _EMPTY_ROW, _EMPTY_ROW
     if landmarks is not None:
-        table, ds, dt = landmarks.table, landmarks.table[s], landmarks.table[t]
+        table = landmarks.table
+        dt = table[t]
+        if kind != "uni":
+            ds = table[s]
     gargs = (
         graph.cval,
         graph.nbr,
@@ -372,7 +376,10 @@ def run(
             raise NoPathError(
                 f"goal {divmod(t, graph.width)} is unreachable from {divmod(s, graph.width)}"
             )
-        flat = trace(ws.par[0], t) if kind == "uni" else join(ws.par[0], ws.par[1], meet)
+        two_sided = kind != "uni"
+        extracted = extract_chain(ws.par[0], ws.par[1], meet if two_sided else t, two_sided,
+                                  graph.cval, q.costmap.costs.ravel(), graph.width,
+                                  model.alpha, model.beta)
         searched = None
         if q.record_search:  # read the stamps under the lock, and keep it out of the timing
             t_rec = time.perf_counter()
@@ -381,7 +388,7 @@ def run(
                 searched |= ws.stamp[1] == qid
             searched = searched.reshape(graph.shape)
             t0 += time.perf_counter() - t_rec
-    return finish(q, name, flat, expansions, t0, q.prep_seconds + prep_seconds, searched)
+    return finish(q, name, extracted, expansions, t0, q.prep_seconds + prep_seconds, searched)
 
 
 def smooth_cells(
@@ -396,20 +403,26 @@ def smooth_cells(
     )
 
 
+def extract_flat(q: Query, flat: NDArray[np.int64]) -> Extracted:
+    """:data:`Extracted` of the path ``flat`` (flat cells, start first) on ``q``'s graph."""
+    graph, model = q.graph, q.model
+    return extract(flat, graph.cval, q.costmap.costs.ravel(), graph.width, model.alpha,
+                   model.beta)
+
+
 def finish(
     q: Query,
     name: str,
-    flat: NDArray[np.int64],
+    extracted: Extracted,
     expansions: int,
     t_start: float,
     prep: float,
     searched: NDArray[np.bool_] | None,
 ) -> PlanResult:
-    """Cost, cells and smoothing of a found path, as a :class:`PlanResult`."""
-    graph, model, cm = q.graph, q.model, q.costmap
-    rc, cost, straight, diagonal, top = extract(
-        flat, graph.cval, cm.costs.ravel(), graph.width, model.alpha, model.beta
-    )
+    """Smoothing of a found path (:data:`Extracted`), and the :class:`PlanResult`; the
+    search's seconds run from ``t_start`` to now (its extraction included)."""
+    graph, cm = q.graph, q.costmap
+    rc, cost, straight, diagonal, top = extracted
     seconds = time.perf_counter() - t_start
     keep = smooth_cells(graph, rc, q.smoothing_threshold)
     smoothing_seconds = time.perf_counter() - t_start - seconds

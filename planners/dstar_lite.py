@@ -164,7 +164,8 @@ class DStarLite(EditableMap):
                 f"{divmod(self.start, g.width)}"
             )
         q = _core.Query(self._view, m, g, self.start, self.goal, 0.0, self._smoothing, False)
-        return _core.finish(q, "dstar_lite", flat, expansions, t0, 0.0, None)
+        return _core.finish(q, "dstar_lite", _core.extract_flat(q, flat), expansions, t0, 0.0,
+                            None)
 
     def move_start(self, start: Cell) -> None:
         """The robot moved: plan from ``start`` next time (keeps the search)."""

@@ -83,11 +83,10 @@ class PlanResult:
         fields_.setdefault("searched", None)
         if fields_.keys() != _FIELDS:
             raise TypeError(f"PlanResult.owning needs exactly the fields {sorted(_FIELDS)}")
+        fields_["path"].setflags(write=False)  # type: ignore[attr-defined]
+        fields_["waypoints"].setflags(write=False)  # type: ignore[attr-defined]
         result = cls.__new__(cls)
-        for name, value in fields_.items():
-            if name in ("path", "waypoints"):
-                value.setflags(write=False)  # type: ignore[attr-defined]
-            object.__setattr__(result, name, value)
+        result.__dict__.update(fields_)  # frozen: the fields are set once, here
         return result
 
     def __reduce__(self) -> tuple:

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .search import edge_weight
+from .search import edge_weight, join, trace
 
 
 @njit(cache=True, nogil=True)
@@ -41,3 +41,12 @@ def extract(flat, cval, costs, W, alpha, beta):  # pragma: no cover - compiled
                 straight += 1
                 cost += edge_weight(1.0, cval[u], cval[v], ha, beta)
     return rc, cost, straight, diagonal, top
+
+
+@njit(cache=True, nogil=True)
+def extract_chain(par_f, par_r, end, two_sided, cval, costs, W, alpha, beta):  # pragma: no cover
+    """:func:`extract` of the path a search left in its parent arrays, in one call: the
+    chain from the root of ``par_f`` to ``end``, and with ``two_sided`` on through
+    ``par_r`` to its root (``end`` is then where the two searches met)."""
+    flat = join(par_f, par_r, end) if two_sided else trace(par_f, end)
+    return extract(flat, cval, costs, W, alpha, beta)
