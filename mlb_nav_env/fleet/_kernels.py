@@ -53,6 +53,7 @@ NEIGHBOUR_WIDTH = 5  # present, dx, dy, dvx, dvy (robot frame)
 # _ALIGNED and _SIDE_MARGIN), to pick the robot an agent sees.
 _AGENT_ALIGNED = AKM._ALIGNED
 _AGENT_SIDE = AKM._SIDE_MARGIN
+_AGENT_TURN_MARGIN = AKM._TURN_MARGIN
 
 
 @njit(cache=True, nogil=True)
@@ -441,6 +442,8 @@ CP_ARRIVE = 10  # [m] from the path's end at which the robot stops
 CP_CORNER = 11  # [rad] >0: stop at vertices that turn more than this, then turn on the spot
 CP_PREDICT = 12  # [s] of a moving agent's way ahead the robot keeps out of its braking path
 N_CPARAMS = 13
+#: [m] beyond its cross-track error that a robot's path keeps from agents standing still
+_STILL_MARGIN = 0.03
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -495,6 +498,70 @@ def _crossing_agent(x, y, c, s, v, radius, acc, stop, horizon, agents):  # pragm
         if _seg_seg_dist(x, y, ex, ey, ax, ay, bx, by) < bound + radius:
             return True
     return False
+
+
+@njit(cache=True, nogil=True)
+def _agent_gap(x, y, a, exact):  # pragma: no cover - compiled
+    """Distance [m] from the point (x, y) to agent row ``a``'s footprint (0 inside): its
+    outline when ``exact``, else its bounding circle (a rectangle may turn within it)."""
+    dx = x - a[AK.A_X]
+    dy = y - a[AK.A_Y]
+    if a[AK.A_SHAPE] == AK.SHAPE_DISC:
+        return max(math.hypot(dx, dy) - a[AK.A_HALF_LENGTH], 0.0)
+    if not exact:
+        return max(math.hypot(dx, dy) - math.hypot(a[AK.A_HALF_LENGTH],
+                                                   a[AK.A_HALF_WIDTH]), 0.0)
+    c = math.cos(a[AK.A_THETA])
+    s = math.sin(a[AK.A_THETA])
+    lx = c * dx + s * dy
+    ly = -s * dx + c * dy
+    qx = max(abs(lx) - a[AK.A_HALF_LENGTH], 0.0)
+    qy = max(abs(ly) - a[AK.A_HALF_WIDTH], 0.0)
+    return math.hypot(qx, qy)
+
+
+@njit(cache=True, nogil=True)
+def _still_block(pts, arc, p0, p1, seg, s_arc, reach, x, y, radius, margin,
+                 agents):  # pragma: no cover - compiled
+    """Arc length [m] ahead of ``s_arc`` along the robot's own path at which its disc
+    would come within ``margin`` of an agent standing still (inf: none within
+    ``reach``), checked every 5 cm. A forklift is its exact rectangle while the robot is
+    within reach of its corners (it does not turn then), else its bounding circle. An
+    agent the robot is already nearer than ``margin`` to blocks only where the path
+    comes nearer still (the robot may drive away from it)."""
+    m = p1 - p0
+    length = arc[p1 - 1]
+    end = min(length, s_arc + reach)
+    best = math.inf
+    for k in range(agents.shape[0]):
+        a = agents[k]
+        if a[AK.A_V] > 0.0:
+            continue
+        bound = math.hypot(a[AK.A_HALF_LENGTH], a[AK.A_HALF_WIDTH])
+        if a[AK.A_SHAPE] == AK.SHAPE_DISC:
+            bound = a[AK.A_HALF_LENGTH]
+        d0 = math.hypot(x - a[AK.A_X], y - a[AK.A_Y])
+        if d0 > reach + bound + radius + margin:
+            continue
+        exact = d0 <= bound + radius + _AGENT_TURN_MARGIN
+        lim = min(margin, _agent_gap(x, y, a, exact) - radius - 0.005)
+        j = seg
+        q = 1
+        while True:
+            s = s_arc + 0.05 * q
+            if s > end or s - s_arc >= best:
+                break
+            q += 1
+            while j < m - 2 and arc[p0 + j + 1] < s:
+                j += 1
+            seg_len = arc[p0 + j + 1] - arc[p0 + j]
+            u = 0.0 if seg_len <= 0.0 else min((s - arc[p0 + j]) / seg_len, 1.0)
+            px = pts[p0 + j, 0] + u * (pts[p0 + j + 1, 0] - pts[p0 + j, 0])
+            py = pts[p0 + j, 1] + u * (pts[p0 + j + 1, 1] - pts[p0 + j, 1])
+            if _agent_gap(px, py, a, exact) - radius < lim:
+                best = s - s_arc
+                break
+    return best
 
 
 @njit(cache=True, nogil=True)
@@ -604,6 +671,16 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, agent_ra
                 rr = agent_rays
             ahead = min(_gap_ahead(x, y, c, s, radius, rng, rr, 0.0, max_range),
                         _gap_ahead(x, y, c, s, radius, rng, rr, alpha, max_range))
+            if cp[CP_SEE_ROBOTS] <= 0.0 and agents.shape[0] and m > 1:
+                # agents standing still are not on that scan: the robot stops where its
+                # own path (not its heading) comes near one (N = 10, 10 people, seed
+                # 1013: a robot stood 9 minutes beside a stopped forklift whose side was
+                # in the corridor of its heading; its path passed it 0.1 m clear)
+                reach = v_now * v_now / (2.0 * pr[K.P_ACC]) + cp[CP_STOP] + \
+                    vmax * pr[K.P_DT] + 0.1
+                ahead = min(ahead, _still_block(
+                    pts, arc, p0, p1, int(st[i, K.S_SEG]), s_arc, reach, x, y, radius,
+                    abs(st[i, K.S_CROSS]) + _STILL_MARGIN, agents))
             if cp[CP_PREDICT] > 0.0 and agents.shape[0] and _crossing_agent(
                     x, y, c, s, max(v_now, 0.0), radius, pr[K.P_ACC], cp[CP_STOP],
                     cp[CP_PREDICT], agents):
@@ -636,12 +713,24 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, agent_ra
 
 @njit(cache=True, nogil=True)
 def agent_scan(st, pr, rays, agents, out):  # pragma: no cover - compiled
-    """Lidar ranges that see only the moving agents (for stopping for people)."""
+    """Lidar ranges that see only the moving agents, those driving now (for stopping
+    for people; ``pursue`` checks its path against those standing still)."""
     max_range = pr[K.P_LIDAR_RANGE]
+    near = np.empty(agents.shape[0])
     for i in range(st.shape[0]):
         c = math.cos(st[i, K.S_THETA])
         s = math.sin(st[i, K.S_THETA])
+        for k in range(agents.shape[0]):  # no ray meets an agent nearer than this
+            near[k] = math.hypot(agents[k, AK.A_X] - st[i, K.S_X],
+                                 agents[k, AK.A_Y] - st[i, K.S_Y]) - math.hypot(
+                agents[k, AK.A_HALF_LENGTH], agents[k, AK.A_HALF_WIDTH])
         for q in range(rays.shape[0]):
             dx = c * rays[q, 0] - s * rays[q, 1]
             dy = s * rays[q, 0] + c * rays[q, 1]
-            out[i, q] = AK.ray_to_agents(st[i, K.S_X], st[i, K.S_Y], dx, dy, agents, max_range)
+            best = max_range
+            for k in range(agents.shape[0]):
+                if agents[k, AK.A_V] > 0.0 and near[k] < best:
+                    t = AK.ray_to_agent(st[i, K.S_X], st[i, K.S_Y], dx, dy, agents[k])
+                    if t < best:
+                        best = t
+            out[i, q] = best

@@ -241,7 +241,7 @@ def _seg_dist2(px, py, ax, ay, bx, by):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def track_and_release(pos, tol, centres, v_cell, v_robot, v_next_robot, v_next_cell,
                       q_head, q_tail, cur, rel, free_stack, n_free, chain, off_track,
-                      waiting_for):  # pragma: no cover - compiled
+                      waiting_for, ahead):  # pragma: no cover - compiled
     """One tick of the action dependency graph.
 
     1. Progress: robot ``i``'s released polyline is the centres of its visits ``cur[i]``
@@ -251,7 +251,8 @@ def track_and_release(pos, tol, centres, v_cell, v_robot, v_next_robot, v_next_c
        A robot within ``tol`` of no part of its polyline keeps its progress and is
        flagged in ``off_track``.
     2. Release: a robot's next planned visit is released (``rel`` advances) while it is
-       the head of its cell's queue: every visit of that cell planned before it is done.
+       the head of its cell's queue (every visit of that cell planned before it is
+       done) and the robot has fewer than ``ahead`` released visits after ``cur``.
 
     ``chain`` is (K,) int32 scratch (K >= the longest released polyline). Returns the
     new number of free slots; ``waiting_for[i]`` is the robot holding the cell robot
@@ -302,13 +303,19 @@ def track_and_release(pos, tol, centres, v_cell, v_robot, v_next_robot, v_next_c
             cur[i] = chain[best]
     for i in range(n):
         waiting_for[i] = -1
-        while True:
+        held = 0  # released visits after cur
+        v = cur[i]
+        while v != rel[i]:
+            v = v_next_robot[v]
+            held += 1
+        while held < ahead:
             nx = v_next_robot[rel[i]]
             if nx < 0:
                 break
             c = v_cell[nx]
             if q_head[c] == nx:
                 rel[i] = nx
+                held += 1
             else:
                 w = v_robot[q_head[c]]
                 waiting_for[i] = w if w != i else -1  # i: its own earlier visit there

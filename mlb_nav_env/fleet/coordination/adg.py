@@ -39,14 +39,18 @@ class DependencyGraph:
         [m] a robot's distance to its polyline that counts as on it.
     capacity : int
         Initial number of visit slots (grown on demand).
+    ahead : int
+        Most visits released to a robot beyond the one it has reached (a robot far
+        away does not hold the cells of a long released path meanwhile).
     """
 
     def __init__(self, centres: NDArray[np.float64], start: NDArray[np.integer],
-                 tolerance: float, capacity: int = 0) -> None:
+                 tolerance: float, capacity: int = 0, ahead: int = 2**30) -> None:
         n = int(start.shape[0])
         n_v = int(centres.shape[0])
         self.centres = centres
         self.tolerance = float(tolerance)
+        self.ahead = int(ahead)
         self.n = n
         self._alloc(max(capacity, 4 * n + 16))
         self.q_head = np.full(n_v, -1, np.int32)
@@ -145,7 +149,7 @@ class DependencyGraph:
             positions, self.tolerance, self.centres, self.v_cell, self.v_robot,
             self.v_next_robot, self.v_next_cell, self.q_head, self.q_tail, self.cur,
             self.rel, self._free_stack, self._n_free, self._chain, self.off_track,
-            self.waiting_for)
+            self.waiting_for, self.ahead)
 
     def released(self) -> tuple[NDArray[np.int32], NDArray[np.int64]]:
         """``(cells, ends)``: robot ``i``'s released cells are ``cells[ends[i-1]:ends[i]]``

@@ -71,6 +71,12 @@ class MAPFOptions:
         the cells released to it and the others are planned around it (no lag limit,
         nobody is pinned). False: extend the plan from its end, never more than
         ``horizon`` steps ahead of the slowest robot that is not pinned (``stall``).
+    release : int
+        Most visits released to a robot beyond the one it has reached (cells it may
+        drive through without waiting; 4: 3.2 m with 0.8 m cells, more than the 0.72 m
+        a robot needs to stop from 1.2 m/s). N = 20, seed 1002: unlimited, a robot at a
+        drop slot waited 21 s for a robot 10 m away whose 16-cell released path crossed
+        the cell in front of it.
     straight : bool
         Break PIBT's ties between equally short moves towards L-shaped paths (few
         turns, each of which costs a differential-drive robot a turn on the spot)
@@ -90,10 +96,12 @@ class MAPFOptions:
     swap: bool = True
     rotation_retries: int = 4
     replan: bool = True
+    release: int = 4
     straight: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("horizon", "batch", "min_pending", "align_steps", "rotation_retries"):
+        for name in ("horizon", "batch", "min_pending", "align_steps", "rotation_retries",
+                     "release"):
             v = getattr(self, name)
             low = 0 if name == "rotation_retries" else 1
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < low:
@@ -248,7 +256,8 @@ class MAPFCoordinator:
         n_v = g.n_cells
         o = self.options
         self.adg = DependencyGraph(g.centres, start, g.tolerance,
-                                   capacity=4 * n * (o.horizon + o.batch + 2))
+                                   capacity=4 * n * (o.horizon + o.batch + 2),
+                                   ahead=o.release)
         self._conf = start.copy()
         self._goal_v = start.copy()  # the goals PIBT plans for (see _assign_goals)
         self._req = np.full(n, -1, dtype=np.int64)  # the goal asked for, -1: park
