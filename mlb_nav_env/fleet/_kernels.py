@@ -158,6 +158,21 @@ def _move_agents(agents, rpts, rpause, st, radius, dt):  # pragma: no cover - co
 
 
 @njit(cache=True, nogil=True)
+def agent_bodies(agents, out):  # pragma: no cover - compiled
+    """Every agent's body now as a rectangle ``(x, y, heading, half_length,
+    half_width)`` [m, rad] (a person: the square around its disc), written to ``out``
+    (at least ``len(agents)`` rows); returns their count."""
+    for i in range(agents.shape[0]):
+        a = agents[i]
+        out[i, 0] = a[AK.A_X]
+        out[i, 1] = a[AK.A_Y]
+        out[i, 2] = a[AK.A_THETA]
+        out[i, 3] = a[AK.A_HALF_LENGTH]
+        out[i, 4] = a[AK.A_HALF_WIDTH]
+    return agents.shape[0]
+
+
+@njit(cache=True, nogil=True)
 def agent_keepout(agents, rpts, ahead, out):  # pragma: no cover - compiled
     """Where each agent drives next: capsules ``(x0, y0, x1, y1, radius)`` [m] from the
     agent along its route for ``half_length + ahead`` metres (at most 3 segments), of

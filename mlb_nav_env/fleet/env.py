@@ -184,6 +184,7 @@ class FleetEnv(ParallelEnv):
             headings = np.round(headings / (math.pi / 2)) * (math.pi / 2)
         self.world.begin(scene, positions, headings, agents)
         self._caps = np.zeros((6 * len(agents), 5))  # where the agents drive next
+        self._bodies = np.zeros((len(agents), 5))  # where they are
         self._still = np.zeros(cfg.robots)  # [s] each robot has stood still
         if self.coordinator is not None:
             self.coordinator.reset(self._fleet_map, positions.copy(), rng)
@@ -466,7 +467,9 @@ class FleetEnv(ParallelEnv):
                 k = FK.agent_keepout(ag.state, ag.route_points, KEEP_AHEAD, caps)
                 still = (np.abs(w.speeds) < _STILL) & (np.abs(w.state[:, FK.K.S_W]) < _STILL)
                 self._still = np.where(still, self._still + self.config.env.dt, 0.0)
-                self.coordinator.keep_out(caps[:k], self._still >= _AT_REST - 1e-9)
+                m = FK.agent_bodies(ag.state, self._bodies)
+                self.coordinator.keep_out(caps[:k], self._still >= _AT_REST - 1e-9,
+                                          self._bodies[:m])
             d = self.coordinator.update(w.positions.copy(), self.time)
             self.directives = d
             w.hold[:] = d.hold

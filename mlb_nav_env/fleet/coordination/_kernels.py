@@ -126,7 +126,7 @@ def rotation_blocks(q_from, q_to, occ_now, prio, nxt, mark, heads, blocks):  # p
 @njit(cache=True, nogil=True)
 def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                occ_now, occ_next, q_to, cand, ckey, nxt, mark, heads, blocks,
-               attempts, budget, closed, is_closed):  # pragma: no cover - compiled
+               attempts, budget, closed, is_closed, blocked):  # pragma: no cover
     """``n_steps`` lifelong PIBT steps from ``conf`` (advanced in place) towards
     ``goal_v``, without rotations; ``out[k]`` is the configuration after step ``k``.
     ``prio`` (PIBT's dynamic priorities) is carried over between calls.
@@ -144,6 +144,9 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
     rotation's lowest-priority member moved into closed for that step (up to
     ``attempts`` times; ``blocks`` (V,) int32 scratch collects the closed cells); what
     remains is cancelled by :func:`cancel_rotations`. ``heads`` (N,) int32 is scratch.
+
+    ``blocked`` (int32 cells): where an agent's body is now; nobody may enter one, not
+    even a robot leaving a closed cell (a robot standing on one may stay).
     Returns ``(redone, cancelled)``.
     """
     n = conf.shape[0]
@@ -162,6 +165,9 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                 if budget[i] <= 0:
                     q_to[i] = conf[i]
                     occ_next[conf[i]] = i
+            for j in range(blocked.shape[0]):
+                if occ_now[blocked[j]] < 0 and occ_next[blocked[j]] < 0:
+                    occ_next[blocked[j]] = n
             order = order_of(prio)
             if closed.shape[0]:
                 for kk in range(n):  # those on closed cells first, which may cross them
@@ -186,6 +192,9 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
                 occ_next[q_to[i]] = -1
             for j in range(n_blocks):
                 occ_next[blocks[j]] = -1
+            for j in range(blocked.shape[0]):
+                if occ_next[blocked[j]] == n:
+                    occ_next[blocked[j]] = -1
             for j in range(closed.shape[0]):
                 occ_next[closed[j]] = -1
             n_blocks += found
@@ -195,6 +204,9 @@ def plan_steps(n_steps, nbr, deg, dist, goal_v, conf, prio, rng, swap, out,
         for j in range(closed.shape[0]):
             if occ_next[closed[j]] == n:
                 occ_next[closed[j]] = -1
+        for j in range(blocked.shape[0]):
+            if occ_next[blocked[j]] == n:
+                occ_next[blocked[j]] = -1
         cancelled += cancel_rotations(conf, q_to, occ_now, occ_next, nxt, mark, heads)
         for i in range(n):
             occ_now[conf[i]] = -1
@@ -446,15 +458,46 @@ def capsule_cells(centres, caps, k, clearance, out):  # pragma: no cover - compi
 
 
 @njit(cache=True, nogil=True)
-def recall_released(pos, tol, centres, robots, closed, may_swap, cur, rel, last, v_cell,
-                    v_next_robot, q_head, q_tail, free_stack, n_free):  # pragma: no cover
+def rect_cells(centres, rects, k, clearance, out):  # pragma: no cover - compiled
+    """``out[v]``: cell centre ``v`` lies within ``clearance`` of one of the first ``k``
+    rectangles ``rects[j] = (x, y, heading, half_length, half_width)``; returns how
+    many."""
+    out[:] = False
+    m = 0
+    for j in range(k):
+        cx = rects[j, 0]
+        cy = rects[j, 1]
+        c = math.cos(rects[j, 2])
+        s = math.sin(rects[j, 2])
+        hl = rects[j, 3]
+        hw = rects[j, 4]
+        lim = math.hypot(hl, hw) + clearance
+        for v in range(centres.shape[0]):
+            dx = centres[v, 0] - cx
+            dy = centres[v, 1] - cy
+            if out[v] or abs(dx) > lim or abs(dy) > lim:
+                continue
+            qx = max(abs(c * dx + s * dy) - hl, 0.0)
+            qy = max(abs(-s * dx + c * dy) - hw, 0.0)
+            if qx * qx + qy * qy < clearance * clearance:
+                out[v] = True
+                m += 1
+    return m
+
+
+@njit(cache=True, nogil=True)
+def recall_released(pos, tol, centres, robots, closed, blocked, may_swap, cur, rel, last,
+                    v_cell, v_next_robot, q_head, q_tail, free_stack,
+                    n_free):  # pragma: no cover - compiled
     """Take back the released visits of each robot ``i`` with ``robots[i]`` (at rest)
     that it has not entered, when one of them is in a ``closed`` cell: it keeps its
     current visit, and the next one if its centre ``pos[i]`` is farther than ``tol``
     from the current cell's centre (it is then within ``tol`` of the segment between
-    them, in both cells). When that next cell is closed and ``may_swap[i]``, the two
-    visits swap places: the robot drives back to the current cell's centre (it holds
-    both cells meanwhile). Called right after :func:`drop_unreleased`, so the visits taken back
+    them, in both cells). When that next cell is closed and ``may_swap[i]``, or it is
+    ``blocked`` (an agent's body is there), the two visits swap places: the robot drives
+    back to the current cell's centre (it holds both cells meanwhile); never back into
+    a blocked cell (N = 10, 10 people, seed 1015: a robot between two cells was sent
+    back towards a forklift that had stopped on the first one). Called right after :func:`drop_unreleased`, so the visits taken back
     are alone in their cells' queues (and each chain ends at ``rel``). Returns ``(new
     number of free slots, robots changed)``."""
     n = cur.shape[0]
@@ -488,7 +531,8 @@ def recall_released(pos, tol, centres, robots, closed, may_swap, cur, rel, last,
         v_next_robot[keep] = -1
         rel[i] = keep
         last[i] = keep
-        if keep != cur[i] and closed[v_cell[keep]] and may_swap[i]:
+        back = blocked[v_cell[keep]] or (closed[v_cell[keep]] and may_swap[i])
+        if keep != cur[i] and back and not blocked[v_cell[cur[i]]]:
             # back to the current cell (once: may_swap is cleared, and set again when
             # the robot completes a visit; else, with both cells closed, it would turn
             # back and forth between the two)
@@ -504,14 +548,15 @@ def recall_released(pos, tol, centres, robots, closed, may_swap, cur, rel, last,
 
 
 @njit(cache=True, nogil=True)
-def escape_row(nbr, deg, is_closed, dist, src, queue):  # pragma: no cover - compiled
+def escape_row(nbr, deg, is_closed, is_blocked, dist, src, queue):  # pragma: no cover
     """``dist[v]``: steps from cell ``v`` to the nearest cell that is not closed (a BFS
-    from all of them at once); ``src[v]``: that cell. ``queue`` (V,) int32 scratch."""
+    from all of them at once, never through a cell of ``is_blocked``); ``src[v]``: that
+    cell (-1: none reachable). ``queue`` (V,) int32 scratch."""
     n_v = nbr.shape[0]
     head = 0
     tail = 0
     for v in range(n_v):
-        if is_closed[v]:
+        if is_closed[v] or is_blocked[v]:
             dist[v] = -1
             src[v] = -1
         else:
@@ -524,7 +569,7 @@ def escape_row(nbr, deg, is_closed, dist, src, queue):  # pragma: no cover - com
         head += 1
         for k in range(deg[v]):
             u = nbr[v, k]
-            if dist[u] < 0:
+            if dist[u] < 0 and not is_blocked[u]:
                 dist[u] = dist[v] + 1
                 src[u] = src[v]
                 queue[tail] = u

@@ -130,15 +130,19 @@ class DependencyGraph:
                                        self.q_tail, self._free_stack, self._n_free)
 
     def recall(self, positions: NDArray[np.float64], robots: NDArray[np.bool_],
-               closed: NDArray[np.bool_], may_swap: NDArray[np.bool_]) -> int:
+               closed: NDArray[np.bool_], may_swap: NDArray[np.bool_],
+               blocked: NDArray[np.bool_] | None = None) -> int:
         """Take back the released visits that the robots flagged in ``robots`` (which
         must be at rest at ``positions``) have not entered, where one of them is in a
         ``closed`` cell; a robot between two cells whose next one is closed drives back
-        to the current one instead, if ``may_swap`` (then cleared). Call right after
+        to the current one instead, if ``may_swap`` (then cleared) or the next one is
+        ``blocked``, unless the current one is. Call right after
         :meth:`drop_unreleased`. Returns how many robots it changed."""
+        if blocked is None:
+            blocked = np.zeros_like(closed)
         self._n_free, changed = recall_released(
-            positions, self.tolerance, self.centres, robots, closed, may_swap, self.cur,
-            self.rel,
+            positions, self.tolerance, self.centres, robots, closed, blocked, may_swap,
+            self.cur, self.rel,
             self.last, self.v_cell, self.v_next_robot, self.q_head, self.q_tail,
             self._free_stack, self._n_free)
         return int(changed)

@@ -21,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from planners.mapf._kernels.pibt import initial_priorities
 
-from ._kernels import capsule_cells, count_pending, escape_row, plan_steps
+from ._kernels import capsule_cells, count_pending, escape_row, plan_steps, rect_cells
 from .adg import DependencyGraph
 from .coarse_grid import CoarseGrid, build_coarse_grid
 from .errors import CoordinationError
@@ -297,6 +297,8 @@ class MAPFCoordinator:
         self._closed = np.zeros(n_v, dtype=bool)  # the keep-out cells (keep_out)
         self._closed_ids = np.zeros(0, dtype=np.int32)
         self._no_cells = self._closed_ids
+        self._blocked = np.zeros(n_v, dtype=bool)  # under an agent's body (keep_out)
+        self._blocked_ids = self._no_cells
         self._at_rest = np.zeros(n, dtype=bool)
         self._may_swap = np.ones(n, dtype=bool)  # recall may send it back a cell
         self._keep_dirty = False
@@ -307,8 +309,8 @@ class MAPFCoordinator:
                       "off_track_ticks": 0, "planning_ms_total": 0.0}
 
     # ---------------------------------------------------------------------- keep_out
-    def keep_out(self, capsules: ArrayLike | None, at_rest: ArrayLike | None = None
-                 ) -> None:
+    def keep_out(self, capsules: ArrayLike | None, at_rest: ArrayLike | None = None,
+                 solid: ArrayLike | None = None) -> None:
         """Where people and forklifts drive next, for the plan to keep robots out of
         their way (with ``replan``; they are not on the grid otherwise).
 
@@ -319,7 +321,13 @@ class MAPFCoordinator:
         flagged in ``at_rest`` (N,) (standing still) whose released visits lead into a
         closed cell gets back those it has not entered, so that it can be planned out
         of the agent's way (a robot at rest stays within the tolerance of what it
-        keeps). Used from the next ``update`` on.
+        keeps). ``solid`` (M, 5): the agents' bodies now, rectangles ``(x, y, heading,
+        half_length, half_width)`` [m, rad]; a cell whose centre lies within
+        ``robot_radius + tolerance`` of one is *blocked*: no robot is planned into it,
+        not even one leaving a closed cell, whose way out goes around blocked cells
+        (N = 10, 10 people, seed 1015: a robot standing within reach of a forklift's
+        corners, so that the forklift could not turn, was planned out through the
+        forklift's side). Used from the next ``update`` on.
 
         Raises
         ------
@@ -347,6 +355,19 @@ class MAPFCoordinator:
             self._closed_ids = np.flatnonzero(closed).astype(np.int32)
             self._keep_dirty = True
         self._caps = caps
+        sol = np.zeros((0, 5)) if solid is None else np.asarray(solid, np.float64)
+        if sol.ndim != 2 or sol.shape[1] != 5 or not np.isfinite(sol).all() or \
+                (sol[:, 3:] < 0).any():
+            raise CoordinationError(f"solid must be a finite (M, 5) array of (x, y, "
+                                    f"heading, half_length, half_width >= 0), got shape "
+                                    f"{sol.shape}")
+        blocked = np.empty(g.n_cells, dtype=bool)
+        rect_cells(g.centres, np.ascontiguousarray(sol), len(sol),
+                   float(self._fm_radius) + g.tolerance, blocked)
+        if not np.array_equal(blocked, self._blocked):
+            self._blocked = blocked
+            self._blocked_ids = np.flatnonzero(blocked).astype(np.int32)
+            self._keep_dirty = True
 
     # ---------------------------------------------------------------------- set_goal
     def set_goal(self, robot: int, goal: ArrayLike | None) -> None:
@@ -495,7 +516,7 @@ class MAPFCoordinator:
                     self._need_progress = None
                 if len(self._closed_ids) and self._at_rest.any():
                     self.stats["recalled"] += adg.recall(pos, self._at_rest, self._closed,
-                                                         self._may_swap)
+                                                         self._may_swap, self._blocked)
                     self._cur_seen[:] = adg.cur  # a visit sent back is no completion
                 self._conf[:] = adg.end_cells
                 if planned:
@@ -594,13 +615,15 @@ class MAPFCoordinator:
                 self._prio[late] = np.maximum(self._prio[late], top + waited[late])
         dist, goal_v = self._dist, self._goal_v
         closed = self._closed_ids if self.options.replan else self._no_cells
+        blocked = self._blocked_ids if self.options.replan else self._no_cells
         if len(closed):
             inside = self._closed[self._conf]
             if inside.any():  # they head for the nearest cell that is not closed
                 row = np.empty(g.n_cells, np.int32)
                 src = np.empty(g.n_cells, np.int32)
-                escape_row(g.graph.nbr, g.graph.deg, self._closed, row, src,
-                           np.empty(g.n_cells, np.int32))
+                escape_row(g.graph.nbr, g.graph.deg, self._closed, self._blocked, row,
+                           src, np.empty(g.n_cells, np.int32))
+                inside &= src[self._conf] >= 0  # else enclosed: as before
                 dist = dist.copy()
                 dist[inside] = row
                 goal_v = goal_v.copy()
@@ -610,7 +633,7 @@ class MAPFCoordinator:
             self._prio, self._rng_state, self.options.swap, out, self._occ_now,
             self._occ_next, self._q_to, self._cand, self._ckey, self._nxt, self._mark,
             self._heads, self._blocks, self.options.rotation_retries, self._budget,
-            closed, self._closed)
+            closed, self._closed, blocked)
         if not (out != before)[:, self._starving].any():
             self._need_progress = self._t_last
         self.adg.append(out)

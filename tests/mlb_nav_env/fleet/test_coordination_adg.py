@@ -168,7 +168,7 @@ def pibt_plan(grid: np.ndarray, n: int, steps: int, seed: int,
     for _ in range(steps):
         out = np.empty((1, n), np.int32)
         plan_steps(1, g.nbr, g.deg, dist, goal, conf, prio, state, True, out, *scratch, 4,
-                   np.full(n, 1 << 30, np.int32), closed, is_closed)
+                   np.full(n, 1 << 30, np.int32), closed, is_closed, np.zeros(0, np.int32))
         configs.append(out[0].copy())
         at = conf == goal
         if at.any():
