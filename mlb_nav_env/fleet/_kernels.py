@@ -457,8 +457,11 @@ CP_ARRIVE = 10  # [m] from the path's end at which the robot stops
 CP_CORNER = 11  # [rad] >0: stop at vertices that turn more than this, then turn on the spot
 CP_PREDICT = 12  # [s] of a moving agent's way ahead the robot keeps out of its braking path
 N_CPARAMS = 13
-#: [m] beyond its cross-track error that a robot's path keeps from agents standing still
+#: [m] a robot's way keeps from agents standing still
 _STILL_MARGIN = 0.03
+#: [m] of path over which the robot's offset from it is taken to vanish (pure pursuit
+#: with a 0.2-0.35 m look-ahead converges within about two look-aheads)
+_CONVERGE = 0.6
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -540,14 +543,21 @@ def _still_block(pts, arc, p0, p1, seg, s_arc, reach, x, y, radius, margin,
                  agents):  # pragma: no cover - compiled
     """Arc length [m] ahead of ``s_arc`` along the robot's own path at which its disc
     would come within ``margin`` of an agent standing still (inf: none within
-    ``reach``), checked every 5 cm. A forklift is its exact rectangle while the robot is
-    within reach of its corners (it does not turn then), else its bounding circle. An
-    agent the robot is already nearer than ``margin`` to blocks only where the path
-    comes nearer still (the robot may drive away from it)."""
+    ``reach``), checked every 5 cm, both on the path and where the robot drives: its
+    offset from the path now, shrinking to none over ``_CONVERGE`` metres. A forklift is
+    its exact rectangle while the robot is within reach of its corners (it does not
+    turn then), else its bounding circle. An agent the robot is already nearer than
+    ``margin`` to blocks only where the way comes nearer still (the robot may drive
+    away from it)."""
     m = p1 - p0
     length = arc[p1 - 1]
     end = min(length, s_arc + reach)
     best = math.inf
+    j = seg
+    seg_len = arc[p0 + j + 1] - arc[p0 + j]
+    u = 0.0 if seg_len <= 0.0 else min(max((s_arc - arc[p0 + j]) / seg_len, 0.0), 1.0)
+    ox = x - (pts[p0 + j, 0] + u * (pts[p0 + j + 1, 0] - pts[p0 + j, 0]))
+    oy = y - (pts[p0 + j, 1] + u * (pts[p0 + j + 1, 1] - pts[p0 + j, 1]))
     for k in range(agents.shape[0]):
         a = agents[k]
         if a[AK.A_V] > 0.0:
@@ -573,7 +583,9 @@ def _still_block(pts, arc, p0, p1, seg, s_arc, reach, x, y, radius, margin,
             u = 0.0 if seg_len <= 0.0 else min((s - arc[p0 + j]) / seg_len, 1.0)
             px = pts[p0 + j, 0] + u * (pts[p0 + j + 1, 0] - pts[p0 + j, 0])
             py = pts[p0 + j, 1] + u * (pts[p0 + j + 1, 1] - pts[p0 + j, 1])
-            if _agent_gap(px, py, a, exact) - radius < lim:
+            f = max(0.0, 1.0 - (s - s_arc) / _CONVERGE)
+            if _agent_gap(px, py, a, exact) - radius < lim or \
+                    _agent_gap(px + f * ox, py + f * oy, a, exact) - radius < lim:
                 best = s - s_arc
                 break
     return best
@@ -688,14 +700,16 @@ def pursue(st, pr, cp, pts, arc, off, hold, ranges, agent_ranges, rays, agent_ra
                         _gap_ahead(x, y, c, s, radius, rng, rr, alpha, max_range))
             if cp[CP_SEE_ROBOTS] <= 0.0 and agents.shape[0] and m > 1:
                 # agents standing still are not on that scan: the robot stops where its
-                # own path (not its heading) comes near one (N = 10, 10 people, seed
-                # 1013: a robot stood 9 minutes beside a stopped forklift whose side was
-                # in the corridor of its heading; its path passed it 0.1 m clear)
+                # way along its path (not its heading) comes near one (N = 10, 10
+                # people, seed 1013: a robot stood 9 minutes beside a stopped forklift
+                # whose side was in the corridor of its heading; its path passed it
+                # 0.1 m clear. Seed 1001: the margin grown by the cross-track error, 0.1
+                # m, stopped a robot whose path passed a forklift's corner 0.1 m clear)
                 reach = v_now * v_now / (2.0 * pr[K.P_ACC]) + cp[CP_STOP] + \
                     vmax * pr[K.P_DT] + 0.1
                 ahead = min(ahead, _still_block(
                     pts, arc, p0, p1, int(st[i, K.S_SEG]), s_arc, reach, x, y, radius,
-                    abs(st[i, K.S_CROSS]) + _STILL_MARGIN, agents))
+                    _STILL_MARGIN, agents))
             if cp[CP_PREDICT] > 0.0 and agents.shape[0] and _crossing_agent(
                     x, y, c, s, max(v_now, 0.0), radius, pr[K.P_ACC], cp[CP_STOP],
                     cp[CP_PREDICT], agents):

@@ -88,3 +88,68 @@ def test_mapf_fleet_among_people_and_forklifts():
     assert e.deadlocks == 0
     assert e.tasks >= 8
     assert env.coordinator.stats["off_track_ticks"] == 0
+
+
+def _first_touch(path: np.ndarray, s0: float, reach: float, r: float, agents) -> float:
+    """Reference for the controller's check: arc length [m] past ``s0`` along ``path``
+    where a disc of radius ``r`` first overlaps an agent standing still (an exact
+    footprint; sampled every 5 mm), inf within ``reach``."""
+    seg = np.diff(path, axis=0)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*seg.T))])
+    for s in np.arange(s0 + 0.005, min(arc[-1], s0 + reach), 0.005):
+        p = np.array([np.interp(s, arc, path[:, 0]), np.interp(s, arc, path[:, 1])])
+        if any(AK.disc_overlaps_agent(p[0], p[1], r, a) for a in agents if a[AK.A_V] <= 0):
+            return s - s0
+    return np.inf
+
+
+def test_a_robot_stops_where_its_path_meets_an_agent_standing_still_not_its_heading():
+    # N = 10, 10 people, seed 1013: a robot stood 9 minutes beside a stopped forklift
+    # (which, with the robot within reach of its corners, could not turn away): its
+    # heading's corridor met the forklift's side, its path passed 0.1 m clear.
+    a, _, _ = forklift_on_a_line(0.0)
+    a[0, AK.A_X], a[0, AK.A_Y], a[0, AK.A_THETA] = 22.05, 15.95, np.pi / 2
+    x, y = 21.18, 15.2
+    beside = np.array([[21.2, 15.2], [21.2, 16.8], [18.0, 16.8]])  # 0.1 m clear
+    args = (x, y, 0.3, 0.03, a)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(beside, axis=0).T))])
+    got = FK._still_block(beside, arc, 0, 3, 0, 0.02, 1.5, *args)
+    assert got == np.inf and _first_touch(beside, 0.02, 1.5, 0.33, a) == np.inf
+    # a path that turns into it (the robot within reach of its corners: exact)
+    into = np.array([[21.2, 15.2], [20.4, 15.2], [20.4, 14.4], [22.0, 14.4]])
+    a[0, AK.A_X], a[0, AK.A_Y], a[0, AK.A_THETA] = 22.2, 14.4, 0.0
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(into, axis=0).T))])
+    got = FK._still_block(into, arc, 0, 4, 0, 0.0, 3.0, *args)
+    ref = _first_touch(into, 0.0, 3.0, 0.33, a)
+    assert 1.6 < ref < 3.0 and ref <= got <= ref + 0.05 + 1e-9  # one sample late at most
+    # a driving agent is the lidar's: not checked here
+    a[0, AK.A_V] = 1.0
+    assert FK._still_block(into, arc, 0, 4, 0, 0.0, 3.0, *args) == np.inf
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_the_path_check_matches_a_sampled_reference(seed):
+    rng = np.random.default_rng(seed)
+    path = np.cumsum(rng.uniform(-1.5, 1.5, (5, 2)), axis=0)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))])
+    agents = np.zeros((3, AK.N_AGENT))
+    for a in agents:
+        a[AK.A_X], a[AK.A_Y] = path[rng.integers(1, 5)] + rng.uniform(-1.0, 1.0, 2)
+        a[AK.A_THETA] = rng.uniform(-np.pi, np.pi)
+        a[AK.A_SHAPE] = rng.choice([AK.SHAPE_DISC, AK.SHAPE_RECT])
+        a[AK.A_HALF_LENGTH] = 0.25 if a[AK.A_SHAPE] == AK.SHAPE_DISC else 0.9
+        a[AK.A_HALF_WIDTH] = 0.25 if a[AK.A_SHAPE] == AK.SHAPE_DISC else 0.45
+    x, y = path[0]
+    for a in agents:  # never start inside one (the robot may drive away from those)
+        if AK.disc_overlaps_agent(x, y, 0.35, a):
+            a[AK.A_X] += 5.0
+    # a robot within reach of a forklift's corners: its exact rectangle, else the
+    # circle it may turn in (the reference takes the exact one: check only the former)
+    near = np.hypot(agents[:, AK.A_X] - x, agents[:, AK.A_Y] - y) <= np.hypot(0.9, 0.45) + 0.32
+    agents[(agents[:, AK.A_SHAPE] == AK.SHAPE_RECT) & ~near, AK.A_V] = 1.0
+    got = FK._still_block(path, arc, 0, 5, 0, 0.0, 4.0, x, y, 0.3, 0.03, agents)
+    ref = _first_touch(path, 0.0, 4.0, 0.33, agents)
+    if np.isinf(ref):
+        assert got == np.inf or got >= min(4.0, arc[-1]) - 0.05
+    else:
+        assert ref - 1e-9 <= got <= ref + 0.05 + 1e-9

@@ -35,13 +35,14 @@ def visits_of(configs: np.ndarray) -> list[list[tuple[int, int]]]:
     return out
 
 
-def reference_released(visits, done) -> list[int]:
+def reference_released(visits, done, ahead=1 << 30) -> list[int]:
     """Robot i may take visit k + 1 once every visit of that cell planned before it (by
-    anyone, itself included) is done, and visits 1 .. k are released."""
+    anyone, itself included) is done, visits 1 .. k are released, and fewer than
+    ``ahead`` of them are after the one it has reached (``done[i]``)."""
     rel = []
     for i, vis in enumerate(visits):
         k = done[i]
-        while k + 1 < len(vis):
+        while k + 1 < len(vis) and k - done[i] < ahead:
             c, t = vis[k + 1]
             if not all(done[j] > m for j, vj in enumerate(visits)
                        for m, (c2, t2) in enumerate(vj) if c2 == c and t2 < t):
@@ -51,12 +52,13 @@ def reference_released(visits, done) -> list[int]:
     return rel
 
 
-def check_against_reference(centres, configs, rng, chunks=3):
+def check_against_reference(centres, configs, rng, chunks=3, ahead=1 << 30):
     """Drive the graph with robots that jump to random released centres; compare every
     robot's released cells with the reference and check that no cell is held twice."""
     n = configs.shape[1]
     visits = visits_of(configs)
-    adg = DependencyGraph(centres, configs[0].astype(np.int32), TOL, capacity=4)
+    adg = DependencyGraph(centres, configs[0].astype(np.int32), TOL, capacity=4,
+                          ahead=ahead)
     cuts = np.sort(rng.choice(np.arange(1, configs.shape[0]), size=chunks - 1,
                               replace=False)) if configs.shape[0] > chunks else []
     parts = np.split(configs[1:], np.asarray(cuts, int) - 1)
@@ -70,7 +72,7 @@ def check_against_reference(centres, configs, rng, chunks=3):
             appended_t += len(part)
         adg.track(pos)
         known = [[v for v in vis if v[1] <= appended_t] for vis in visits]
-        ref = reference_released(known, done)
+        ref = reference_released(known, done, ahead)
         held = []
         for i in range(n):
             want = [c for c, _ in known[i][done[i]:ref[i] + 1]]
@@ -212,6 +214,34 @@ def test_dependency_graph_matches_the_reference_and_finishes(seed):
     assert check_against_reference(centres, configs, rng)
 
 
+@pytest.mark.parametrize("seed", range(6))
+@pytest.mark.parametrize("ahead", [1, 2, 4])
+def test_released_visits_ahead_are_capped(seed, ahead):
+    # N = 20, seed 1002: a robot 10 m away held a 16-cell released path through the cell
+    # in front of a robot at a drop slot. With the cap a robot holds at most ``ahead``
+    # cells beyond its own; the graph still matches the reference and finishes.
+    grid = np.zeros((4, 5), bool)
+    grid[1, 1] = grid[2, 3] = True
+    rng = np.random.default_rng(100 + seed)
+    g, configs = pibt_plan(grid, 3 + seed % 4, 25, seed)
+    centres = g.cells[:, ::-1].astype(float)
+    assert check_against_reference(centres, configs, rng, ahead=ahead)
+
+
+def test_a_long_free_path_is_released_a_few_cells_at_a_time():
+    c = line_graph(8)
+    configs = np.array([[k] for k in range(8)])
+    adg = DependencyGraph(c, configs[0].astype(np.int32), TOL, ahead=3)
+    adg.append(configs[1:])
+    pos = c[[0]].copy()
+    adg.track(pos)
+    assert adg.chain(0, True) == [0, 1, 2, 3]
+    pos[0] = c[2]
+    adg.track(pos)
+    assert adg.chain(0, True) == [2, 3, 4, 5]
+    assert adg.waiting_for.tolist() == [-1]  # capped, not waiting for anyone
+
+
 def test_rotation_kernels_on_a_square():
     # 2 x 2 cells 0 1 / 2 3; agents 0..3 rotate 0->1->3->2->0; agent 4 waits on cell 4
     q_from = np.array([0, 1, 3, 2, 4], np.int32)
@@ -308,3 +338,31 @@ def test_recall_takes_back_visits_into_closed_cells_from_robots_at_rest():
     pos[0] = (0.05, 0.0)
     adg.track(pos)
     assert adg.chain(0, True) == [0] and adg.q_head[1] < 0
+
+
+def test_recall_never_sends_a_robot_back_into_a_blocked_cell():
+    # N = 10, 10 people, seed 1015: a robot between two cells, the first of them closed
+    # and then under a forklift that stopped on it, was sent back into it (and the
+    # forklift, with the robot within reach of its corners, could not turn away).
+    centres = line_graph(6)
+    adg = DependencyGraph(centres, np.array([0], np.int32), TOL)
+    adg.append(np.array([[1], [2]], np.int32))
+    pos = np.array([[0.5, 0.0]])  # between cells 0 and 1: in both
+    adg.track(pos)
+    closed = np.zeros(6, bool)
+    closed[:2] = True
+    blocked = np.zeros(6, bool)
+    blocked[0] = True
+    swap = np.ones(1, bool)
+    adg.drop_unreleased()
+    assert adg.recall(pos, np.ones(1, bool), closed, swap, blocked) == 1
+    assert adg.chain(0, True) == [0, 1] and swap[0]  # keeps both, drives on
+    # the next cell blocked: back to the current one, even after a swap was used up
+    adg.append(np.array([[2]], np.int32))
+    adg.track(pos)
+    blocked[:] = False
+    blocked[1] = True
+    swap[0] = False
+    adg.drop_unreleased()
+    assert adg.recall(pos, np.ones(1, bool), closed, swap, blocked) == 1
+    assert adg.chain(0, True) == [1, 0]

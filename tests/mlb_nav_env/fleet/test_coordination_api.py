@@ -335,3 +335,54 @@ def test_keep_out_bad_input():
         c.keep_out(np.array([[0.0, 0.0, 1.0, 1.0, -0.1]]))
     with pytest.raises(CoordinationError, match="at_rest"):
         c.keep_out(None, np.zeros(3, bool))
+
+
+def _rect_gap(p, rect):
+    """Distance from points p (K, 2) to the rectangle (x, y, heading, hl, hw), sampled:
+    the nearest of 2,601 points on and inside it."""
+    x, y, th, hl, hw = rect
+    u, v = np.meshgrid(np.linspace(-hl, hl, 51), np.linspace(-hw, hw, 51))
+    c, s = np.cos(th), np.sin(th)
+    q = np.stack([x + c * u - s * v, y + s * u + c * v], -1).reshape(-1, 2)
+    return np.hypot(p[:, None, 0] - q[None, :, 0], p[:, None, 1] - q[None, :, 1]).min(1)
+
+
+def test_robots_leave_a_closed_area_around_an_agents_body_not_through_it():
+    # N = 10, 10 people, seed 1015: a robot standing within reach of a stopped forklift's
+    # corners (so that the forklift could not turn) was planned out of the closed cells
+    # through the forklift's side, and stopped there for good. Cells under a body are
+    # blocked: nobody is planned into them, and the way out goes around them.
+    fm = long_room()
+    c = make_coordinator("mapf", offset=(0.0, 0.0))
+    g = c.prepare(fm)
+    xs, ys = g.centres[:, 0], g.centres[:, 1]
+    mid_x = float(np.median(np.unique(xs)))
+    col = np.unique(xs)
+    k = int(np.searchsorted(col, mid_x))
+    row = np.unique(ys)
+    start = int(np.flatnonzero((xs == col[k]) & (ys == row[1]))[0])  # the middle row
+    pos = g.centres[[start]].copy()
+    c.reset(fm, pos, np.random.default_rng(0))
+    # closed: the 4 rows of columns k - 4 .. k + 1; the nearest open cell is 2 steps
+    # east, through the body on the two middle rows of column k + 1 (around it: 3)
+    way = np.array([[col[k - 3], row[1] + 0.4, col[k + 1] - 0.45, row[1] + 0.4, 0.9]])
+    body = np.array([[col[k + 1], row[1] + 0.4, 0.0, 0.3, 0.5]])
+    c.keep_out(way, np.ones(1, bool), body)
+    gap = _rect_gap(g.centres, body[0])
+    want = gap < 0.3 + g.tolerance
+    near = np.abs(gap - (0.3 + g.tolerance)) < 0.03  # the sampling's resolution
+    assert np.array_equal(c._blocked[~near], want[~near]) and want.any()
+    assert not c._blocked[start] and c._closed[start]
+    assert c._closed[(xs == col[k]) | (xs == col[k + 1])].all()
+    assert not c._closed[xs == col[k + 2]].any()
+    t = 0.0
+    for _ in range(30):
+        d = c.update(pos, t)
+        w = d.waypoints[0]
+        assert not c._blocked[[g.vertex_of(p) for p in w]].any()
+        pos[0] = w[1] if len(w) > 1 else w[0]
+        t += 1.0
+    assert not c._closed[g.vertex_of(pos[0])]  # it left, around the body
+    assert pos[0, 0] > col[k + 1]
+    with pytest.raises(CoordinationError, match="solid"):
+        c.keep_out(None, None, np.zeros((1, 4)))
