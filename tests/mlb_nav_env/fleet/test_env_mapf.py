@@ -92,3 +92,40 @@ def test_no_robot_waits_30_s(robots, seed):
     e = run_fleet_episode(env, seed)
     assert e.deadlocks == 0 and e.robot_pairs == 0 and e.collisions_shelf == 0
     assert e.tasks >= 3 * robots
+
+
+@pytest.mark.slow
+def test_twenty_robots_seed_1002_no_deadlock():
+    # The last benchmark's one deadlock without people: N = 20, seed 1002. A robot at a
+    # drop slot waited 21 s for a robot 10 m away whose released path, 16 cells long,
+    # crossed the cell in front of it (then 30 s in all). A robot now holds at most 4
+    # released cells beyond its own (MAPFOptions.release).
+    from mlb_nav_env.fleet.episodes import run_fleet_episode
+
+    env = fleet.parallel_env(robots=20, coordination="mapf")
+    e = run_fleet_episode(env, 1002)
+    assert e.deadlocks == 0 and e.robot_pairs == 0 and e.collisions_shelf == 0
+    assert e.tasks >= 110  # 105 before
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("seed", "before"), [(1013, 24), (1015, 7), (1001, 49)])
+def test_ten_robots_among_people_no_deadlock(seed, before):
+    # N = 10 with 10 people and forklifts (the last benchmark: 68 deadlock events in 20
+    # episodes, 35 of them on seed 1013). Seed 1013: a robot stood 9 minutes beside a
+    # stopped forklift, whose side was in the corridor of the robot's heading while its
+    # path passed 0.1 m clear; the forklift, with the robot within reach of its corners,
+    # could not turn away (the controller now checks its way along its path against
+    # agents standing still). Seed 1015: a robot within reach of a stopped forklift was
+    # planned out of the closed cells around it through the forklift's side (cells
+    # under an agent's body are now blocked), or sent back towards it between two cells.
+    # Seed 1001: the path check's margin grown by the robot's 0.1 m cross-track error
+    # stopped it beside a forklift's corner its path passed 0.1 m clear.
+    from mlb_nav_env.fleet.episodes import run_fleet_episode
+
+    env = fleet.parallel_env(robots=10, coordination="mapf", dynamic_obstacles=10)
+    e = run_fleet_episode(env, seed)
+    assert e.deadlocks == 0 and e.robot_pairs == 0 and e.collisions_shelf == 0
+    assert e.collisions_agent == 0
+    assert e.tasks >= min(before, 40)
+    assert env.coordinator.stats["off_track_ticks"] == 0
