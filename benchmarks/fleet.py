@@ -4,7 +4,8 @@ the scripted controller.
 
 Run ``python -m benchmarks.fleet`` (the spec: 20 episodes per row; hours on 2 cores) or
 with ``--episodes K`` for fewer, ``--robots``/``--modes`` for a part, ``--minutes`` for
-shorter episodes. Episode ``k`` of a row uses seed ``1000 + k``. Each row reports tasks
+shorter episodes. Episode ``k`` of a row uses seed ``1000 + k`` (``--seed0 S``:
+``S + k``, e.g. held-out seeds never used for development). Each row reports tasks
 per robot-hour and in total, robot-robot contacts (pairs) and robot-shelf contacts,
 deadlocks (:class:`mlb_nav_env.fleet.metrics.FleetStats`), the planning and coordination
 time per tick (median and 95th percentile over every tick of the row) and env speed
@@ -181,6 +182,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="moving people and forklifts in extra thesis mapf rows at N = 10")
     ap.add_argument("--drop-slots", type=int, default=None,
                     help="drop spots per station or dock (default: the env's, 3)")
+    ap.add_argument("--seed0", type=int, default=SEED0,
+                    help=f"seed of each row's first episode (default {SEED0})")
     ap.add_argument("--out", type=Path, help="append one JSON line per episode (resume)")
     ap.add_argument("--report", type=Path, help="print the tables of a saved run and stop")
     ap.add_argument("--speed", action="store_true",
@@ -207,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
     def label(lay: str) -> str:
         return lay if args.drop_slots is None else f"{lay} ({args.drop_slots} drop slots)"
 
-    todo = [(lay, n, m, SEED0 + k, args.minutes, p) for lay, n, m, p in jobs
+    todo = [(lay, n, m, args.seed0 + k, args.minutes, p) for lay, n, m, p in jobs
             for k in range(args.episodes)]
     wanted = {(label(lay), n, m, s, mi, p) for lay, n, m, s, mi, p in todo}
     results = [r for r in _load(args.out) if _key(r) in wanted]
@@ -224,7 +227,8 @@ def main(argv: list[str] | None = None) -> int:
             if args.out is not None:
                 with args.out.open("a") as f:
                     f.write(json.dumps(r) + "\n")
-    print(f"python -m benchmarks.fleet --episodes {args.episodes} --minutes {args.minutes:g}")
+    print(f"python -m benchmarks.fleet --episodes {args.episodes} --minutes {args.minutes:g}"
+          + (f" --seed0 {args.seed0}" if args.seed0 != SEED0 else ""))
     print(report(results))
     return 0
 

@@ -497,9 +497,10 @@ def recall_released(pos, tol, centres, robots, closed, blocked, may_swap, cur, r
     ``blocked`` (an agent's body is there), the two visits swap places: the robot drives
     back to the current cell's centre (it holds both cells meanwhile); never back into
     a blocked cell (N = 10, 10 people, seed 1015: a robot between two cells was sent
-    back towards a forklift that had stopped on the first one). Called right after :func:`drop_unreleased`, so the visits taken back
-    are alone in their cells' queues (and each chain ends at ``rel``). Returns ``(new
-    number of free slots, robots changed)``."""
+    back towards a forklift that had stopped on the first one). Called right after
+    :func:`drop_unreleased`, so the visits taken back are alone in their cells' queues
+    (and each chain ends at ``rel``). Returns ``(new number of free slots, robots
+    changed)``."""
     n = cur.shape[0]
     changed = 0
     for i in range(n):
