@@ -479,7 +479,8 @@ def rect_cells(centres, rects, k, clearance, out):  # pragma: no cover - compile
                 continue
             qx = max(abs(c * dx + s * dy) - hl, 0.0)
             qy = max(abs(-s * dx + c * dy) - hw, 0.0)
-            if qx * qx + qy * qy < clearance * clearance:
+            # (a robot passing at exactly the tolerance is clear: not a rounding's call)
+            if math.sqrt(qx * qx + qy * qy) < clearance - 1e-9:
                 out[v] = True
                 m += 1
     return m
@@ -551,8 +552,11 @@ def recall_released(pos, tol, centres, robots, closed, blocked, may_swap, cur, r
 @njit(cache=True, nogil=True)
 def escape_row(nbr, deg, is_closed, is_blocked, dist, src, queue):  # pragma: no cover
     """``dist[v]``: steps from cell ``v`` to the nearest cell that is not closed (a BFS
-    from all of them at once, never through a cell of ``is_blocked``); ``src[v]``: that
-    cell (-1: none reachable). ``queue`` (V,) int32 scratch."""
+    from all of them at once, never through a cell of ``is_blocked``; from a blocked cell,
+    where a robot may stand, one step more than from its best neighbour that is not
+    blocked); ``src[v]``: that cell (-1: none reachable). ``queue`` (V,) int32 scratch.
+    (N = 10 with people, seed 1004: a robot on a blocked cell had no way out at all, and
+    stood beside a forklift that could not turn while it was there.)"""
     n_v = nbr.shape[0]
     head = 0
     tail = 0
@@ -575,3 +579,11 @@ def escape_row(nbr, deg, is_closed, is_blocked, dist, src, queue):  # pragma: no
                 src[u] = src[v]
                 queue[tail] = u
                 tail += 1
+    for v in range(n_v):
+        if is_blocked[v]:
+            for k in range(deg[v]):
+                u = nbr[v, k]
+                if not is_blocked[u] and dist[u] >= 0 and (dist[v] < 0 or
+                                                           dist[u] + 1 < dist[v]):
+                    dist[v] = dist[u] + 1
+                    src[v] = src[u]

@@ -366,3 +366,20 @@ def test_recall_never_sends_a_robot_back_into_a_blocked_cell():
     adg.drop_unreleased()
     assert adg.recall(pos, np.ones(1, bool), closed, swap, blocked) == 1
     assert adg.chain(0, True) == [1, 0]
+
+
+def test_the_way_out_of_closed_cells_goes_around_blocked_ones_and_out_of_them():
+    # cells 0 - 1 - 2 - 3 - 4 - 5 in a row, 0 .. 3 closed, 1 under an agent's body
+    # (blocked): from 2 the way out is 2 steps (to 4), from 1 three (a robot may stand
+    # on a blocked cell: N = 10 with people, seed 1004, one had no way out at all), and
+    # none from 0, whose only way is through 1
+    from mlb_nav_env.fleet.coordination._kernels import escape_row
+
+    nbr = np.array([[1, -1], [0, 2], [1, 3], [2, 4], [3, 5], [4, -1]], np.int32)
+    deg = np.array([1, 2, 2, 2, 2, 1], np.int32)
+    closed = np.array([1, 1, 1, 1, 0, 0], bool)
+    blocked = np.array([0, 1, 0, 0, 0, 0], bool)
+    dist, src = np.empty(6, np.int32), np.empty(6, np.int32)
+    escape_row(nbr, deg, closed, blocked, dist, src, np.empty(6, np.int32))
+    assert dist.tolist() == [-1, 3, 2, 1, 0, 0]
+    assert src.tolist() == [-1, 4, 4, 4, 4, 5]
