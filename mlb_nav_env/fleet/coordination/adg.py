@@ -39,14 +39,18 @@ class DependencyGraph:
         [m] a robot's distance to its polyline that counts as on it.
     capacity : int
         Initial number of visit slots (grown on demand).
+    ahead : int
+        Most visits released to a robot beyond the one it has reached (a robot far
+        away does not hold the cells of a long released path meanwhile).
     """
 
     def __init__(self, centres: NDArray[np.float64], start: NDArray[np.integer],
-                 tolerance: float, capacity: int = 0) -> None:
+                 tolerance: float, capacity: int = 0, ahead: int = 2**30) -> None:
         n = int(start.shape[0])
         n_v = int(centres.shape[0])
         self.centres = centres
         self.tolerance = float(tolerance)
+        self.ahead = int(ahead)
         self.n = n
         self._alloc(max(capacity, 4 * n + 16))
         self.q_head = np.full(n_v, -1, np.int32)
@@ -126,15 +130,19 @@ class DependencyGraph:
                                        self.q_tail, self._free_stack, self._n_free)
 
     def recall(self, positions: NDArray[np.float64], robots: NDArray[np.bool_],
-               closed: NDArray[np.bool_], may_swap: NDArray[np.bool_]) -> int:
+               closed: NDArray[np.bool_], may_swap: NDArray[np.bool_],
+               blocked: NDArray[np.bool_] | None = None) -> int:
         """Take back the released visits that the robots flagged in ``robots`` (which
         must be at rest at ``positions``) have not entered, where one of them is in a
         ``closed`` cell; a robot between two cells whose next one is closed drives back
-        to the current one instead, if ``may_swap`` (then cleared). Call right after
+        to the current one instead, if ``may_swap`` (then cleared) or the next one is
+        ``blocked``, unless the current one is. Call right after
         :meth:`drop_unreleased`. Returns how many robots it changed."""
+        if blocked is None:
+            blocked = np.zeros_like(closed)
         self._n_free, changed = recall_released(
-            positions, self.tolerance, self.centres, robots, closed, may_swap, self.cur,
-            self.rel,
+            positions, self.tolerance, self.centres, robots, closed, blocked, may_swap,
+            self.cur, self.rel,
             self.last, self.v_cell, self.v_next_robot, self.q_head, self.q_tail,
             self._free_stack, self._n_free)
         return int(changed)
@@ -145,7 +153,7 @@ class DependencyGraph:
             positions, self.tolerance, self.centres, self.v_cell, self.v_robot,
             self.v_next_robot, self.v_next_cell, self.q_head, self.q_tail, self.cur,
             self.rel, self._free_stack, self._n_free, self._chain, self.off_track,
-            self.waiting_for)
+            self.waiting_for, self.ahead)
 
     def released(self) -> tuple[NDArray[np.int32], NDArray[np.int64]]:
         """``(cells, ends)``: robot ``i``'s released cells are ``cells[ends[i-1]:ends[i]]``
