@@ -33,15 +33,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
-from ._core import Cell, Frame
+from ._core import _UNBOUNDED, Cell, Frame
 from ._editing import EditableMap
 from ._kernels.edits import edit_tracking_cheaper, edit_tracking_floor, set_cells
+from ._kernels.goal_field import field_search, note_opened
+from ._kernels.search import MODE_LANDMARKS, STATUS_HEAP_FULL, STATUS_NO_PATH, trace, uni_search
 from .cost_model import CostModel
 from .costmap import Costmap
-from .errors import LandmarkError
+from .errors import LandmarkError, NoPathError
 from .landmarks import Landmarks
 from .planning import REBUILT_LANDMARKS, REBUILT_STRATEGY
-from .registry import PlannerSpec, planner_spec
+from .registry import Heuristic, PlannerSpec, planner_spec
 from .result import PlanResult
 
 __all__ = ["TABLES", "Replanner", "Tables"]
@@ -126,6 +128,7 @@ class Replanner(EditableMap):
         # get cheaper or appear, so the tables never go stale and the per-move
         # bookkeeping is skipped (its count would stay 0).
         self._rises_only = False
+        self._field: _GoalField | None = None
         if landmarks is not None:
             try:
                 landmarks.check(cm, self._table_model)
@@ -172,6 +175,12 @@ class Replanner(EditableMap):
         g = self._graph
         h, w = g.shape
         edit = (flat, cval, ok, g.cval, g.passable_flat, g.nbr, h, w, self.model.corner_cutting)
+        f = self._field
+        if f is not None:  # the goal field is kept only while no cell opens up
+            if self._rises_only:
+                f.opened += note_opened(flat, ok, f.passable, f.opened_marks)
+            else:
+                self._field = None
         if self._landmarks is None or self._rises_only:  # nothing to keep valid
             set_cells(*edit)
         elif self.tables is Tables.EXACT:
@@ -239,5 +248,96 @@ class Replanner(EditableMap):
         )
         if spec.needs_landmarks:
             lm, prep = self._tables()
+            if (self._rises_only and spec.heuristic is Heuristic.LANDMARKS
+                    and factor == _core.weight_factor(1.0)):
+                return self._plan_with_field(q, spec.name, lm, prep)
             return _core.run_spec(q, spec, factor, lm, prep)
         return _core.run_spec(q, spec, factor)
+
+    def _plan_with_field(self, q: _core.Query, name: str, lm: Landmarks,
+                         prep: float) -> PlanResult:
+        """MLB A* on a map whose edits only make cells impassable or give them back their
+        cost in the tables' map (``_rises_only``), with a goal field: the goal as one more
+        landmark, exact where a backward search from it closed cells.
+
+        The first plan to a goal (or the first after a cell opened that was impassable
+        when the field was made) is that backward search itself, an exact A* from the goal
+        to the start; its closed set is kept. Later plans to the same goal search forward
+        with the field's bound (:mod:`planners._kernels.goal_field`) on top of the
+        landmark bound: on the cells a former plan closed it is the exact cost to the goal
+        on the field's map, and no map since has a cheaper move, so the bound stays a
+        consistent lower bound and every plan exact.
+        """
+        g = self._graph
+        model = self.model
+        gargs = (g.cval, g.nbr, g.offsets, g.steps, g.width, model.alpha, model.beta)
+        table = lm.table
+        s, t = q.start, q.goal
+        ws = g.workspace
+        searched = None
+        with ws.lock:
+            t0 = time.perf_counter()
+            f = self._field
+            if f is None or f.goal != t or f.opened:
+                f = _GoalField(g.n, t, s, g.passable_flat)
+                while True:
+                    cost, expansions, status = uni_search(
+                        *gargs, t, s, MODE_LANDMARKS, table, table[s], 1.0, f.g, f.par,
+                        f.stamp, f.h, f.closed, f.fid, ws.heap_keys[0], ws.heap_vals[0],
+                        _UNBOUNDED)
+                    if status != STATUS_HEAP_FULL:
+                        break
+                    ws.grow_heaps(2 * ws.heap_capacity)
+                    f.stamp.fill(0)
+                    f.closed.fill(0)
+                if status == STATUS_NO_PATH:
+                    self._field = None
+                    raise NoPathError(
+                        f"goal {divmod(t, g.width)} is unreachable from {divmod(s, g.width)}")
+                f.F = cost
+                self._field = f
+                flat = trace(f.par, s)[::-1].copy()
+                if q.record_search:
+                    t_rec = time.perf_counter()
+                    searched = (f.stamp == f.fid).reshape(g.shape)
+                    t0 += time.perf_counter() - t_rec
+            else:
+                factor = _core.weight_factor(1.0)
+                while True:
+                    qid = ws.next_qid()
+                    cost, expansions, status = field_search(
+                        *gargs, s, t, table, table[t], factor, f.s0, table[f.s0], f.g,
+                        f.closed, f.fid, f.F, ws.g[0], ws.par[0], ws.stamp[0], ws.pot,
+                        ws.closed[0], qid, ws.heap_keys[0], ws.heap_vals[0], _UNBOUNDED)
+                    if status != STATUS_HEAP_FULL:
+                        break
+                    ws.grow_heaps(2 * ws.heap_capacity)
+                if status == STATUS_NO_PATH:
+                    raise NoPathError(
+                        f"goal {divmod(t, g.width)} is unreachable from {divmod(s, g.width)}")
+                flat = trace(ws.par[0], t)
+                if q.record_search:
+                    t_rec = time.perf_counter()
+                    searched = (ws.stamp[0] == qid).reshape(g.shape)
+                    t0 += time.perf_counter() - t_rec
+        return _core.finish(q, name, flat, expansions, t0, q.prep_seconds + prep, searched)
+
+
+class _GoalField:
+    """The closed set of an exact backward A* from ``goal`` towards ``s0`` on the map as it
+    was then (see :mod:`planners._kernels.goal_field`), and how many cells have opened
+    since (the field is valid while none has)."""
+
+    def __init__(self, n: int, goal: int, s0: int, passable: NDArray[np.bool_]) -> None:
+        self.goal = goal
+        self.s0 = s0
+        self.g = np.empty(n)
+        self.par = np.empty(n, np.int32)
+        self.stamp = np.zeros(n, np.int32)
+        self.h = np.empty(n)
+        self.closed = np.zeros(n, np.int32)
+        self.fid = 1
+        self.F = np.inf
+        self.passable = passable.copy()
+        self.opened_marks = np.zeros(n, np.bool_)
+        self.opened = 0

@@ -1,0 +1,162 @@
+"""Compiled search with a goal field: the goal as one more landmark, partly computed.
+
+A *goal field* is the closed set of an exact backward A* from the goal t towards a cell s0
+(landmark bound to s0 as its heuristic, consistent, no tie-break factor), on some map M:
+
+  gb    float64[N]  g of the backward search: for a closed cell, d_M(v, t) exactly,
+  cb    int32[N]    cb[v] == fid marks v closed by it,
+  F     float       the key of its last pop, d_M(s0, t): every cell not closed has
+                    d_M(v, t) + pi_s0(v) >= F, pi_s0 the landmark-or-octile bound to s0.
+
+So lb(v) = gb[v] on closed cells and F - pi_s0(v) elsewhere is a lower bound of d_M(v, t),
+and consistent on M (on every edge: between closed cells gb is exact; from a closed u to
+an open v, gb[u] + pi_s0(u) <= F and pi_s0 is consistent; between open cells as pi_s0).
+On any map whose moves are a subset of M's with the same weights (cells only made
+impassable since), the moves are fewer and no cheaper, so lb stays a consistent lower
+bound there; the forward search keys g + factor * max(octile, landmark bound, lb).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from .heap import heap_pop, heap_push
+from .search import (
+    SQRT2M1,
+    STATUS_BUDGET,
+    STATUS_FOUND,
+    STATUS_HEAP_FULL,
+    STATUS_NO_PATH,
+    edge_weight,
+)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _octile(u, t, W):  # pragma: no cover - compiled
+    ru = u // W
+    rt = t // W
+    dr = abs(ru - rt)
+    dc = abs((u - ru * W) - (t - rt * W))
+    if dr > dc:
+        return dr + SQRT2M1 * dc
+    return dc + SQRT2M1 * dr
+
+
+@njit(cache=True, nogil=True, inline="always")
+def field_bound(v, t, s0, W, table, dt, ds0, gb, cb, fid, F):  # pragma: no cover - compiled
+    """max(octile to t, landmark bound to t, lb(v)) with the field's lb (module docstring);
+    on a closed cell just gb[v], exact on the field's map and so the largest of them."""
+    if cb[v] == fid:
+        return gb[v]
+    a = _octile(v, t, W)
+    b = _octile(v, s0, W)
+    row = table[v]
+    for k in range(row.shape[0]):
+        x = row[k]
+        y = x - dt[k]
+        if y < 0.0:
+            y = -y
+        if y > a:
+            a = y
+        y = x - ds0[k]
+        if y < 0.0:
+            y = -y
+        if y > b:
+            b = y
+    lb = F - b
+    if lb > a:
+        return lb
+    return a
+
+
+@njit(cache=True, nogil=True)
+def field_search(
+    cval,
+    nbr,
+    offs,
+    steps,
+    W,
+    alpha,
+    beta,
+    s,
+    t,
+    table,
+    dt,
+    factor,
+    s0,
+    ds0,
+    gb,
+    cb,
+    fid,
+    F,
+    g,
+    par,
+    st,
+    hc,
+    closed,
+    qid,
+    hk,
+    hv,
+    budget,
+):  # pragma: no cover - compiled
+    """Best-first search from s to t with keys g + factor * field_bound (factor >= 1), as
+    :func:`planners._kernels.search.uni_search` with the goal field's heuristic.
+    Returns (g[t], expansions, status)."""
+    ha = 0.5 * alpha
+    cap = hk.shape[0]
+    st[s] = qid
+    g[s] = 0.0
+    par[s] = -1
+    hs = factor * field_bound(s, t, s0, W, table, dt, ds0, gb, cb, fid, F)
+    hc[s] = hs
+    n = heap_push(hk, hv, 0, hs, s)
+    expansions = 0
+    while n > 0:
+        k = hk[0]
+        u = hv[0]
+        n = heap_pop(hk, hv, n)
+        gu = g[u]
+        if closed[u] == qid or k != gu + hc[u]:
+            continue
+        if u == t:
+            return gu, expansions, STATUS_FOUND
+        closed[u] = qid
+        expansions += 1
+        if expansions > budget:
+            return np.inf, expansions, STATUS_BUDGET
+        cu = cval[u]
+        m = nbr[u]
+        for d in range(8):
+            if not (m >> d) & 1:
+                continue
+            v = u + offs[d]
+            if closed[v] == qid:
+                continue
+            cv = cval[v]
+            ng = gu + edge_weight(steps[d], cu, cv, ha, beta)
+            if st[v] != qid:
+                st[v] = qid
+                hc[v] = factor * field_bound(v, t, s0, W, table, dt, ds0, gb, cb, fid, F)
+            elif ng >= g[v]:
+                continue
+            g[v] = ng
+            par[v] = u
+            if n >= cap:
+                return np.inf, expansions, STATUS_HEAP_FULL
+            n = heap_push(hk, hv, n, ng + hc[v], v)
+    return np.inf, expansions, STATUS_NO_PATH
+
+
+@njit(cache=True, nogil=True)
+def note_opened(flat, ok, ref, marks):  # pragma: no cover - compiled
+    """Cells ``flat`` are passable now where ``ok``: mark those impassable in ``ref`` (the
+    field's map) and unmark the others; return the change in the number marked."""
+    delta = 0
+    for i in range(flat.shape[0]):
+        c = flat[i]
+        m = ok[i] and not ref[c]
+        if m != marks[c]:
+            delta += 1 if m else -1
+            marks[c] = m
+    return delta
