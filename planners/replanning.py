@@ -36,8 +36,8 @@ from . import _core
 from ._core import _UNBOUNDED, Cell, Frame
 from ._editing import EditableMap
 from ._kernels.edits import edit_tracking_cheaper, edit_tracking_floor, set_cells
-from ._kernels.goal_field import field_search, note_opened
-from ._kernels.search import MODE_LANDMARKS, STATUS_HEAP_FULL, STATUS_NO_PATH, trace, uni_search
+from ._kernels.goal_field import field_build, field_search, note_opened
+from ._kernels.search import STATUS_HEAP_FULL, STATUS_NO_PATH, octile, trace
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import LandmarkError, NoPathError
@@ -47,6 +47,13 @@ from .registry import Heuristic, PlannerSpec, planner_spec
 from .result import PlanResult
 
 __all__ = ["TABLES", "Replanner", "Tables"]
+
+#: The goal field's backward search goes on past the start while its keys stay within
+#: (1 + FIELD_SLACK) x the start's cost to the goal, and its expansions within
+#: FIELD_BUDGET x (octile distance + 1), at least FIELD_BUDGET_FLOOR.
+FIELD_SLACK = 0.25
+FIELD_BUDGET = 40
+FIELD_BUDGET_FLOOR = 2000
 
 class Tables(str, Enum):
     """The kinds of landmark tables a :class:`Replanner` keeps (a ``str`` enum: the plain
@@ -280,11 +287,11 @@ class Replanner(EditableMap):
             f = self._field
             if f is None or f.goal != t or f.opened:
                 f = _GoalField(g.n, t, s, g.passable_flat)
+                budget = max(FIELD_BUDGET_FLOOR, int(FIELD_BUDGET * (octile(s, t, g.width) + 1)))
                 while True:
-                    cost, expansions, status = uni_search(
-                        *gargs, t, s, MODE_LANDMARKS, table, table[s], 1.0, f.g, f.par,
-                        f.stamp, f.h, f.closed, f.fid, ws.heap_keys[0], ws.heap_vals[0],
-                        _UNBOUNDED)
+                    cost, f.F, expansions, status = field_build(
+                        *gargs, t, s, table, table[s], FIELD_SLACK, budget, f.g, f.par,
+                        f.stamp, f.h, f.closed, f.fid, ws.heap_keys[0], ws.heap_vals[0])
                     if status != STATUS_HEAP_FULL:
                         break
                     ws.grow_heaps(2 * ws.heap_capacity)
@@ -294,7 +301,6 @@ class Replanner(EditableMap):
                     self._field = None
                     raise NoPathError(
                         f"goal {divmod(t, g.width)} is unreachable from {divmod(s, g.width)}")
-                f.F = cost
                 self._field = f
                 flat = trace(f.par, s)[::-1].copy()
                 if q.record_search:

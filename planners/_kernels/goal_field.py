@@ -149,6 +149,102 @@ def field_search(
 
 
 @njit(cache=True, nogil=True)
+def field_build(
+    cval,
+    nbr,
+    offs,
+    steps,
+    W,
+    alpha,
+    beta,
+    t,
+    s0,
+    table,
+    ds0,
+    slack,
+    budget,
+    gb,
+    par,
+    st,
+    hc,
+    cb,
+    fid,
+    hk,
+    hv,
+):  # pragma: no cover - compiled
+    """The goal field: an exact A* from t towards s0 (keys gb + pi_s0, no tie-break) that
+    goes on past s0 while its keys stay within ``(1 + slack) * d(s0, t)`` and its
+    expansions within ``budget`` (a wider closed set: exact bounds off the first path).
+    Closed cells get ``cb == fid``; ``par`` holds the tree (root t).
+
+    Returns (d(s0, t), F, expansions, status): F the heap's top key when it stopped, a
+    lower bound of gb + pi_s0 on every cell not closed (inf when none is left).
+    """
+    ha = 0.5 * alpha
+    cap = hk.shape[0]
+    st[t] = fid
+    gb[t] = 0.0
+    par[t] = -1
+    h0 = _octile(t, s0, W)
+    row = table[t]
+    for k in range(row.shape[0]):
+        y = row[k] - ds0[k]
+        if y < 0.0:
+            y = -y
+        if y > h0:
+            h0 = y
+    hc[t] = h0
+    n = heap_push(hk, hv, 0, h0, t)
+    expansions = 0
+    found = np.inf
+    stop = np.inf
+    while n > 0:
+        k = hk[0]
+        if k > stop or expansions >= budget and found < np.inf:
+            return found, k, expansions, STATUS_FOUND
+        u = hv[0]
+        n = heap_pop(hk, hv, n)
+        gu = gb[u]
+        if cb[u] == fid or k != gu + hc[u]:
+            continue
+        cb[u] = fid
+        if u == s0:
+            found = gu
+            stop = (1.0 + slack) * gu
+        expansions += 1
+        cu = cval[u]
+        m = nbr[u]
+        for d in range(8):
+            if not (m >> d) & 1:
+                continue
+            v = u + offs[d]
+            if cb[v] == fid:
+                continue
+            ng = gu + edge_weight(steps[d], cu, cval[v], ha, beta)
+            if st[v] != fid:
+                st[v] = fid
+                a = _octile(v, s0, W)
+                row = table[v]
+                for j in range(row.shape[0]):
+                    y = row[j] - ds0[j]
+                    if y < 0.0:
+                        y = -y
+                    if y > a:
+                        a = y
+                hc[v] = a
+            elif ng >= gb[v]:
+                continue
+            gb[v] = ng
+            par[v] = u
+            if n >= cap:
+                return found, 0.0, expansions, STATUS_HEAP_FULL
+            n = heap_push(hk, hv, n, ng + hc[v], v)
+    if found == np.inf:
+        return found, np.inf, expansions, STATUS_NO_PATH
+    return found, np.inf, expansions, STATUS_FOUND
+
+
+@njit(cache=True, nogil=True)
 def note_opened(flat, ok, ref, marks):  # pragma: no cover - compiled
     """Cells ``flat`` are passable now where ``ok``: mark those impassable in ``ref`` (the
     field's map) and unmark the others; return the change in the number marked."""
