@@ -36,7 +36,7 @@ from . import _core
 from ._core import _UNBOUNDED, Cell, Frame
 from ._editing import EditableMap
 from ._kernels.edits import edit_tracking_cheaper, edit_tracking_floor, set_cells
-from ._kernels.goal_field import field_build, field_search, note_opened
+from ._kernels.goal_field import field_build, field_search, learn, note_opened
 from ._kernels.search import STATUS_HEAP_FULL, STATUS_NO_PATH, octile, trace
 from .cost_model import CostModel
 from .costmap import Costmap
@@ -185,6 +185,8 @@ class Replanner(EditableMap):
         f = self._field
         if f is not None:  # the goal field is kept only while no cell opens up
             if self._rises_only:
+                if (ok & ~g.passable_flat[flat]).any():  # a cell opens: unlearn
+                    f.epoch += 1
                 f.opened += note_opened(flat, ok, f.passable, f.opened_marks)
             else:
                 self._field = None
@@ -313,14 +315,16 @@ class Replanner(EditableMap):
                     qid = ws.next_qid()
                     cost, expansions, status = field_search(
                         *gargs, s, t, table, table[t], factor, f.s0, table[f.s0], f.g,
-                        f.closed, f.fid, f.F, ws.g[0], ws.par[0], ws.stamp[0], ws.pot,
-                        ws.closed[0], qid, ws.heap_keys[0], ws.heap_vals[0], _UNBOUNDED)
+                        f.closed, f.fid, f.F, f.learned, f.learned_stamp, f.epoch, f.order,
+                        ws.g[0], ws.par[0], ws.stamp[0], ws.pot, ws.closed[0], qid,
+                        ws.heap_keys[0], ws.heap_vals[0], _UNBOUNDED)
                     if status != STATUS_HEAP_FULL:
                         break
                     ws.grow_heaps(2 * ws.heap_capacity)
                 if status == STATUS_NO_PATH:
                     raise NoPathError(
                         f"goal {divmod(t, g.width)} is unreachable from {divmod(s, g.width)}")
+                learn(f.order, expansions, ws.g[0], cost, f.learned, f.learned_stamp, f.epoch)
                 flat = trace(ws.par[0], t)
                 if q.record_search:
                     t_rec = time.perf_counter()
@@ -347,3 +351,8 @@ class _GoalField:
         self.passable = passable.copy()
         self.opened_marks = np.zeros(n, np.bool_)
         self.opened = 0
+        # Adaptive A*'s bounds learned by the searches since a cell last opened (epoch).
+        self.learned = np.empty(n)
+        self.learned_stamp = np.zeros(n, np.int32)
+        self.epoch = 1
+        self.order = np.empty(n, np.int32)

@@ -44,9 +44,13 @@ def _octile(u, t, W):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True, inline="always")
-def field_bound(v, t, s0, W, table, dt, ds0, gb, cb, fid, F):  # pragma: no cover - compiled
+def field_bound(v, t, s0, W, table, dt, ds0, gb, cb, fid, F, hl, ls,
+                epoch):  # pragma: no cover - compiled
     """max(octile to t, landmark bound to t, lb(v)) with the field's lb (module docstring);
-    on a closed cell just gb[v], exact on the field's map and so the largest of them."""
+    on a closed cell just gb[v], exact on the field's map and so the largest of them; on a
+    cell learned this epoch (``ls[v] == epoch``) the learned bound hl[v], larger still."""
+    if ls[v] == epoch:
+        return hl[v]
     if cb[v] == fid:
         return gb[v]
     a = _octile(v, t, W)
@@ -90,6 +94,10 @@ def field_search(
     cb,
     fid,
     F,
+    hl,
+    ls,
+    epoch,
+    order,
     g,
     par,
     st,
@@ -101,14 +109,15 @@ def field_search(
     budget,
 ):  # pragma: no cover - compiled
     """Best-first search from s to t with keys g + factor * field_bound (factor >= 1), as
-    :func:`planners._kernels.search.uni_search` with the goal field's heuristic.
+    :func:`planners._kernels.search.uni_search` with the goal field's heuristic; the
+    expanded cells go to ``order`` in turn (for :func:`learn`).
     Returns (g[t], expansions, status)."""
     ha = 0.5 * alpha
     cap = hk.shape[0]
     st[s] = qid
     g[s] = 0.0
     par[s] = -1
-    hs = factor * field_bound(s, t, s0, W, table, dt, ds0, gb, cb, fid, F)
+    hs = factor * field_bound(s, t, s0, W, table, dt, ds0, gb, cb, fid, F, hl, ls, epoch)
     hc[s] = hs
     n = heap_push(hk, hv, 0, hs, s)
     expansions = 0
@@ -122,6 +131,7 @@ def field_search(
         if u == t:
             return gu, expansions, STATUS_FOUND
         closed[u] = qid
+        order[expansions] = u
         expansions += 1
         if expansions > budget:
             return np.inf, expansions, STATUS_BUDGET
@@ -137,7 +147,8 @@ def field_search(
             ng = gu + edge_weight(steps[d], cu, cv, ha, beta)
             if st[v] != qid:
                 st[v] = qid
-                hc[v] = factor * field_bound(v, t, s0, W, table, dt, ds0, gb, cb, fid, F)
+                hc[v] = factor * field_bound(v, t, s0, W, table, dt, ds0, gb, cb, fid, F, hl,
+                                             ls, epoch)
             elif ng >= g[v]:
                 continue
             g[v] = ng
@@ -242,6 +253,19 @@ def field_build(
     if found == np.inf:
         return found, np.inf, expansions, STATUS_NO_PATH
     return found, np.inf, expansions, STATUS_FOUND
+
+
+@njit(cache=True, nogil=True)
+def learn(order, n, g, cost, hl, ls, epoch):  # pragma: no cover - compiled
+    """Adaptive A*'s update (Koenig and Likhachev, 2005) after a search that found ``cost``:
+    hl[u] = cost - g[u] on the ``n`` cells it expanded (``order``), marked learned this
+    epoch. On each of them it is d(u, t) or less on the map of that search and on every
+    map with no cheaper move, and no lower than the bound the search used there
+    (g + h <= cost when expanded), so the bound stays consistent."""
+    for i in range(n):
+        u = order[i]
+        hl[u] = cost - g[u]
+        ls[u] = epoch
 
 
 @njit(cache=True, nogil=True)
