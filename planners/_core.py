@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -404,14 +404,18 @@ def finish(
     t_start: float,
     prep: float,
     searched: NDArray[np.bool_] | None,
+    smoother: Callable[[NDArray[np.int64]], NDArray[np.int64]] | None = None,
 ) -> PlanResult:
-    """Cost, cells and smoothing of a found path, as a :class:`PlanResult`."""
+    """Cost, cells and smoothing of a found path, as a :class:`PlanResult`
+    (``smoother``: the indices the smoothing keeps of a path, instead of
+    :func:`smooth_cells` on the query's graph)."""
     graph, model, cm = q.graph, q.model, q.costmap
     rc, cost, straight, diagonal, top = extract(
         flat, graph.cval, cm.costs.ravel(), graph.width, model.alpha, model.beta
     )
     seconds = time.perf_counter() - t_start
-    keep = smooth_cells(graph, rc, q.smoothing_threshold)
+    keep = (smooth_cells(graph, rc, q.smoothing_threshold) if smoother is None
+            else smoother(rc))
     smoothing_seconds = time.perf_counter() - t_start - seconds
     length = float(straight + math.sqrt(2.0) * diagonal)
     return PlanResult.owning(

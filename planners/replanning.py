@@ -32,12 +32,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _core
+from . import _core, _graph
 from ._core import _UNBOUNDED, Cell, Frame
 from ._editing import EditableMap
 from ._kernels.edits import edit_tracking_cheaper, edit_tracking_floor, set_cells
 from ._kernels.goal_field import field_build, field_search, learn, note_opened
 from ._kernels.search import STATUS_HEAP_FULL, STATUS_NO_PATH, octile, trace
+from ._kernels.smoothing import TILE_SHIFT, count_made_impassable, smooth_rising
 from .cost_model import CostModel
 from .costmap import Costmap
 from .errors import LandmarkError, NoPathError
@@ -124,6 +125,8 @@ class Replanner(EditableMap):
             raise ValueError(f"unknown tables {tables!r}; choose one of {TABLES}") from None
         cm = _core.as_costmap(costmap)
         self._init_map(cm, _core.as_model(cost_model))
+        self._first_map = cm
+        self._sight: _RisingSight | None = None
         self.tables = tables
         self._table_model = (self.model.lower_bound() if tables is Tables.RISE_PROOF
                              else self.model)
@@ -182,6 +185,8 @@ class Replanner(EditableMap):
         g = self._graph
         h, w = g.shape
         edit = (flat, cval, ok, g.cval, g.passable_flat, g.nbr, h, w, self.model.corner_cutting)
+        if self._sight is not None:
+            self._sight.note(flat, ok, w)
         f = self._field
         if f is not None:  # the goal field is kept only while no cell opens up
             if self._rises_only:
@@ -330,7 +335,43 @@ class Replanner(EditableMap):
                     t_rec = time.perf_counter()
                     searched = (ws.stamp[0] == qid).reshape(g.shape)
                     t0 += time.perf_counter() - t_rec
-        return _core.finish(q, name, flat, expansions, t0, q.prep_seconds + prep, searched)
+        return _core.finish(q, name, flat, expansions, t0, q.prep_seconds + prep, searched,
+                            self._rising_smoother(q.smoothing_threshold))
+
+    def _rising_smoother(self, threshold: float) -> Any:
+        """The smoothing on a map that only rises from the first one (``_rises_only``):
+        the first map's line-of-sight tables where no cell was made impassable since."""
+        if self._sight is None:
+            self._sight = _RisingSight(self._first_map, self.model, self._graph)
+        sight = self._sight
+        g = self._graph
+        corner = self.model.corner_cutting
+
+        def smoother(rc: NDArray[np.int64]) -> NDArray[np.int64]:
+            return smooth_rising(rc, g.width, g.passable_flat, g.cval, threshold, corner,
+                                 *sight.tables, sight.tiles)
+
+        return smoother
+
+
+class _RisingSight:
+    """The first map's line-of-sight tables, and per tile the cells passable there and
+    impassable now (what :func:`smooth_rising` reads)."""
+
+    def __init__(self, first: Costmap, model: CostModel, graph: Any) -> None:
+        base = _graph.graph_for(first, model)
+        tables = base.sight_tables
+        assert tables is not None  # an immutable graph has them
+        self.tables = tables
+        self.base_passable = base.passable_flat
+        h, w = graph.shape
+        self.marks = self.base_passable & ~graph.passable_flat
+        self.tiles = np.zeros(((h >> TILE_SHIFT) + 1, (w >> TILE_SHIFT) + 1), np.int32)
+        r, c = np.divmod(np.flatnonzero(self.marks), w)
+        np.add.at(self.tiles, (r >> TILE_SHIFT, c >> TILE_SHIFT), 1)
+
+    def note(self, flat: NDArray[np.int64], ok: NDArray[np.bool_], w: int) -> None:
+        count_made_impassable(flat, ok, self.base_passable, self.marks, self.tiles, w)
 
 
 class _GoalField:

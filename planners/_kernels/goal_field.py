@@ -211,7 +211,7 @@ def field_build(
     stop = np.inf
     while n > 0:
         k = hk[0]
-        if k > stop or expansions >= budget and found < np.inf:
+        if k > stop or (expansions >= budget and found < np.inf):
             return found, k, expansions, STATUS_FOUND
         u = hv[0]
         n = heap_pop(hk, hv, n)

@@ -204,3 +204,70 @@ def smooth(
             a = i
     keep[k] = n - 1
     return keep[: k + 1]
+
+
+TILE_SHIFT = 4  # [cells] log2 of the side of the tiles :func:`smooth_rising` counts in
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _tiles_empty(r0, c0, r1, c1, tiles):  # pragma: no cover - compiled
+    """True when no tile the box spanned by (r0, c0), (r1, c1) touches counts a cell."""
+    for tr in range(min(r0, r1) >> TILE_SHIFT, (max(r0, r1) >> TILE_SHIFT) + 1):
+        for tc in range(min(c0, c1) >> TILE_SHIFT, (max(c0, c1) >> TILE_SHIFT) + 1):
+            if tiles[tr, tc] != 0:
+                return False
+    return True
+
+
+@njit(cache=True, nogil=True)
+def smooth_rising(
+    path_rc, W, passable, cval, theta, corner_cutting, clear, zero, clearance, tiles
+):  # pragma: no cover - compiled
+    """:func:`smooth` on a map that is a base map with some of its passable cells made
+    impassable (and no other change): ``clear``, ``zero`` and ``clearance`` are the base
+    map's tables (``smooth``'s), ``tiles`` counts the cells made impassable per tile of
+    2**TILE_SHIFT cells. A line whose bounding box touches no counted tile has the same
+    cells as on the base map (the cells beside its diagonal steps lie in the box too), so
+    it is judged on the base's tables; the others are walked on the map as it is
+    (``passable``, ``cval``). The same indices as ``smooth`` on the map as it is."""
+    n = path_rc.shape[0]
+    keep = np.empty(n, dtype=np.int64)
+    if n <= 2:
+        for i in range(n):
+            keep[i] = i
+        return keep[:n]
+    on_zero = theta == 0.0
+    keep[0] = 0
+    k = 1
+    a = 0
+    for i in range(1, n - 1):
+        r0, c0, r1, c1 = path_rc[a, 0], path_rc[a, 1], path_rc[i + 1, 0], path_rc[i + 1, 1]
+        if _tiles_empty(r0, c0, r1, c1, tiles):
+            if box_is_clear(r0, c0, r1, c1, clear):
+                continue
+            if on_zero:
+                seen = zero_line_of_sight(r0, c0, r1, c1, W, passable, zero, corner_cutting,
+                                          clearance)
+            else:
+                seen = line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting)
+        else:
+            seen = line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting)
+        if not seen:
+            keep[k] = i
+            k += 1
+            a = i
+    keep[k] = n - 1
+    return keep[: k + 1]
+
+
+@njit(cache=True, nogil=True)
+def count_made_impassable(flat, ok, base_passable, marks, tiles, W):  # pragma: no cover
+    """Cells ``flat`` are passable now where ``ok``: keep ``marks`` (1: passable on the
+    base map, impassable now) and their count per tile (``tiles``) up to date."""
+    for i in range(flat.shape[0]):
+        c = flat[i]
+        m = (not ok[i]) and base_passable[c]
+        if m != marks[c]:
+            r = c // W
+            tiles[r >> TILE_SHIFT, (c - r * W) >> TILE_SHIFT] += 1 if m else -1
+            marks[c] = m

@@ -12,11 +12,10 @@ import math
 
 import numpy as np
 import pytest
+from reference import Reference
 
 import planners
 from planners import LocalCostmap
-
-from reference import Reference
 
 INFL = planners.ThesisInflation(radius=4, inscribed_radius=0.25)
 
@@ -78,6 +77,10 @@ def test_plans_with_the_goal_field_cost_what_dijkstra_finds(seed) -> None:
         r = rp.plan(start, goal)
         assert r.cost == pytest.approx(want, rel=1e-9), step
         ref.assert_valid_path(r.path, start, goal)
+        for theta in (0.0, 30.0):  # the smoothing on the map as it is, read from its tiles
+            got = rp.plan(start, goal, smoothing_threshold=theta)
+            np.testing.assert_array_equal(
+                got.waypoints, planners.smooth_path(lc.costmap, got.path, threshold=theta))
         checked += 1
         field_plans += had_field
     assert checked >= 20 and field_plans >= 3 and rebuilt >= 1
