@@ -21,6 +21,18 @@ Both states are tracked exactly and incrementally by the edit kernels (a per-cel
 and a running count). Stale tables are rebuilt before the next MLB A* query
 (``preprocessing_seconds`` of that result says how long it took); the rebuilt tables'
 map becomes the new reference. Nothing is approximated.
+
+On a map whose every edit makes cells impassable or gives them back their cost in the
+first map (a :class:`~planners.LocalCostmap` with the inscribed band), MLB A* also keeps
+a *goal field*, the goal as one more landmark: the first plan to a goal is an exact
+backward A* from it (on past the start within ``FIELD_SLACK``), whose closed cells hold
+their exact cost to the goal on that map, a bound no later map can undercut while no
+cell opens that was impassable then; later plans search forward with it on top of the
+landmark bound, and Adaptive A*'s bounds (cost found minus g on the expanded cells)
+are kept from plan to plan while no cell opens at all. There the smoothing reads the
+first map's line-of-sight tables where no cell was made impassable since. Every plan
+stays exact (its cost is Dijkstra's); which of equal-cost paths it finds may differ
+from a search without the field.
 """
 
 from __future__ import annotations
