@@ -67,6 +67,9 @@ __all__ = ["TABLES", "Replanner", "Tables"]
 FIELD_SLACK = 0.25
 FIELD_BUDGET = 40
 FIELD_BUDGET_FLOOR = 2000
+#: MLB A*'s stages the goal field stands in for (with others, NBA* first, the replanner
+#: runs them as the static planner does).
+_ONE_SIDED = (("uni", None),)
 
 class Tables(str, Enum):
     """The kinds of landmark tables a :class:`Replanner` keeps (a ``str`` enum: the plain
@@ -275,7 +278,8 @@ class Replanner(EditableMap):
         if spec.needs_landmarks:
             lm, prep = self._tables()
             if (self._rises_only and spec.heuristic is Heuristic.LANDMARKS
-                    and factor == _core.weight_factor(1.0)):
+                    and factor == _core.weight_factor(1.0)
+                    and _core.MLB_STAGES == _ONE_SIDED):  # the field serves that stage
                 return self._plan_with_field(q, spec.name, lm, prep)
             return _core.run_spec(q, spec, factor, lm, prep)
         return _core.run_spec(q, spec, factor)
