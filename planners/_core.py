@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -418,13 +418,17 @@ def finish(
     t_start: float,
     prep: float,
     searched: NDArray[np.bool_] | None,
+    smoother: Callable[[NDArray[np.int64]], NDArray[np.int64]] | None = None,
 ) -> PlanResult:
     """Smoothing of a found path (:data:`Extracted`), and the :class:`PlanResult`; the
-    search's seconds run from ``t_start`` to now (its extraction included)."""
+    search's seconds run from ``t_start`` to now (its extraction included).
+    ``smoother``: the indices the smoothing keeps of a path, instead of
+    :func:`smooth_cells` on the query's graph."""
     graph, cm = q.graph, q.costmap
     rc, cost, straight, diagonal, top = extracted
     seconds = time.perf_counter() - t_start
-    keep = smooth_cells(graph, rc, q.smoothing_threshold)
+    keep = (smooth_cells(graph, rc, q.smoothing_threshold) if smoother is None
+            else smoother(rc))
     smoothing_seconds = time.perf_counter() - t_start - seconds
     length = float(straight + math.sqrt(2.0) * diagonal)
     return PlanResult.owning(
