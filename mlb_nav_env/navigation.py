@@ -41,6 +41,8 @@ _BACKUP_SPEED = 0.2  # [m/s]
 _BACKUP_ROOM = 0.5  # [m] free behind the robot (in its width) needed to back up
 _BACKUP_STOP = 0.15  # [m] backing up stops when something behind gets this close
 _WAIT = 3.0  # [s] the fourth stands still this long
+_FACED = 0.1  # [rad] a backup without room behind first turns to within this of the room
+_FACE_GAIN = 2.5  # [1/s] turn rate per heading error while it does
 #: Steady lidar marks (on cells not seen free shortly before: a shelf or pallet that was
 #: there when the robot looked) last this many times ``mark_persistence`` (200 s at 5 s,
 #: an episode's time limit): with partial knowledge a shelf forgotten after a minute sent
@@ -140,10 +142,12 @@ class Navigator:
         self.command: tuple[float, float, float] | None = None
         self._until = 0.0
         self._level = 0
+        self._rounds = 0  # rounds of the recoveries begun since the last progress
         self._anchor = np.zeros(2)
         self._anchor_t = 0.0
         self._failing_since: float | None = None
         self._turn = 1.0
+        self._face: float | None = None  # [rad] the heading a backup first turns to
         self._changes = 0  # cells changed since the last plan
         self._hold_since: float | None = None  # [s] waiting for a mover since then
         self._held_at: NDArray[np.float64] | None = None  # where the last wait was
@@ -188,8 +192,10 @@ class Navigator:
         self.recovery = ""
         self.command = None
         self._level = 0
+        self._rounds = 0
         self._until = 0.0
         self._turn = 1.0
+        self._face = None
         self._anchor = np.asarray(start, dtype=np.float64)[:2].copy()
         self._anchor_t = 0.0
         self._failing_since = None
@@ -302,55 +308,120 @@ class Navigator:
         if float(np.hypot(pose[0] - ax, pose[1] - ay)) > _PROGRESS_RADIUS:
             self._anchor, self._anchor_t = np.array(pose[:2]), t
             if not self.recovery:
-                self._level = 0
+                self._level = self._rounds = 0
         if self.recovery:
+            if self.recovery == "backup" and self._face is not None:
+                err = _wrap(self._face - pose[2])
+                if abs(err) > _FACED and t < self._until - 1e-9:
+                    turn = max(-1.0, min(1.0, _FACE_GAIN * err / self.config.max_turn_rate))
+                    self.command = (-1.0, turn, 0.0)  # first turn its back to the room
+                    return False
+                self._face = None
+                self._until, self.command = t + _BACKUP, (-1.0, 0.0, _BACKUP_SPEED)
             if self.recovery == "backup" and self._rear_gap(ranges, angles) < _BACKUP_STOP:
                 self._until = t  # something behind: stop backing up (seed 777017, full)
             if t < self._until - 1e-9:
                 return False
+            ended = self.recovery
             self.recovery, self.command = "", None  # done: replan from here
             self._anchor, self._anchor_t = np.array(pose[:2]), t
+            if ended == "backup" and self._failing_since is not None:
+                # Still no path (an agent covers the goal or the way): stand off where
+                # the backup left the robot rather than drive straight back (a forklift
+                # waits to turn until the robot is out of reach of its corners: seed
+                # 888023, 10 agents, full knowledge).
+                self._start(t, pose, ranges, angles)
             return True
         stuck = t - self._anchor_t >= self.config.recovery_timeout - 1e-9
         failing = (self._failing_since is not None
                    and t - self._failing_since >= _FAILING - 1e-9)
         if not (stuck or failing):
             return False
-        xy = np.array(pose[:2])
-        self._anchor, self._anchor_t = xy, t
+        self._anchor, self._anchor_t = np.array(pose[:2]), t
         if failing:
             self._failing_since = t
+        return self._start(t, pose, ranges, angles)
+
+    def _start(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
+               angles: NDArray[np.float64]) -> bool:
+        """Start the next recovery behaviour; True when a replan is due now."""
+        xy = np.array(pose[:2])
         name = RECOVERIES[self._level]
         self._level = (self._level + 1) % len(RECOVERIES)
-        if name == "backup":
-            if self._rear_gap(ranges, angles) < _BACKUP_ROOM:
+        if self._level == 1:
+            self._rounds += 1
+        self._face = None
+        if name == "backup" and self._rear_gap(ranges, angles) < _BACKUP_ROOM:
+            way = self._roomiest(ranges, angles)
+            if way is None:
                 name = RECOVERIES[self._level]  # no room: wait instead
                 self._level = (self._level + 1) % len(RECOVERIES)
+            else:  # turn the robot's back that way first
+                self._face = _wrap(pose[2] + way - math.pi)
         self.stats.recoveries[name] += 1
         self.events.append((t, name, float(xy[0]), float(xy[1])))
         if name == "clear":
-            self.stats.cleared_marks += self.local.clear_beyond(xy, _CLEAR_RADIUS)
+            if (self._rounds == 1 and self.local.persistence is not None
+                    and self.config.map_knowledge is not MapKnowledge.FULL):
+                self.stats.cleared_marks += self._clear_moved(t, pose, ranges, angles)
+            else:
+                self.stats.cleared_marks += self.local.clear_beyond(xy, _CLEAR_RADIUS)
             return True
         self.recovery = name
         if name == "rotate":
             self._turn = -self._turn
             self._until, self.command = t + _ROTATE, (-1.0, self._turn, 0.0)
+        elif name == "backup" and self._face is not None:
+            self._until, self.command = t + _ROTATE, (-1.0, 0.0, 0.0)
         elif name == "backup":
             self._until, self.command = t + _BACKUP, (-1.0, 0.0, _BACKUP_SPEED)
         else:
             self._until, self.command = t + _WAIT, (-1.0, 0.0, 0.0)
         return False
 
-    def _rear_gap(self, ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> float:
-        """[m] from the robot's back to the nearest lidar hit in the corridor it backs up
-        along (its width and 5 cm each side); inf when none. Max-range readings are no
+    def _clear_moved(self, t: float, pose: tuple[float, float, float],
+                     ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> int:
+        """The first "clear" of a stuck spell: drop the marks of things that moved in
+        (they go within seconds anyway) but for those the scan of now hits, and keep the
+        steady ones (shelves and pallets the robot saw: forgetting them sent it 30 m back
+        along an aisle to the pallet it had turned at, and back again, seed 888057 with
+        10 agents and partial knowledge). A stuck spell that outlasts a round of the
+        recoveries clears all marks beyond 2 m, as before. Returns the marks cleared."""
+        lc = self.local
+        before = lc.marks
+        keep, steady = lc.persistence, lc.steady_persistence
+        lc.persistence, lc.steady_persistence = 0.0, math.inf
+        try:
+            lc.observe(pose, ranges, angles, self.config.lidar_range, t, checked=True)
+        finally:
+            lc.persistence, lc.steady_persistence = keep, steady
+        return max(before - lc.marks, 0)
+
+    def _rear_gap(self, ranges: NDArray[np.float64], angles: NDArray[np.float64],
+                  way: float = math.pi) -> float:
+        """[m] from the robot's edge to the nearest lidar hit in the corridor it backs up
+        along (its width and 5 cm each side), or that it would back up along with its back
+        turned to ``way`` [rad from the heading]; inf when none. Max-range readings are no
         hits."""
         cfg = self.config
         hit = ranges < cfg.lidar_range - 1e-9
-        px = ranges[hit] * np.cos(angles[hit])
-        py = ranges[hit] * np.sin(angles[hit])
-        inside = (px < 0.0) & (np.abs(py) < cfg.robot_radius + 0.05)
-        return float((-px[inside]).min()) - cfg.robot_radius if inside.any() else math.inf
+        rel = angles[hit] - way
+        px = ranges[hit] * np.cos(rel)
+        py = ranges[hit] * np.sin(rel)
+        inside = (px > 0.0) & (np.abs(py) < cfg.robot_radius + 0.05)
+        return float(px[inside].min()) - cfg.robot_radius if inside.any() else math.inf
+
+    def _roomiest(self, ranges: NDArray[np.float64],
+                  angles: NDArray[np.float64]) -> float | None:
+        """The ray direction [rad from the heading] with the most room to back up along
+        (at least :data:`_BACKUP_ROOM`; ties: the one nearest straight behind), or None."""
+        best, best_key = None, (0.0, 0.0)
+        for way in angles:
+            gap = min(self._rear_gap(ranges, angles, float(way)), 2.0 * _BACKUP_ROOM)
+            key = (gap, -abs(_wrap(float(way) - math.pi)))
+            if gap >= _BACKUP_ROOM and key > best_key:
+                best, best_key = float(way), key
+        return best
 
     def _near_agents(self, pose: tuple[float, float, float],
                      agents: Any) -> NDArray[np.float64] | None:
@@ -538,6 +609,11 @@ class Navigator:
         """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""
         return bool(NK.blocked_ahead(self._cells, self._arc_cells, arc - 0.5,
                                      arc + self.config.replan_horizon, self.local.costs))
+
+
+def _wrap(a: float) -> float:
+    """``a`` [rad] wrapped into [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class _Timed:
