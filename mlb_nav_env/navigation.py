@@ -53,6 +53,10 @@ _HOLD = 3.0  # [s] the robot waits at most this long for what moved into its way
 _DETOUR = 1.25  # a new plan this many times the rest of the old one is a detour worth a wait
 _DETOUR_CELLS = 20.0  # and at least this many cells of cost longer
 _HOLD_AGAIN = 1.0  # [m] after a wait, the next one only this far from where it was
+#: A periodic replan (the path open) switches to a new plan only when it saves this
+#: share of the rest of the current one, and at least _SWITCH_CELLS of cost.
+_SWITCH = 0.1
+_SWITCH_CELLS = 20.0
 #: The recovery behaviours, in the order they are tried (then again from the first).
 RECOVERIES = ("clear", "rotate", "backup", "wait")
 
@@ -276,6 +280,12 @@ class Navigator:
             self.stats.blocked += 1
             self.stats.times.append(seconds)
             return None
+        if (due and not (blocked or force) and abs(cross) <= _ON_PATH
+                and self._keeps_route(pose, arc, result)):
+            self._changes = 0  # searched, not followed: the current route is as good
+            self.stats.replans += 1
+            self.stats.times.append(seconds)
+            return None
         self._changes = 0
         self.stats.replans += 1
         self.stats.blocked += int(blocked)
@@ -485,6 +495,25 @@ class Navigator:
             return False
         self._hold_since, self._held_at = t, xy
         return True
+
+    def _keeps_route(self, pose: tuple[float, float, float], arc: float,
+                     result: planners.PlanResult) -> bool:
+        """Should a periodic replan keep the current plan rather than follow ``result``?
+        Yes while the rest of the current plan is open and ``result`` saves less than
+        :data:`_SWITCH` of its cost, or :data:`_SWITCH_CELLS`: a plan only as cheap as
+        the current one sends the robot another way each time a mark expires and is
+        seen again (seed 777252: two routes in turn for 200 s, 189 replans)."""
+        if len(self._cells) < 2:
+            return False
+        xy = np.asarray(pose[:2], dtype=np.float64)
+        r, c = self._cell(xy)
+        i = int(NK.nearest_from(self._cells, int(np.searchsorted(self._arc_cells, arc - 1.0)),
+                                r, c))
+        if NK.blocked_between(self._cells, i, len(self._cells), self.local.costs):
+            return False
+        pr, pc = self._cells[i]
+        rest = float(self._togo[i]) + max(abs(r - int(pr)), abs(c - int(pc))) * math.sqrt(2.0)
+        return rest - result.cost < max(_SWITCH * rest, _SWITCH_CELLS)
 
     def _moved_in_ahead(self, arc: float) -> bool:
         """Is every impassable cell of the plan within ``replan_horizon`` ahead made so

@@ -360,10 +360,9 @@ def test_backing_up_needs_a_free_corridor_behind_and_stops_short():
     side = np.abs(0.5 * np.sin(angles)) > cfg.robot_radius + 0.05
     ranges = np.where((np.cos(angles) < 0) & side, 0.5, free)
     assert nav._rear_gap(ranges, angles) == math.inf
-    # A recovery that would back up with 0.3 m free behind waits instead; one that is
-    # backing up stops when something comes within 0.15 m.
-    ranges = free.copy()
-    ranges[back] = cfg.robot_radius + 0.3
+    # A recovery that would back up with 0.3 m free behind and no room on any side
+    # waits instead; one that is backing up stops when something comes within 0.15 m.
+    ranges = np.full(len(angles), cfg.robot_radius + 0.3)
     nav._level = 2  # backup is next
     nav._anchor_t = -100.0  # stuck for long
     nav.update(0.0, u.world.pose, ranges, angles, 0.0)
@@ -374,6 +373,74 @@ def test_backing_up_needs_a_free_corridor_behind_and_stops_short():
     ranges[back] = cfg.robot_radius + 0.1
     nav.update(1.1, u.world.pose, ranges, angles, 0.0)
     assert nav.recovery == "" and nav.command is None
+
+
+def test_a_backup_without_room_behind_first_turns_its_back_to_the_room():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    u = env.unwrapped
+    nav, cfg = u.navigator, u.config
+    angles = u.world.ray_angles
+    # Walled in 0.1 m from its edge but for the side at +90 degrees.
+    side = int(np.argmin(np.abs(angles - math.pi / 2)))
+    ranges = np.full(len(angles), cfg.robot_radius + 0.1)
+    ranges[side - 1:side + 2] = cfg.lidar_range
+    way = nav._roomiest(ranges, angles)
+    assert way == pytest.approx(angles[side])
+    x, y, th = u.world.pose
+    nav._level, nav._anchor_t = 2, -100.0  # backup next, stuck for long
+    nav.update(0.0, (x, y, th), ranges, angles, 0.0)
+    assert nav.recovery == "backup" and nav.stats.recoveries["backup"] == 1
+    assert nav.command[0] == -1.0 and nav.command[2] == 0.0  # turns first, on the spot
+    # Turned (its back now to the room; the scan turns with it), it backs up.
+    face = th + angles[side] - math.pi
+    turned = np.roll(ranges, -side + int(np.argmin(np.abs(np.abs(angles) - math.pi))))
+    nav.update(0.1, (x, y, face), turned, angles, 0.0)
+    assert nav.recovery == "backup" and nav.command == (-1.0, 0.0, 0.2)
+    # Nowhere to go: None.
+    assert nav._roomiest(np.full(len(angles), cfg.robot_radius + 0.1), angles) is None
+
+
+def test_the_first_clear_of_a_stuck_spell_keeps_the_steady_marks():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    u = env.unwrapped
+    nav, cfg = u.navigator, u.config
+    lc = nav.local
+    x, y, th = u.world.pose
+    far = cfg.lidar_range
+    # A steady mark 3 m ahead (never seen free); a mark of something that moved in 3 m to
+    # the left (seen free at 0 s, hit at 1 s).
+    lc.observe((x, y, th), [3.0, far], [0.0, math.pi / 2], far, t=0.0)
+    lc.observe((x, y, th), [3.0, 3.0], [0.0, math.pi / 2], far, t=1.0)
+    assert lc.marks == 2
+    behind = (np.array([far]), np.array([math.pi]))  # a scan that sees neither
+    # Stuck for long (and stuck again after each behaviour): clear, rotate, backup, wait.
+    nav._anchor_t = -100.0
+    nav.update(1.1, (x, y, th), *behind, 0.0)
+    assert nav.stats.recoveries["clear"] == 1 and lc.marks == 1
+    ahead = planners.world_to_cell([x + 3.0 * math.cos(th), y + 3.0 * math.sin(th)],
+                                   lc.resolution, lc.origin)
+    assert lc.occupancy[tuple(ahead)]  # the steady one is kept
+    for t in np.arange(1.2, 40.0, 0.1):
+        nav._anchor = np.array([x, y])
+        nav.update(float(t), (x, y, th), *behind, 0.0)
+        if nav.stats.recoveries["clear"] == 2:
+            break
+    # A round of the recoveries later, the second clear drops the steady one too.
+    assert nav.stats.recoveries["clear"] == 2 and lc.marks == 0
+
+
+def test_the_development_seeds_failures_reach_the_goal():
+    # 888057 (10 agents, partial): forgot, clearing, the pallet it had turned at 30 m back
+    # and drove to it and back until the time was up. 888023 (10 agents, full): stood
+    # 1.3 m from the goal for 140 s beside a forklift that waited for it to go before
+    # turning (no room behind it to back up).
+    for agents, knowledge, seed in ((10, "partial", 888057), (10, "full", 888023)):
+        cell = study_episode(agents, knowledge, seed)
+        assert cell.success == 1 and cell.collisions == 0, (agents, knowledge, seed)
 
 
 def test_a_full_knowledge_map_holds_the_agents_within_the_replan_horizon():
