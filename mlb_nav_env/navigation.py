@@ -57,6 +57,8 @@ _HOLD_AGAIN = 1.0  # [m] after a wait, the next one only this far from where it 
 #: share of the rest of the current one, and at least _SWITCH_CELLS of cost.
 _SWITCH = 0.1
 _SWITCH_CELLS = 20.0
+_SAME_ROUTE = 1.5  # [m] a new plan this close to the current one is the same route
+_SAME_STEP = 4  # [cells] of the new plan between the points compared
 #: The recovery behaviours, in the order they are tried (then again from the first).
 RECOVERIES = ("clear", "rotate", "backup", "wait")
 
@@ -321,10 +323,8 @@ class Navigator:
                 self._level = self._rounds = 0
         if self.recovery:
             if self.recovery == "backup" and self._face is not None:
-                err = _wrap(self._face - pose[2])
-                if abs(err) > _FACED and t < self._until - 1e-9:
-                    turn = max(-1.0, min(1.0, _FACE_GAIN * err / self.config.max_turn_rate))
-                    self.command = (-1.0, turn, 0.0)  # first turn its back to the room
+                if abs(_wrap(self._face - pose[2])) > _FACED and t < self._until - 1e-9:
+                    self.command = (-1.0, self._facing(pose), 0.0)  # turn its back first
                     return False
                 self._face = None
                 self._until, self.command = t + _BACKUP, (-1.0, 0.0, _BACKUP_SPEED)
@@ -382,12 +382,17 @@ class Navigator:
             self._turn = -self._turn
             self._until, self.command = t + _ROTATE, (-1.0, self._turn, 0.0)
         elif name == "backup" and self._face is not None:
-            self._until, self.command = t + _ROTATE, (-1.0, 0.0, 0.0)
+            self._until, self.command = t + _ROTATE, (-1.0, self._facing(pose), 0.0)
         elif name == "backup":
             self._until, self.command = t + _BACKUP, (-1.0, 0.0, _BACKUP_SPEED)
         else:
             self._until, self.command = t + _WAIT, (-1.0, 0.0, 0.0)
         return False
+
+    def _facing(self, pose: tuple[float, float, float]) -> float:
+        """The turn action towards the heading a backup first turns to."""
+        err = _wrap(float(self._face) - pose[2])  # type: ignore[arg-type]
+        return max(-1.0, min(1.0, _FACE_GAIN * err / self.config.max_turn_rate))
 
     def _clear_moved(self, t: float, pose: tuple[float, float, float],
                      ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> int:
@@ -513,7 +518,20 @@ class Navigator:
             return False
         pr, pc = self._cells[i]
         rest = float(self._togo[i]) + max(abs(r - int(pr)), abs(c - int(pc))) * math.sqrt(2.0)
-        return rest - result.cost < max(_SWITCH * rest, _SWITCH_CELLS)
+        if rest - result.cost >= max(_SWITCH * rest, _SWITCH_CELLS):
+            return False
+        # A plan along the same route (within _SAME_ROUTE of the rest of the current one
+        # all the way) is taken: it smooths out a detour round what has gone since. Kept,
+        # such an S-bend near a shelf corner took the robot into the corner (seed 888050,
+        # 10 agents, static_only).
+        new = np.asarray(result.path, dtype=np.int64)[::_SAME_STEP]
+        old = self._cells[i:]
+        far = (_SAME_ROUTE / self.local.resolution) ** 2
+        for k in range(0, len(new), 64):
+            d = ((new[k:k + 64, None, :] - old[None, :, :]) ** 2).sum(axis=2).min(axis=1)
+            if (d > far).any():
+                return True  # another way: keep the current route
+        return False
 
     def _moved_in_ahead(self, arc: float) -> bool:
         """Is every impassable cell of the plan within ``replan_horizon`` ahead made so

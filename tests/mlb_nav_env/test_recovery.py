@@ -382,21 +382,23 @@ def test_a_backup_without_room_behind_first_turns_its_back_to_the_room():
     u = env.unwrapped
     nav, cfg = u.navigator, u.config
     angles = u.world.ray_angles
-    # Walled in 0.1 m from its edge but for the side at +90 degrees.
-    side = int(np.argmin(np.abs(angles - math.pi / 2)))
-    ranges = np.full(len(angles), cfg.robot_radius + 0.1)
-    ranges[side - 1:side + 2] = cfg.lidar_range
+    # Walled in 0.1 m from its edge on its right (and behind); open on its left.
+    ranges = np.where((angles > 1e-9) & (angles < math.pi - 1e-9), cfg.lidar_range,
+                      cfg.robot_radius + 0.1)
+    assert nav._rear_gap(ranges, angles) < 0.5
     way = nav._roomiest(ranges, angles)
-    assert way == pytest.approx(angles[side])
+    assert 0.0 < way < math.pi and nav._rear_gap(ranges, angles, way) >= 0.5
+    k = int(np.argmin(np.abs(angles - way)))
+    back = int(np.argmin(np.abs(np.abs(angles) - math.pi)))
     x, y, th = u.world.pose
     nav._level, nav._anchor_t = 2, -100.0  # backup next, stuck for long
     nav.update(0.0, (x, y, th), ranges, angles, 0.0)
     assert nav.recovery == "backup" and nav.stats.recoveries["backup"] == 1
     assert nav.command[0] == -1.0 and nav.command[2] == 0.0  # turns first, on the spot
+    assert nav.command[1] < 0.0  # the short way round (clockwise: the room is left)
     # Turned (its back now to the room; the scan turns with it), it backs up.
-    face = th + angles[side] - math.pi
-    turned = np.roll(ranges, -side + int(np.argmin(np.abs(np.abs(angles) - math.pi))))
-    nav.update(0.1, (x, y, face), turned, angles, 0.0)
+    face = th + angles[k] - math.pi
+    nav.update(0.1, (x, y, face), np.roll(ranges, back - k), angles, 0.0)
     assert nav.recovery == "backup" and nav.command == (-1.0, 0.0, 0.2)
     # Nowhere to go: None.
     assert nav._roomiest(np.full(len(angles), cfg.robot_radius + 0.1), angles) is None
@@ -411,21 +413,20 @@ def test_the_first_clear_of_a_stuck_spell_keeps_the_steady_marks():
     lc = nav.local
     x, y, th = u.world.pose
     far = cfg.lidar_range
-    # A steady mark 3 m ahead (never seen free); a mark of something that moved in 3 m to
-    # the left (seen free at 0 s, hit at 1 s).
-    lc.observe((x, y, th), [3.0, far], [0.0, math.pi / 2], far, t=0.0)
-    lc.observe((x, y, th), [3.0, 3.0], [0.0, math.pi / 2], far, t=1.0)
+    # A steady mark 3 m ahead (not seen free for 20 s); a mark of something that moved
+    # in 3 m to the left (seen free at 20 s, hit at 21 s).
+    lc.observe((x, y, th), [3.0, far], [0.0, math.pi / 2], far, t=20.0)
+    lc.observe((x, y, th), [3.0, 3.0], [0.0, math.pi / 2], far, t=21.0)
     assert lc.marks == 2
     behind = (np.array([far]), np.array([math.pi]))  # a scan that sees neither
     # Stuck for long (and stuck again after each behaviour): clear, rotate, backup, wait.
     nav._anchor_t = -100.0
-    nav.update(1.1, (x, y, th), *behind, 0.0)
+    nav.update(21.1, (x, y, th), *behind, 0.0)
     assert nav.stats.recoveries["clear"] == 1 and lc.marks == 1
     ahead = planners.world_to_cell([x + 3.0 * math.cos(th), y + 3.0 * math.sin(th)],
                                    lc.resolution, lc.origin)
     assert lc.occupancy[tuple(ahead)]  # the steady one is kept
-    for t in np.arange(1.2, 40.0, 0.1):
-        nav._anchor = np.array([x, y])
+    for t in np.arange(21.2, 60.0, 0.1):
         nav.update(float(t), (x, y, th), *behind, 0.0)
         if nav.stats.recoveries["clear"] == 2:
             break
@@ -441,6 +442,19 @@ def test_the_development_seeds_failures_reach_the_goal():
     for agents, knowledge, seed in ((10, "partial", 888057), (10, "full", 888023)):
         cell = study_episode(agents, knowledge, seed)
         assert cell.success == 1 and cell.collisions == 0, (agents, knowledge, seed)
+
+
+def test_a_periodic_replan_keeps_a_route_as_good_as_the_new_one(monkeypatch):
+    # Seed 777026 (10 agents, partial): following every periodic replan's plan, however
+    # little it saved, the robot swung between two routes among agents until the time was
+    # up (179 replans); keeping its route unless the new plan saves 10 %, it arrives.
+    from mlb_nav_env.navigation import Navigator
+
+    cell = study_episode(10, "partial", 777026)
+    assert cell.success == 1 and cell.collisions == 0
+    monkeypatch.setattr(Navigator, "_keeps_route", lambda self, *args: False)
+    cell = study_episode(10, "partial", 777026)
+    assert cell.truncated == 1 and cell.replans[0] > 150
 
 
 def test_a_full_knowledge_map_holds_the_agents_within_the_replan_horizon():
