@@ -98,6 +98,9 @@ class PurePursuit:
     # Derived in __post_init__ (not arguments).
     _rays: NDArray[np.float64] = field(init=False, repr=False, compare=False)
     _ray_gap: float = field(init=False, repr=False, compare=False)
+    _angles: NDArray[np.float64] = field(init=False, repr=False, compare=False)
+    _order: NDArray[np.int64] = field(init=False, repr=False, compare=False)
+    _angles_sorted: NDArray[np.float64] = field(init=False, repr=False, compare=False)
     _memory: dict[str, Any] = field(init=False, repr=False, compare=False)
     _parts: tuple[int, int, int, int, int] = field(init=False, repr=False, compare=False)
 
@@ -120,6 +123,11 @@ class PurePursuit:
                if self.config.lidar_fov < 2 * math.pi - 1e-9
                else 2 * math.pi / self.config.n_rays)
         object.__setattr__(self, "_ray_gap", gap)  # [rad] between neighbouring rays
+        angles = np.arctan2(self._rays[:, 1], self._rays[:, 0])
+        order = np.argsort(angles)
+        object.__setattr__(self, "_angles", angles)  # [rad] of each ray from the heading
+        object.__setattr__(self, "_order", order)
+        object.__setattr__(self, "_angles_sorted", angles[order])
         object.__setattr__(self, "_memory", {})  # the last scan and speed (approach rates)
         parts = ObservationLayout.of(self.config)  # the flat observation's parts, as bounds
         object.__setattr__(self, "_parts", (parts.waypoints.stop, parts.lidar.start,
@@ -194,24 +202,42 @@ class PurePursuit:
             if speed == 0.0 and turn == 0.0:  # at rest (as at a reset): start afresh, so
                 self._memory.clear()  # that an episode never depends on the one before
             v, w = self._safe_command(v, w, v_now, turn * cfg.max_turn_rate, lidar,
-                                      self._approach(lidar, v_now))
+                                      self._approach(lidar, v_now, turn * cfg.max_turn_rate))
         action = np.array([2.0 * v / cfg.max_speed - 1.0, w / cfg.max_turn_rate], np.float32)
         return np.clip(action, -1.0, 1.0)
 
-    def _approach(self, lidar: NDArray[np.float64], v_now: float) -> NDArray[np.float64]:
+    def _approach(self, lidar: NDArray[np.float64], v_now: float,
+                  w_now: float = 0.0) -> NDArray[np.float64]:
         """Speed [m/s] at which what each ray sees comes closer, beyond what the robot's
         own motion explains (0 for the first scan and for changes too large to be one
-        object's motion)."""
+        object's motion). ``w_now``: the robot's turn rate [rad/s]; the last scan is
+        compared in the directions the rays point now (turning, the rays sweep along
+        a wall, whose range then changed as though it came closer: at 0.6 rad/s beside a
+        shelf corner that sent the robot the other way, into it; seed 888050, 10 agents)."""
         cfg = self.config
         mem = self._memory
         r = lidar * cfg.lidar_range
         last, v_last = mem.get("lidar"), mem.get("speed", 0.0)
-        mem["lidar"], mem["speed"] = r, v_now
+        w_last = mem.get("turn", 0.0)
+        mem["lidar"], mem["speed"], mem["turn"] = r, v_now, w_now
         if last is None or len(last) != len(r):
             return np.zeros(len(r))
+        hit_last = last < cfg.lidar_range
+        turned = 0.5 * (w_last + w_now) * cfg.dt  # [rad] since the last scan
+        if abs(turned) > 1e-12:
+            at = self._angles + turned  # the rays' directions now, in the last scan's frame
+            if self.config.lidar_fov >= 2 * math.pi - 1e-9:
+                last = np.interp(at, self._angles_sorted, last[self._order], period=2 * math.pi)
+                hit_last = np.interp(at, self._angles_sorted, hit_last[self._order].astype(
+                    np.float64), period=2 * math.pi) > 1.0 - 1e-9
+            else:
+                inside = (at >= self._angles_sorted[0]) & (at <= self._angles_sorted[-1])
+                last = np.interp(at, self._angles_sorted, last[self._order])
+                hit_last = inside & (np.interp(at, self._angles_sorted, hit_last[
+                    self._order].astype(np.float64)) > 1.0 - 1e-9)
         own = v_last * self._rays[:, 0]  # a standing point comes closer at v cos(angle)
         rate = (last - r) / cfg.dt - own
-        ok = (lidar < 1.0) & (last < cfg.lidar_range) & (np.abs(last - r) < _JUMP)
+        ok = (lidar < 1.0) & hit_last & (np.abs(last - r) < _JUMP)
         rate = np.where(ok & (rate > _NOISE), np.minimum(rate, _FASTEST), 0.0)
         return rate
 

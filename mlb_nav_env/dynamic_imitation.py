@@ -100,7 +100,7 @@ class Shield:
         w = a[1] * cfg.max_turn_rate
         v_now = speed * cfg.max_speed
         v, w = g._safe_command(v, w, v_now, turn * cfg.max_turn_rate, lidar,
-                               g._approach(lidar, v_now))
+                               g._approach(lidar, v_now, turn * cfg.max_turn_rate))
         out = np.array([2.0 * v / cfg.max_speed - 1.0, w / cfg.max_turn_rate], np.float32)
         return np.clip(out, -1.0, 1.0)
 
