@@ -104,14 +104,21 @@ class Navigator:
     ``replanning`` is on. The robot's map is the floor map (the tables' map) with what it
     knows beyond it inflated to the inscribed radius only (``band="inscribed"``), so the
     floor's exact landmark tables serve every replan. Lidar marks not seen again for
-    ``mark_persistence`` seconds are cleared.
+    ``mark_persistence`` seconds are cleared. A periodic replan on an open path keeps the
+    current route unless its plan goes the same way (within 1.5 m) or saves 10 % of the
+    rest of the current plan (and 20 cells of cost): plans only as cheap sent the robot
+    from one route to another and back.
 
     With ``replanning`` and ``recovery``, a robot that has not moved 0.5 m from where it
     was for ``recovery_timeout`` seconds, or whose replans have failed for 2 s, starts a
     recovery behaviour, the next of :data:`RECOVERIES` each time (as Nav2's behaviour
-    tree does): ``"clear"`` the lidar marks farther than 2 m (and replan), ``"rotate"`` on
-    the spot for 2.1 s, ``"backup"`` at 0.2 m/s for 1.5 s (when the lidar sees room
-    behind), ``"wait"`` 3 s. While one runs, :attr:`command` holds the command the env
+    tree does): ``"clear"`` the lidar marks (and replan; the first of a stuck spell only
+    those of things that moved in, but for what the robot sees now; later ones every
+    mark farther than 2 m), ``"rotate"`` on the spot for 2.1 s, ``"backup"`` at 0.2 m/s
+    for 1.5 s (when the lidar sees room behind; else, with room on another side, it first
+    turns its back to it; else it waits), ``"wait"`` 3 s; a backup after which the
+    replans still fail waits at once, where it ended (a forklift turns only once the
+    robot is out of its reach). While one runs, :attr:`command` holds the command the env
     applies instead of the controller's action; progress starts the order again.
 
     Parameters
