@@ -457,6 +457,38 @@ def test_a_periodic_replan_keeps_a_route_as_good_as_the_new_one(monkeypatch):
     assert cell.truncated == 1 and cell.replans[0] > 150
 
 
+def test_a_wall_seen_while_turning_does_not_come_closer():
+    # Turning on the spot 0.6 m from a wall: the rays sweep along it and their ranges
+    # change, but nothing comes closer. Compared ray by ray (no turn rate given), the
+    # wall seemed to approach at up to 1.6 m/s, and the safe check turned the robot the
+    # other way, into a shelf corner (seed 888050, 10 agents, static_only).
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0)
+    cfg = env.unwrapped.config
+    angles = env.unwrapped.world.ray_angles
+
+    def scan(heading):  # a wall 0.6 m ahead of the robot's start heading, across it
+        c = np.cos(angles + heading)
+        r = np.where(c > 1e-6, 0.6 / np.maximum(c, 1e-6), np.inf)
+        return np.minimum(r, cfg.lidar_range) / cfg.lidar_range
+
+    facing = np.abs(angles) < np.radians(50.0)  # the rays that see the wall head-on
+    for w in (0.5, 1.0, 1.5):  # [rad/s]
+        rates = []
+        for given in (w, 0.0):
+            policy = mlb_nav_env.PurePursuit.for_env(env)
+            policy._approach(scan(0.0), 0.0, given)
+            rates.append(policy._approach(scan(w * cfg.dt), 0.0, given))
+        assert rates[0][facing].max() == 0.0
+        assert rates[1][facing].max() > 0.3  # ray by ray: the wall comes closer
+        # Left as it is: a phantom approach on the grazing rays at 56-68 degrees each side,
+        # where a range interpolated between two rays overshoots.
+
+
+def test_the_shelf_corner_episode_ends_at_the_goal():
+    cell = study_episode(10, "static_only", 888050)
+    assert cell.success == 1 and cell.collisions == 0
+
+
 def test_a_full_knowledge_map_holds_the_agents_within_the_replan_horizon():
     from mlb_nav_env._kernels import agents as AK
 
