@@ -444,17 +444,29 @@ def test_the_development_seeds_failures_reach_the_goal():
         assert cell.success == 1 and cell.collisions == 0, (agents, knowledge, seed)
 
 
-def test_a_periodic_replan_keeps_a_route_as_good_as_the_new_one(monkeypatch):
-    # Seed 777026 (10 agents, partial): following every periodic replan's plan, however
-    # little it saved, the robot swung between two routes among agents until the time was
-    # up (179 replans); keeping its route unless the new plan saves 10 %, it arrives.
-    from mlb_nav_env.navigation import Navigator
+def test_a_periodic_replan_keeps_a_route_as_good_as_the_new_one():
+    # Found on seed 777026 (10 agents, partial; with the controller before its approach
+    # rates were taken in the rays' directions now): following every periodic replan's
+    # plan, however little it saved, the robot swung between two routes among agents until
+    # the time was up (179 replans); keeping its route it arrived. With today's controller
+    # that episode arrives either way, so the rule is checked on constructed plans.
+    from types import SimpleNamespace
 
-    cell = study_episode(10, "partial", 777026)
-    assert cell.success == 1 and cell.collisions == 0
-    monkeypatch.setattr(Navigator, "_keeps_route", lambda self, *args: False)
-    cell = study_episode(10, "partial", 777026)
-    assert cell.truncated == 1 and cell.replans[0] > 150
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    nav = env.unwrapped.navigator
+    pose = env.unwrapped.world.pose
+    cells = nav._cells
+    rest = float(nav._togo[0])
+    assert len(cells) > 60 and rest > 100.0
+    other = cells + np.array([30, 0])  # 3 m aside all the way: another route
+    gain = max(20.0, 0.1 * rest)  # what another route must save
+    assert nav._keeps_route(pose, 0.0, SimpleNamespace(path=other, cost=rest - gain + 0.5))
+    assert not nav._keeps_route(pose, 0.0, SimpleNamespace(path=other, cost=rest - gain))
+    assert not nav._keeps_route(pose, 0.0, SimpleNamespace(path=cells, cost=rest - 30.0))
+    near = cells + np.array([14, 0])  # within 1.5 m: the same route, taken
+    assert not nav._keeps_route(pose, 0.0, SimpleNamespace(path=near, cost=rest - 1.0))
 
 
 def test_a_wall_seen_while_turning_does_not_come_closer():
