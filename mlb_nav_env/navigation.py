@@ -43,6 +43,10 @@ _BACKUP_STOP = 0.15  # [m] backing up stops when something behind gets this clos
 _WAIT = 3.0  # [s] the fourth stands still this long
 _FACED = 0.1  # [rad] a backup without room behind first turns to within this of the room
 _FACE_GAIN = 2.5  # [1/s] turn rate per heading error while it does
+_CLOSE = 0.3  # [m] from the robot's edge: a later backup moves away from hits this close
+_SHIFT = 0.2  # [m] the move along which that backup's way is judged
+_SHIFT_ROOM = 0.35  # [m] free along that way (in the robot's width) that it needs
+_AWAY_BACKUP = 4.0  # [s] that backup backs up at most this long (0.8 m)
 #: Steady lidar marks (on cells not seen free shortly before: a shelf or pallet that was
 #: there when the robot looked) last this many times ``mark_persistence`` (200 s at 5 s,
 #: an episode's time limit): with partial knowledge a shelf forgotten after a minute sent
@@ -161,6 +165,7 @@ class Navigator:
         self._failing_since: float | None = None
         self._turn = 1.0
         self._face: float | None = None  # [rad] the heading a backup first turns to
+        self._backup_s = _BACKUP  # [s] how long the backup of now backs up at most
         self._changes = 0  # cells changed since the last plan
         self._hold_since: float | None = None  # [s] waiting for a mover since then
         self._held_at: NDArray[np.float64] | None = None  # where the last wait was
@@ -209,6 +214,7 @@ class Navigator:
         self._until = 0.0
         self._turn = 1.0
         self._face = None
+        self._backup_s = _BACKUP
         self._anchor = np.asarray(start, dtype=np.float64)[:2].copy()
         self._anchor_t = 0.0
         self._failing_since = None
@@ -334,7 +340,7 @@ class Navigator:
                     self.command = (-1.0, self._facing(pose), 0.0)  # turn its back first
                     return False
                 self._face = None
-                self._until, self.command = t + _BACKUP, (-1.0, 0.0, _BACKUP_SPEED)
+                self._until, self.command = t + self._backup_s, (-1.0, 0.0, _BACKUP_SPEED)
             if self.recovery == "backup" and self._rear_gap(ranges, angles) < _BACKUP_STOP:
                 self._until = t  # something behind: stop backing up (seed 777017, full)
             if t < self._until - 1e-9:
@@ -368,8 +374,15 @@ class Navigator:
         if self._level == 1:
             self._rounds += 1
         self._face = None
+        self._backup_s = _BACKUP
         if name == "backup" and self._rear_gap(ranges, angles) < _BACKUP_ROOM:
-            way = self._roomiest(ranges, angles)
+            way = None
+            if self._rounds >= 2:  # the recoveries keep failing: get out of reach first
+                way = self._away(ranges, angles)
+                if way is not None:
+                    self._backup_s = _AWAY_BACKUP
+            if way is None:
+                way = self._roomiest(ranges, angles)
             if way is None:
                 name = RECOVERIES[self._level]  # no room: wait instead
                 self._level = (self._level + 1) % len(RECOVERIES)
@@ -391,7 +404,7 @@ class Navigator:
         elif name == "backup" and self._face is not None:
             self._until, self.command = t + _ROTATE, (-1.0, self._facing(pose), 0.0)
         elif name == "backup":
-            self._until, self.command = t + _BACKUP, (-1.0, 0.0, _BACKUP_SPEED)
+            self._until, self.command = t + self._backup_s, (-1.0, 0.0, _BACKUP_SPEED)
         else:
             self._until, self.command = t + _WAIT, (-1.0, 0.0, 0.0)
         return False
@@ -443,6 +456,28 @@ class Navigator:
             key = (gap, -abs(_wrap(float(way) - math.pi)))
             if gap >= _BACKUP_ROOM and key > best_key:
                 best, best_key = float(way), key
+        return best
+
+    def _away(self, ranges: NDArray[np.float64],
+              angles: NDArray[np.float64]) -> float | None:
+        """With a lidar hit within :data:`_CLOSE` of the robot's edge: the ray direction
+        [rad from the heading] with at least :data:`_SHIFT_ROOM` to back up along that
+        takes the robot farthest from the hits in a move of :data:`_SHIFT`, when that
+        gains on where it stands; else None. A forklift does not turn while the robot is
+        within reach of its corners: the robot, a few cm too close and boxed in, stood
+        beside it until the time was up (seed 999138, 10 agents, full knowledge)."""
+        rr = self.config.robot_radius
+        hit = ranges < self.config.lidar_range - 1e-9
+        if not hit.any() or float(ranges[hit].min()) - rr >= _CLOSE:
+            return None
+        hx, hy = ranges[hit] * np.cos(angles[hit]), ranges[hit] * np.sin(angles[hit])
+        best, best_d = None, float(ranges[hit].min()) + 1e-3
+        for way in angles:
+            if self._rear_gap(ranges, angles, float(way)) < _SHIFT_ROOM:
+                continue
+            d = float(np.hypot(hx - _SHIFT * math.cos(way), hy - _SHIFT * math.sin(way)).min())
+            if d > best_d:
+                best, best_d = float(way), d
         return best
 
     def _near_agents(self, pose: tuple[float, float, float],
