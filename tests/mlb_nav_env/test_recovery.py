@@ -404,6 +404,57 @@ def test_a_backup_without_room_behind_first_turns_its_back_to_the_room():
     assert nav._roomiest(np.full(len(angles), cfg.robot_radius + 0.1), angles) is None
 
 
+def test_a_later_backup_moves_away_from_what_is_close():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    u = env.unwrapped
+    nav, cfg = u.navigator, u.config
+    angles = u.world.ray_angles
+    # A flat face 0.08 m from its edge on its left (a forklift's end), a wall 0.1 m
+    # behind it, open ahead and on its right: the way out is to the right.
+    with np.errstate(divide="ignore"):
+        left = np.where(np.sin(angles) > 1e-9, (cfg.robot_radius + 0.08) / np.sin(angles),
+                        np.inf)
+        back = np.where(np.cos(angles) < -1e-9, -(cfg.robot_radius + 0.1) / np.cos(angles),
+                        np.inf)
+    ranges = np.minimum(np.minimum(left, back), cfg.lidar_range)
+    assert nav._rear_gap(ranges, angles) < 0.5
+    way = nav._away(ranges, angles)
+    assert way is not None and math.sin(way) < -0.5  # to its right, off the face
+    assert nav._rear_gap(ranges, angles, way) >= 0.35
+    # The first round backs up as before; from the second on, that way and up to 0.8 m.
+    x, y, th = u.world.pose
+    nav._level, nav._rounds, nav._anchor_t = 2, 2, -100.0
+    nav.update(0.0, (x, y, th), ranges, angles, 0.0)
+    assert nav.recovery == "backup" and nav._backup_s == pytest.approx(4.0)
+    assert nav._face == pytest.approx(math.remainder(th + way - math.pi, 2 * math.pi))
+    # Nothing within 0.3 m of its edge: None (the backup picks its way as before).
+    assert nav._away(np.full(len(angles), cfg.robot_radius + 0.5), angles) is None
+
+
+@pytest.mark.parametrize("agents, knowledge, seed", [
+    (10, "full", 999136), (10, "static_only", 999085), (10, "partial", 999003),
+    (10, "partial", 999046), (20, "partial", 999183)])
+def test_the_held_out_deadlocks_at_the_goal_reach_it(agents, knowledge, seed):
+    # Held-out seeds (the s7 measurement's failure lists): the robot stood 0.7-1.1 m from
+    # the goal for the rest of the 200 s, every recovery run 13-22 times, its backups
+    # going nowhere (no room behind) beside what it stood too close to.
+    cell = study_episode(agents, knowledge, seed)
+    assert cell.success == 1 and cell.collisions == 0
+
+
+@pytest.mark.xfail(strict=True, reason="not fixed: the forklift's route doubles back on "
+                   "itself, so it waits for the robot to leave ahead of it either way")
+def test_the_forklift_that_waits_to_turn_lets_the_robot_through():
+    # Seed 999138 (10 agents, full): the robot stood 1.28 m from a forklift that needs
+    # 1.33 m before it turns, boxed in; its goal lies behind the forklift. Moving away
+    # now gets it out of reach of the corners, but the forklift's route (31.95 -> 31.45
+    # -> 31.95, 15.35) leads east into the robot both ways, so it stays where it is.
+    cell = study_episode(10, "full", 999138)
+    assert cell.success == 1 and cell.collisions == 0
+
+
 def test_the_first_clear_of_a_stuck_spell_keeps_the_steady_marks():
     env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
                    map_knowledge="partial")
