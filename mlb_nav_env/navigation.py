@@ -120,7 +120,9 @@ class Navigator:
     those of things that moved in, but for what the robot sees now; later ones every
     mark farther than 2 m), ``"rotate"`` on the spot for 2.1 s, ``"backup"`` at 0.2 m/s
     for 1.5 s (when the lidar sees room behind; else, with room on another side, it first
-    turns its back to it; else it waits), ``"wait"`` 3 s; a backup after which the
+    turns its back to it, from the second round of a stuck spell on with something
+    within 0.3 m the side that takes it farthest from what is close, backing up to
+    0.8 m; else it waits), ``"wait"`` 3 s; a backup after which the
     replans still fail waits at once, where it ended (a forklift turns only once the
     robot is out of its reach). While one runs, :attr:`command` holds the command the env
     applies instead of the controller's action; progress starts the order again.
