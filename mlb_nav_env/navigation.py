@@ -41,6 +41,12 @@ _BACKUP_SPEED = 0.2  # [m/s]
 _BACKUP_ROOM = 0.5  # [m] free behind the robot (in its width) needed to back up
 _BACKUP_STOP = 0.15  # [m] backing up stops when something behind gets this close
 _WAIT = 3.0  # [s] the fourth stands still this long
+_FACED = 0.1  # [rad] a backup without room behind first turns to within this of the room
+_FACE_GAIN = 2.5  # [1/s] turn rate per heading error while it does
+_CLOSE = 0.3  # [m] from the robot's edge: a later backup moves away from hits this close
+_SHIFT = 0.2  # [m] the move along which that backup's way is judged
+_SHIFT_ROOM = 0.35  # [m] free along that way (in the robot's width) that it needs
+_AWAY_BACKUP = 4.0  # [s] that backup backs up at most this long (0.8 m)
 #: Steady lidar marks (on cells not seen free shortly before: a shelf or pallet that was
 #: there when the robot looked) last this many times ``mark_persistence`` (200 s at 5 s,
 #: an episode's time limit): with partial knowledge a shelf forgotten after a minute sent
@@ -51,6 +57,12 @@ _HOLD = 3.0  # [s] the robot waits at most this long for what moved into its way
 _DETOUR = 1.25  # a new plan this many times the rest of the old one is a detour worth a wait
 _DETOUR_CELLS = 20.0  # and at least this many cells of cost longer
 _HOLD_AGAIN = 1.0  # [m] after a wait, the next one only this far from where it was
+#: A periodic replan (the path open) switches to a new plan only when it saves this
+#: share of the rest of the current one, and at least _SWITCH_CELLS of cost.
+_SWITCH = 0.1
+_SWITCH_CELLS = 20.0
+_SAME_ROUTE = 1.5  # [m] a new plan this close to the current one is the same route
+_SAME_STEP = 4  # [cells] of the new plan between the points compared
 #: The recovery behaviours, in the order they are tried (then again from the first).
 RECOVERIES = ("clear", "rotate", "backup", "wait")
 
@@ -96,14 +108,23 @@ class Navigator:
     ``replanning`` is on. The robot's map is the floor map (the tables' map) with what it
     knows beyond it inflated to the inscribed radius only (``band="inscribed"``), so the
     floor's exact landmark tables serve every replan. Lidar marks not seen again for
-    ``mark_persistence`` seconds are cleared.
+    ``mark_persistence`` seconds are cleared. A periodic replan on an open path keeps the
+    current route unless its plan goes the same way (within 1.5 m) or saves 10 % of the
+    rest of the current plan (and 20 cells of cost): plans only as cheap sent the robot
+    from one route to another and back.
 
     With ``replanning`` and ``recovery``, a robot that has not moved 0.5 m from where it
     was for ``recovery_timeout`` seconds, or whose replans have failed for 2 s, starts a
     recovery behaviour, the next of :data:`RECOVERIES` each time (as Nav2's behaviour
-    tree does): ``"clear"`` the lidar marks farther than 2 m (and replan), ``"rotate"`` on
-    the spot for 2.1 s, ``"backup"`` at 0.2 m/s for 1.5 s (when the lidar sees room
-    behind), ``"wait"`` 3 s. While one runs, :attr:`command` holds the command the env
+    tree does): ``"clear"`` the lidar marks (and replan; the first of a stuck spell only
+    those of things that moved in, but for what the robot sees now; later ones every
+    mark farther than 2 m), ``"rotate"`` on the spot for 2.1 s, ``"backup"`` at 0.2 m/s
+    for 1.5 s (when the lidar sees room behind; else, with room on another side, it first
+    turns its back to it, from the second round of a stuck spell on with something
+    within 0.3 m the side that takes it farthest from what is close, backing up to
+    0.8 m; else it waits), ``"wait"`` 3 s; a backup after which the
+    replans still fail waits at once, where it ended (a forklift turns only once the
+    robot is out of its reach). While one runs, :attr:`command` holds the command the env
     applies instead of the controller's action; progress starts the order again.
 
     Parameters
@@ -140,10 +161,13 @@ class Navigator:
         self.command: tuple[float, float, float] | None = None
         self._until = 0.0
         self._level = 0
+        self._rounds = 0  # rounds of the recoveries begun since the last progress
         self._anchor = np.zeros(2)
         self._anchor_t = 0.0
         self._failing_since: float | None = None
         self._turn = 1.0
+        self._face: float | None = None  # [rad] the heading a backup first turns to
+        self._backup_s = _BACKUP  # [s] how long the backup of now backs up at most
         self._changes = 0  # cells changed since the last plan
         self._hold_since: float | None = None  # [s] waiting for a mover since then
         self._held_at: NDArray[np.float64] | None = None  # where the last wait was
@@ -188,8 +212,11 @@ class Navigator:
         self.recovery = ""
         self.command = None
         self._level = 0
+        self._rounds = 0
         self._until = 0.0
         self._turn = 1.0
+        self._face = None
+        self._backup_s = _BACKUP
         self._anchor = np.asarray(start, dtype=np.float64)[:2].copy()
         self._anchor_t = 0.0
         self._failing_since = None
@@ -270,6 +297,12 @@ class Navigator:
             self.stats.blocked += 1
             self.stats.times.append(seconds)
             return None
+        if (due and not (blocked or force) and abs(cross) <= _ON_PATH
+                and self._keeps_route(pose, arc, result)):
+            self._changes = 0  # searched, not followed: the current route is as good
+            self.stats.replans += 1
+            self.stats.times.append(seconds)
+            return None
         self._changes = 0
         self.stats.replans += 1
         self.stats.blocked += int(blocked)
@@ -302,55 +335,152 @@ class Navigator:
         if float(np.hypot(pose[0] - ax, pose[1] - ay)) > _PROGRESS_RADIUS:
             self._anchor, self._anchor_t = np.array(pose[:2]), t
             if not self.recovery:
-                self._level = 0
+                self._level = self._rounds = 0
         if self.recovery:
+            if self.recovery == "backup" and self._face is not None:
+                if abs(_wrap(self._face - pose[2])) > _FACED and t < self._until - 1e-9:
+                    self.command = (-1.0, self._facing(pose), 0.0)  # turn its back first
+                    return False
+                self._face = None
+                self._until, self.command = t + self._backup_s, (-1.0, 0.0, _BACKUP_SPEED)
             if self.recovery == "backup" and self._rear_gap(ranges, angles) < _BACKUP_STOP:
                 self._until = t  # something behind: stop backing up (seed 777017, full)
             if t < self._until - 1e-9:
                 return False
+            ended = self.recovery
             self.recovery, self.command = "", None  # done: replan from here
             self._anchor, self._anchor_t = np.array(pose[:2]), t
+            if ended == "backup" and self._failing_since is not None:
+                # Still no path (an agent covers the goal or the way): stand off where
+                # the backup left the robot rather than drive straight back (a forklift
+                # waits to turn until the robot is out of reach of its corners: seed
+                # 888023, 10 agents, full knowledge).
+                self._start(t, pose, ranges, angles)
             return True
         stuck = t - self._anchor_t >= self.config.recovery_timeout - 1e-9
         failing = (self._failing_since is not None
                    and t - self._failing_since >= _FAILING - 1e-9)
         if not (stuck or failing):
             return False
-        xy = np.array(pose[:2])
-        self._anchor, self._anchor_t = xy, t
+        self._anchor, self._anchor_t = np.array(pose[:2]), t
         if failing:
             self._failing_since = t
+        return self._start(t, pose, ranges, angles)
+
+    def _start(self, t: float, pose: tuple[float, float, float], ranges: NDArray[np.float64],
+               angles: NDArray[np.float64]) -> bool:
+        """Start the next recovery behaviour; True when a replan is due now."""
+        xy = np.array(pose[:2])
         name = RECOVERIES[self._level]
         self._level = (self._level + 1) % len(RECOVERIES)
-        if name == "backup":
-            if self._rear_gap(ranges, angles) < _BACKUP_ROOM:
+        if self._level == 1:
+            self._rounds += 1
+        self._face = None
+        self._backup_s = _BACKUP
+        if name == "backup" and self._rear_gap(ranges, angles) < _BACKUP_ROOM:
+            way = None
+            if self._rounds >= 2:  # the recoveries keep failing: get out of reach first
+                way = self._away(ranges, angles)
+                if way is not None:
+                    self._backup_s = _AWAY_BACKUP
+            if way is None:
+                way = self._roomiest(ranges, angles)
+            if way is None:
                 name = RECOVERIES[self._level]  # no room: wait instead
                 self._level = (self._level + 1) % len(RECOVERIES)
+            else:  # turn the robot's back that way first
+                self._face = _wrap(pose[2] + way - math.pi)
         self.stats.recoveries[name] += 1
         self.events.append((t, name, float(xy[0]), float(xy[1])))
         if name == "clear":
-            self.stats.cleared_marks += self.local.clear_beyond(xy, _CLEAR_RADIUS)
+            if (self._rounds == 1 and self.local.persistence is not None
+                    and self.config.map_knowledge is not MapKnowledge.FULL):
+                self.stats.cleared_marks += self._clear_moved(t, pose, ranges, angles)
+            else:
+                self.stats.cleared_marks += self.local.clear_beyond(xy, _CLEAR_RADIUS)
             return True
         self.recovery = name
         if name == "rotate":
             self._turn = -self._turn
             self._until, self.command = t + _ROTATE, (-1.0, self._turn, 0.0)
+        elif name == "backup" and self._face is not None:
+            self._until, self.command = t + _ROTATE, (-1.0, self._facing(pose), 0.0)
         elif name == "backup":
-            self._until, self.command = t + _BACKUP, (-1.0, 0.0, _BACKUP_SPEED)
+            self._until, self.command = t + self._backup_s, (-1.0, 0.0, _BACKUP_SPEED)
         else:
             self._until, self.command = t + _WAIT, (-1.0, 0.0, 0.0)
         return False
 
-    def _rear_gap(self, ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> float:
-        """[m] from the robot's back to the nearest lidar hit in the corridor it backs up
-        along (its width and 5 cm each side); inf when none. Max-range readings are no
+    def _facing(self, pose: tuple[float, float, float]) -> float:
+        """The turn action towards the heading a backup first turns to."""
+        err = _wrap(float(self._face) - pose[2])  # type: ignore[arg-type]
+        return max(-1.0, min(1.0, _FACE_GAIN * err / self.config.max_turn_rate))
+
+    def _clear_moved(self, t: float, pose: tuple[float, float, float],
+                     ranges: NDArray[np.float64], angles: NDArray[np.float64]) -> int:
+        """The first "clear" of a stuck spell: drop the marks of things that moved in
+        (they go within seconds anyway) but for those the scan of now hits, and keep the
+        steady ones (shelves and pallets the robot saw: forgetting them sent it 30 m back
+        along an aisle to the pallet it had turned at, and back again, seed 888057 with
+        10 agents and partial knowledge). A stuck spell that outlasts a round of the
+        recoveries clears all marks beyond 2 m, as before. Returns the marks cleared."""
+        lc = self.local
+        before = lc.marks
+        keep, steady = lc.persistence, lc.steady_persistence
+        lc.persistence, lc.steady_persistence = 0.0, math.inf
+        try:
+            lc.observe(pose, ranges, angles, self.config.lidar_range, t, checked=True)
+        finally:
+            lc.persistence, lc.steady_persistence = keep, steady
+        return max(before - lc.marks, 0)
+
+    def _rear_gap(self, ranges: NDArray[np.float64], angles: NDArray[np.float64],
+                  way: float = math.pi) -> float:
+        """[m] from the robot's edge to the nearest lidar hit in the corridor it backs up
+        along (its width and 5 cm each side), or that it would back up along with its back
+        turned to ``way`` [rad from the heading]; inf when none. Max-range readings are no
         hits."""
         cfg = self.config
         hit = ranges < cfg.lidar_range - 1e-9
-        px = ranges[hit] * np.cos(angles[hit])
-        py = ranges[hit] * np.sin(angles[hit])
-        inside = (px < 0.0) & (np.abs(py) < cfg.robot_radius + 0.05)
-        return float((-px[inside]).min()) - cfg.robot_radius if inside.any() else math.inf
+        rel = angles[hit] - way
+        px = ranges[hit] * np.cos(rel)
+        py = ranges[hit] * np.sin(rel)
+        inside = (px > 0.0) & (np.abs(py) < cfg.robot_radius + 0.05)
+        return float(px[inside].min()) - cfg.robot_radius if inside.any() else math.inf
+
+    def _roomiest(self, ranges: NDArray[np.float64],
+                  angles: NDArray[np.float64]) -> float | None:
+        """The ray direction [rad from the heading] with the most room to back up along
+        (at least :data:`_BACKUP_ROOM`; ties: the one nearest straight behind), or None."""
+        best, best_key = None, (0.0, 0.0)
+        for way in angles:
+            gap = min(self._rear_gap(ranges, angles, float(way)), 2.0 * _BACKUP_ROOM)
+            key = (gap, -abs(_wrap(float(way) - math.pi)))
+            if gap >= _BACKUP_ROOM and key > best_key:
+                best, best_key = float(way), key
+        return best
+
+    def _away(self, ranges: NDArray[np.float64],
+              angles: NDArray[np.float64]) -> float | None:
+        """With a lidar hit within :data:`_CLOSE` of the robot's edge: the ray direction
+        [rad from the heading] with at least :data:`_SHIFT_ROOM` to back up along that
+        takes the robot farthest from the hits in a move of :data:`_SHIFT`, when that
+        gains on where it stands; else None. A forklift does not turn while the robot is
+        within reach of its corners: the robot, a few cm too close and boxed in, stood
+        beside it until the time was up (seed 999138, 10 agents, full knowledge)."""
+        rr = self.config.robot_radius
+        hit = ranges < self.config.lidar_range - 1e-9
+        if not hit.any() or float(ranges[hit].min()) - rr >= _CLOSE:
+            return None
+        hx, hy = ranges[hit] * np.cos(angles[hit]), ranges[hit] * np.sin(angles[hit])
+        best, best_d = None, float(ranges[hit].min()) + 1e-3
+        for way in angles:
+            if self._rear_gap(ranges, angles, float(way)) < _SHIFT_ROOM:
+                continue
+            d = float(np.hypot(hx - _SHIFT * math.cos(way), hy - _SHIFT * math.sin(way)).min())
+            if d > best_d:
+                best, best_d = float(way), d
+        return best
 
     def _near_agents(self, pose: tuple[float, float, float],
                      agents: Any) -> NDArray[np.float64] | None:
@@ -414,6 +544,38 @@ class Navigator:
             return False
         self._hold_since, self._held_at = t, xy
         return True
+
+    def _keeps_route(self, pose: tuple[float, float, float], arc: float,
+                     result: planners.PlanResult) -> bool:
+        """Should a periodic replan keep the current plan rather than follow ``result``?
+        Yes while the rest of the current plan is open and ``result`` saves less than
+        :data:`_SWITCH` of its cost, or :data:`_SWITCH_CELLS`: a plan only as cheap as
+        the current one sends the robot another way each time a mark expires and is
+        seen again (seed 777252: two routes in turn for 200 s, 189 replans)."""
+        if len(self._cells) < 2:
+            return False
+        xy = np.asarray(pose[:2], dtype=np.float64)
+        r, c = self._cell(xy)
+        i = int(NK.nearest_from(self._cells, int(np.searchsorted(self._arc_cells, arc - 1.0)),
+                                r, c))
+        if NK.blocked_between(self._cells, i, len(self._cells), self.local.costs):
+            return False
+        pr, pc = self._cells[i]
+        rest = float(self._togo[i]) + max(abs(r - int(pr)), abs(c - int(pc))) * math.sqrt(2.0)
+        if rest - result.cost >= max(_SWITCH * rest, _SWITCH_CELLS):
+            return False
+        # A plan along the same route (within _SAME_ROUTE of the rest of the current one
+        # all the way) is taken: it smooths out a detour round what has gone since. Kept,
+        # such an S-bend near a shelf corner took the robot into the corner (seed 888050,
+        # 10 agents, static_only).
+        new = np.asarray(result.path, dtype=np.int64)[::_SAME_STEP]
+        old = self._cells[i:]
+        far = (_SAME_ROUTE / self.local.resolution) ** 2
+        for k in range(0, len(new), 64):
+            d = ((new[k:k + 64, None, :] - old[None, :, :]) ** 2).sum(axis=2).min(axis=1)
+            if (d > far).any():
+                return True  # another way: keep the current route
+        return False
 
     def _moved_in_ahead(self, arc: float) -> bool:
         """Is every impassable cell of the plan within ``replan_horizon`` ahead made so
@@ -538,6 +700,11 @@ class Navigator:
         """An impassable cell on the plan within ``replan_horizon`` of arc length ahead."""
         return bool(NK.blocked_ahead(self._cells, self._arc_cells, arc - 0.5,
                                      arc + self.config.replan_horizon, self.local.costs))
+
+
+def _wrap(a: float) -> float:
+    """``a`` [rad] wrapped into [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class _Timed:

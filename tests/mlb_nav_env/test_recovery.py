@@ -360,10 +360,9 @@ def test_backing_up_needs_a_free_corridor_behind_and_stops_short():
     side = np.abs(0.5 * np.sin(angles)) > cfg.robot_radius + 0.05
     ranges = np.where((np.cos(angles) < 0) & side, 0.5, free)
     assert nav._rear_gap(ranges, angles) == math.inf
-    # A recovery that would back up with 0.3 m free behind waits instead; one that is
-    # backing up stops when something comes within 0.15 m.
-    ranges = free.copy()
-    ranges[back] = cfg.robot_radius + 0.3
+    # A recovery that would back up with 0.3 m free behind and no room on any side
+    # waits instead; one that is backing up stops when something comes within 0.15 m.
+    ranges = np.full(len(angles), cfg.robot_radius + 0.3)
     nav._level = 2  # backup is next
     nav._anchor_t = -100.0  # stuck for long
     nav.update(0.0, u.world.pose, ranges, angles, 0.0)
@@ -374,6 +373,183 @@ def test_backing_up_needs_a_free_corridor_behind_and_stops_short():
     ranges[back] = cfg.robot_radius + 0.1
     nav.update(1.1, u.world.pose, ranges, angles, 0.0)
     assert nav.recovery == "" and nav.command is None
+
+
+def test_a_backup_without_room_behind_first_turns_its_back_to_the_room():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    u = env.unwrapped
+    nav, cfg = u.navigator, u.config
+    angles = u.world.ray_angles
+    # Walled in 0.1 m from its edge on its right (and behind); open on its left.
+    ranges = np.where((angles > 1e-9) & (angles < math.pi - 1e-9), cfg.lidar_range,
+                      cfg.robot_radius + 0.1)
+    assert nav._rear_gap(ranges, angles) < 0.5
+    way = nav._roomiest(ranges, angles)
+    assert 0.0 < way < math.pi and nav._rear_gap(ranges, angles, way) >= 0.5
+    k = int(np.argmin(np.abs(angles - way)))
+    back = int(np.argmin(np.abs(np.abs(angles) - math.pi)))
+    x, y, th = u.world.pose
+    nav._level, nav._anchor_t = 2, -100.0  # backup next, stuck for long
+    nav.update(0.0, (x, y, th), ranges, angles, 0.0)
+    assert nav.recovery == "backup" and nav.stats.recoveries["backup"] == 1
+    assert nav.command[0] == -1.0 and nav.command[2] == 0.0  # turns first, on the spot
+    assert nav.command[1] < 0.0  # the short way round (clockwise: the room is left)
+    # Turned (its back now to the room; the scan turns with it), it backs up.
+    face = th + angles[k] - math.pi
+    nav.update(0.1, (x, y, face), np.roll(ranges, back - k), angles, 0.0)
+    assert nav.recovery == "backup" and nav.command == (-1.0, 0.0, 0.2)
+    # Nowhere to go: None.
+    assert nav._roomiest(np.full(len(angles), cfg.robot_radius + 0.1), angles) is None
+
+
+def test_a_later_backup_moves_away_from_what_is_close():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    u = env.unwrapped
+    nav, cfg = u.navigator, u.config
+    angles = u.world.ray_angles
+    # A flat face 0.08 m from its edge on its left (a forklift's end), a wall 0.1 m
+    # behind it, open ahead and on its right: the way out is to the right.
+    with np.errstate(divide="ignore"):
+        left = np.where(np.sin(angles) > 1e-9, (cfg.robot_radius + 0.08) / np.sin(angles),
+                        np.inf)
+        back = np.where(np.cos(angles) < -1e-9, -(cfg.robot_radius + 0.1) / np.cos(angles),
+                        np.inf)
+    ranges = np.minimum(np.minimum(left, back), cfg.lidar_range)
+    assert nav._rear_gap(ranges, angles) < 0.5
+    way = nav._away(ranges, angles)
+    assert way is not None and math.sin(way) < -0.5  # to its right, off the face
+    assert nav._rear_gap(ranges, angles, way) >= 0.35
+    # The first round backs up as before; from the second on, that way and up to 0.8 m.
+    x, y, th = u.world.pose
+    nav._level, nav._rounds, nav._anchor_t = 2, 2, -100.0
+    nav.update(0.0, (x, y, th), ranges, angles, 0.0)
+    assert nav.recovery == "backup" and nav._backup_s == pytest.approx(4.0)
+    assert nav._face == pytest.approx(math.remainder(th + way - math.pi, 2 * math.pi))
+    # Nothing within 0.3 m of its edge: None (the backup picks its way as before).
+    assert nav._away(np.full(len(angles), cfg.robot_radius + 0.5), angles) is None
+
+
+@pytest.mark.parametrize("agents, knowledge, seed", [
+    (10, "full", 999136), (10, "static_only", 999085), (10, "partial", 999003),
+    (10, "partial", 999046), (20, "partial", 999183)])
+def test_the_held_out_deadlocks_at_the_goal_reach_it(agents, knowledge, seed):
+    # Held-out seeds (the s7 measurement's failure lists): the robot stood 0.7-1.1 m from
+    # the goal for the rest of the 200 s, every recovery run 13-22 times, its backups
+    # going nowhere (no room behind) beside what it stood too close to.
+    cell = study_episode(agents, knowledge, seed)
+    assert cell.success == 1 and cell.collisions == 0
+
+
+@pytest.mark.xfail(strict=True, reason="not fixed: the forklift's route doubles back on "
+                   "itself, so it waits for the robot to leave ahead of it either way")
+def test_the_forklift_that_waits_to_turn_lets_the_robot_through():
+    # Seed 999138 (10 agents, full): the robot stood 1.28 m from a forklift that needs
+    # 1.33 m before it turns, boxed in; its goal lies behind the forklift. Moving away
+    # now gets it out of reach of the corners, but the forklift's route (31.95 -> 31.45
+    # -> 31.95, 15.35) leads east into the robot both ways, so it stays where it is.
+    cell = study_episode(10, "full", 999138)
+    assert cell.success == 1 and cell.collisions == 0
+
+
+def test_the_first_clear_of_a_stuck_spell_keeps_the_steady_marks():
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    u = env.unwrapped
+    nav, cfg = u.navigator, u.config
+    lc = nav.local
+    x, y, th = u.world.pose
+    far = cfg.lidar_range
+    # A steady mark 3 m ahead (not seen free for 20 s); a mark of something that moved
+    # in 3 m to the left (seen free at 20 s, hit at 21 s).
+    lc.observe((x, y, th), [3.0, far], [0.0, math.pi / 2], far, t=20.0)
+    lc.observe((x, y, th), [3.0, 3.0], [0.0, math.pi / 2], far, t=21.0)
+    assert lc.marks == 2
+    behind = (np.array([far]), np.array([math.pi]))  # a scan that sees neither
+    # Stuck for long (and stuck again after each behaviour): clear, rotate, backup, wait.
+    nav._anchor_t = -100.0
+    nav.update(21.1, (x, y, th), *behind, 0.0)
+    assert nav.stats.recoveries["clear"] == 1 and lc.marks == 1
+    ahead = planners.world_to_cell([x + 3.0 * math.cos(th), y + 3.0 * math.sin(th)],
+                                   lc.resolution, lc.origin)
+    assert lc.occupancy[tuple(ahead)]  # the steady one is kept
+    for t in np.arange(21.2, 60.0, 0.1):
+        nav.update(float(t), (x, y, th), *behind, 0.0)
+        if nav.stats.recoveries["clear"] == 2:
+            break
+    # A round of the recoveries later, the second clear drops the steady one too.
+    assert nav.stats.recoveries["clear"] == 2 and lc.marks == 0
+
+
+def test_the_development_seeds_failures_reach_the_goal():
+    # 888057 (10 agents, partial): forgot, clearing, the pallet it had turned at 30 m back
+    # and drove to it and back until the time was up. 888023 (10 agents, full): stood
+    # 1.3 m from the goal for 140 s beside a forklift that waited for it to go before
+    # turning (no room behind it to back up).
+    for agents, knowledge, seed in ((10, "partial", 888057), (10, "full", 888023)):
+        cell = study_episode(agents, knowledge, seed)
+        assert cell.success == 1 and cell.collisions == 0, (agents, knowledge, seed)
+
+
+def test_a_periodic_replan_keeps_a_route_as_good_as_the_new_one():
+    # Found on seed 777026 (10 agents, partial; with the controller before its approach
+    # rates were taken in the rays' directions now): following every periodic replan's
+    # plan, however little it saved, the robot swung between two routes among agents until
+    # the time was up (179 replans); keeping its route it arrived. With today's controller
+    # that episode arrives either way, so the rule is checked on constructed plans.
+    from types import SimpleNamespace
+
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge="partial")
+    env.reset(seed=1)
+    nav = env.unwrapped.navigator
+    pose = env.unwrapped.world.pose
+    cells = nav._cells
+    rest = float(nav._togo[0])
+    assert len(cells) > 60 and rest > 100.0
+    other = cells + np.array([30, 0])  # 3 m aside all the way: another route
+    gain = max(20.0, 0.1 * rest)  # what another route must save
+    assert nav._keeps_route(pose, 0.0, SimpleNamespace(path=other, cost=rest - gain + 0.5))
+    assert not nav._keeps_route(pose, 0.0, SimpleNamespace(path=other, cost=rest - gain))
+    assert not nav._keeps_route(pose, 0.0, SimpleNamespace(path=cells, cost=rest - 30.0))
+    near = cells + np.array([14, 0])  # within 1.5 m: the same route, taken
+    assert not nav._keeps_route(pose, 0.0, SimpleNamespace(path=near, cost=rest - 1.0))
+
+
+def test_a_wall_seen_while_turning_does_not_come_closer():
+    # Turning on the spot 0.6 m from a wall: the rays sweep along it and their ranges
+    # change, but nothing comes closer. Compared ray by ray (no turn rate given), the
+    # wall seemed to approach at up to 1.6 m/s, and the safe check turned the robot the
+    # other way, into a shelf corner (seed 888050, 10 agents, static_only).
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0)
+    cfg = env.unwrapped.config
+    angles = env.unwrapped.world.ray_angles
+
+    def scan(heading):  # a wall 0.6 m ahead of the robot's start heading, across it
+        c = np.cos(angles + heading)
+        r = np.where(c > 1e-6, 0.6 / np.maximum(c, 1e-6), np.inf)
+        return np.minimum(r, cfg.lidar_range) / cfg.lidar_range
+
+    facing = np.abs(angles) < np.radians(50.0)  # the rays that see the wall head-on
+    for w in (0.5, 1.0, 1.5):  # [rad/s]
+        rates = []
+        for given in (w, 0.0):
+            policy = mlb_nav_env.PurePursuit.for_env(env)
+            policy._approach(scan(0.0), 0.0, given)
+            rates.append(policy._approach(scan(w * cfg.dt), 0.0, given))
+        assert rates[0][facing].max() == 0.0
+        assert rates[1][facing].max() > 0.3  # ray by ray: the wall comes closer
+        # Left as it is: a phantom approach on the grazing rays at 56-68 degrees each side,
+        # where a range interpolated between two rays overshoots.
+
+
+def test_the_shelf_corner_episode_ends_at_the_goal():
+    cell = study_episode(10, "static_only", 888050)
+    assert cell.success == 1 and cell.collisions == 0
 
 
 def test_a_full_knowledge_map_holds_the_agents_within_the_replan_horizon():
