@@ -258,7 +258,9 @@ def _imitate(args: argparse.Namespace, argv: list[str] | None) -> int:
     Image.fromarray(img).save(out / "curve.png")
     print(f"scripted on the validation seeds: {scripted_val}; kept round {best}")
 
-    pol = FleetPolicy(model)
+    # evaluated as it ships: behind FleetPolicy.load's speed shield (the rounds above are
+    # scored without it)
+    pol = FleetPolicy(model, shield=True)
     seeds = range(args.eval_seed, args.eval_seed + args.eval_episodes)
     rows_cmp = compare(pol, seeds, robots=args.eval_robots, minutes=args.eval_minutes, **coord)
     table = comparison_table(rows_cmp)
@@ -298,6 +300,9 @@ def _card(args: argparse.Namespace, argv: list[str] | None, cfg: Any, curve: lis
         "training": {**{k: v for k, v in dataclasses.asdict(cfg).items()
                         if k != "env_kwargs"}, "episode_minutes": args.minutes,
                      "wall_seconds": round(train_s, 1)},
+        "controller": ("FleetPolicy.load: the network's turn, its speed command capped at "
+                       "the scripted controller's in the same state (the shield); the "
+                       "learning curve scores the network alone"),
         "checkpoint": (f"round {best} of {len(curve) - 1}: the cleanest (fewest collisions "
                        f"and deadlocks), then highest validation throughput"),
         "learning_curve": {

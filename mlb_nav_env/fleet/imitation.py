@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from . import _kernels as FK
 from .controller import FleetController
 
 __all__ = [
@@ -54,10 +55,20 @@ class FleetPolicy:
     of the fleet's observation, by the one shared network (deterministic: the action
     distribution's mean, clipped to [-1, 1]).
 
+    With ``shield`` each robot's speed command is capped so that it can still stop, at
+    the robot's deceleration, before the end of its current path (the polyline the
+    coordinator released to it); the turn is the network's. The dependency graph is safe
+    while every robot stays in the cells released to it, and the network alone overshoots
+    those ends (thesis warehouse, 10 robots, seeds 6100-6111, 10 minutes: 72 robot-robot
+    contacts in 12 episodes, since the coordinator releases at most 4 cells ahead).
+
     Parameters
     ----------
     model : stable_baselines3.PPO
         Any SB3 on-policy model whose observation is one robot's fleet observation.
+    shield : bool
+        Cap each robot's speed command at the scripted controller's (default False here,
+        as in training; :meth:`load` turns it on).
 
     Examples
     --------
@@ -65,16 +76,18 @@ class FleetPolicy:
     >>> run_fleet_episode(env, 1000, controller=pol)  # doctest: +SKIP
     """
 
-    def __init__(self, model: Any) -> None:
+    def __init__(self, model: Any, shield: bool = False) -> None:
         import torch
 
         self.model = model
+        self.shield = bool(shield)
         self._torch = torch
         model.policy.set_training_mode(False)
 
     @classmethod
-    def load(cls, path: str | Path | None = None) -> FleetPolicy:
-        """Load a PPO zip (CPU); by default the shipped one, :data:`SHIPPED`.
+    def load(cls, path: str | Path | None = None, shield: bool = True) -> FleetPolicy:
+        """Load a PPO zip (CPU); by default the shipped one, :data:`SHIPPED`, behind the
+        speed shield (see the class).
 
         Raises
         ------
@@ -92,7 +105,7 @@ class FleetPolicy:
             model = PPO.load(p, device="cpu")
         except Exception as e:
             raise ValueError(f"{str(p)!r} is not a PPO model: {e}") from None
-        return cls(model)
+        return cls(model, shield=shield)
 
     def predict(self, obs: NDArray[np.float32]) -> NDArray[np.float64]:
         """Actions (M, 2) of the observation rows ``obs`` (M, obs_size)."""
@@ -109,12 +122,28 @@ class FleetPolicy:
         if got != expect:
             raise ValueError(f"the policy takes observations of shape {got}, this fleet "
                              f"gives {expect} (another neighbours or n_rays setting?)")
-        return self.predict(env.world.obs)
+        w = env.world
+        actions = self.predict(w.obs)
+        if self.shield:
+            np.minimum(actions[:, 0], _stopping_cap(w), out=actions[:, 0])
+        return actions
 
     def __call__(self, env: Any) -> dict[str, NDArray[np.float32]]:
         """The actions keyed by agent (a ``controller`` of :func:`run_fleet_episode`)."""
         a = self.array(env).astype(np.float32)
         return {name: a[i] for i, name in enumerate(env.possible_agents)}
+
+
+def _stopping_cap(w: Any, margin: float = 0.02) -> NDArray[np.float64]:
+    """Per robot of the fleet world ``w``: the highest speed action (in [-1, 1]) from
+    which the robot still stops ``margin`` before the end of its current path, one
+    period of delay allowed for."""
+    K = FK.K
+    pr, st = w.params, w.state
+    ends = w.arc[w.off[:, 1] - 1]
+    left = np.maximum(ends - st[:, K.S_ARC] - margin, 0.0)
+    v = np.maximum(np.sqrt(2.0 * pr[K.P_ACC] * left) - pr[K.P_ACC] * pr[K.P_DT], 0.0)
+    return np.clip(2.0 * v / pr[K.P_VMAX] - 1.0, -1.0, 1.0)
 
 
 @dataclass(frozen=True)

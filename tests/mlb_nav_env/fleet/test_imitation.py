@@ -167,3 +167,24 @@ def test_cli_fleet_policy(tmp_path, capsys):
     assert main(["fleet", "--policy", str(SHIPPED), "--robots", "3", "--minutes", "0.1",
                  "--no-gif", "--out", str(tmp_path)]) == 0
     assert "seed 0 policy" in capsys.readouterr().out
+
+
+def test_the_shield_stops_a_robot_before_the_end_of_its_path():
+    # A network that always asks for full speed, straight on, behind FleetPolicy's shield:
+    # the robot comes to rest before the end of its path, however fast it arrives.
+    env = fleet.parallel_env(robots=1, coordination="none", time_limit=30.0)
+    env.reset(seed=0)
+    w = env.unwrapped.world
+    x, y, th = w.state[0, :3]
+    for length in (0.3, 1.0, 3.0):
+        w.set_path(0, np.array([[x, y], [x + length * np.cos(th), y + length * np.sin(th)]]))
+        end = w.arc[w.off[0, 1] - 1]
+        pol = FleetPolicy(new_model({"robots": 1}), shield=True)
+        pol.predict = lambda obs: np.tile([1.0, 0.0], (len(obs), 1))  # type: ignore[method-assign]
+        travelled = []
+        for _ in range(200):
+            w.step(pol.array(env))
+            travelled.append(w.state[0, 3])  # speed
+            assert w.state[0, 5] <= end + 1e-9  # progress along the path never passes its end
+        assert abs(travelled[-1]) < 1e-9 and max(travelled) > 0.1
+        x, y, th = w.state[0, :3]
