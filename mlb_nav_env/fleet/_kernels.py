@@ -763,3 +763,97 @@ def agent_scan(st, pr, rays, agents, out):  # pragma: no cover - compiled
                     if t < best:
                         best = t
             out[i, q] = best
+
+
+@njit(cache=True, nogil=True)
+def _drift(st, pr, ppts, parc, a0, a1, to_end):  # pragma: no cover - compiled
+    """The largest |cross-track| [m] of one robot (state row ``st``) on its path
+    (``ppts``, ``parc``) over one control period under the action (a0, a1), then braking
+    to rest at its deceleration with the turn command a1 held. With ``to_end`` the
+    distance to the path's last point instead."""
+    dt = pr[K.P_DT]
+    dv = pr[K.P_ACC] * dt
+    dw = pr[K.P_ANG_ACC] * dt
+    w_cmd = a1 * pr[K.P_WMAX]
+    v_cmd = 0.5 * (a0 + 1.0) * pr[K.P_VMAX]
+    x = st[K.S_X]
+    y = st[K.S_Y]
+    th = st[K.S_THETA]
+    v = st[K.S_V]
+    w = st[K.S_W]
+    seg = int(st[K.S_SEG])
+    worst = 0.0
+    first = True
+    while first or v > 0.0:
+        v += min(max(v_cmd - v, -dv), dv)
+        w += min(max(w_cmd - w, -dw), dw)
+        th1 = th + w * dt
+        if abs(w) > 1e-9:
+            x += v / w * (math.sin(th1) - math.sin(th))
+            y -= v / w * (math.cos(th1) - math.cos(th))
+        else:
+            x += v * dt * math.cos(th)
+            y += v * dt * math.sin(th)
+        th = th1
+        if to_end:
+            cross = math.hypot(x - ppts[-1, 0], y - ppts[-1, 1])
+        else:
+            seg, _s, cross = K.project(x, y, ppts, parc, seg, pr[K.P_WINDOW_BACK],
+                                       pr[K.P_WINDOW_AHEAD])
+        worst = max(worst, abs(cross))
+        first = False
+        v_cmd = 0.0
+    return worst
+
+
+@njit(cache=True, nogil=True)
+def track_shield(st, pr, pts, arc, off, to_end, act, alt, limit, out):  # pragma: no cover
+    """Keep every robot within ``limit`` [m] of its own path. A robot whose action (``act``
+    row, in [-1, 1]) would take it farther, over the period and the stop after it, gets the
+    faster of two slower speed commands with the same turn where one does not; else the
+    fallback action ``alt`` (the scripted controller's, which turns back towards the
+    path) where that does not; else a stop with whichever of those turns drifts least.
+    A robot already farther off (a new path, a contact) may take any action that gets it
+    no farther. Where ``to_end[i]`` the distance kept is to the path's last point (a
+    robot released only its own cell, whose path runs from where it stood to the centre).
+    ``out[i]`` is 0 where the action was kept, 1 slowed, 2 the fallback's, 3 stopped.
+    ``act`` is changed in place."""
+    n = st.shape[0]
+    for i in range(n):
+        out[i] = 0
+        p0 = off[i, 0]
+        p1 = off[i, 1]
+        if p1 - p0 < 2:
+            continue
+        ppts = pts[p0:p1]
+        parc = arc[p0:p1]
+        a0 = act[i, 0]
+        a1 = act[i, 1]
+        e = to_end[i]
+        now = (math.hypot(st[i, K.S_X] - ppts[-1, 0], st[i, K.S_Y] - ppts[-1, 1]) if e
+               else abs(st[i, K.S_CROSS]))
+        bound = max(limit, now)
+        if _drift(st[i], pr, ppts, parc, a0, a1, e) <= bound:
+            continue
+        out[i] = 1
+        for f in (0.5, 0.25):
+            b0 = -1.0 + f * (a0 + 1.0)
+            if _drift(st[i], pr, ppts, parc, b0, a1, e) <= bound:
+                act[i, 0] = b0
+                break
+        else:
+            out[i] = 2
+            if _drift(st[i], pr, ppts, parc, alt[i, 0], alt[i, 1], e) <= bound:
+                act[i, 0] = alt[i, 0]
+                act[i, 1] = alt[i, 1]
+                continue
+            out[i] = 3
+            best = a1
+            bd = _drift(st[i], pr, ppts, parc, -1.0, a1, e)
+            for c in (alt[i, 1], 0.0):
+                d = _drift(st[i], pr, ppts, parc, -1.0, c, e)
+                if d < bd:
+                    bd = d
+                    best = c
+            act[i, 0] = -1.0
+            act[i, 1] = best

@@ -55,20 +55,39 @@ class FleetPolicy:
     of the fleet's observation, by the one shared network (deterministic: the action
     distribution's mean, clipped to [-1, 1]).
 
-    With ``shield`` each robot's speed command is capped so that it can still stop, at
-    the robot's deceleration, before the end of its current path (the polyline the
-    coordinator released to it); the turn is the network's. The dependency graph is safe
-    while every robot stays in the cells released to it, and the network alone overshoots
-    those ends (thesis warehouse, 10 robots, seeds 6100-6111, 10 minutes: 72 robot-robot
-    contacts in 12 episodes, since the coordinator releases at most 4 cells ahead).
+    With ``shield`` two shields stand between the network and the robots, so that the
+    ``"mapf"`` coordinator's safety argument (every robot stays in the cells released to
+    it, within the tracking tolerance of its polyline) covers the learned fleet too:
+
+    - **speed:** each robot's speed command is capped so that it can still stop, at its
+      deceleration, before the end of its current path (the polyline the coordinator
+      released to it). The network alone overshoots those ends (thesis warehouse, 10
+      robots, seeds 6100-6111, 10 minutes: 86 robot-robot contacts in 12 episodes, since
+      the coordinator releases at most 4 cells ahead);
+    - **tracking** (with ``track``, where the coordinator has a tolerance): an action that
+      would take a robot, over the next period and a stop after it, farther from its
+      polyline than the tolerance (less ``track_margin``) is slowed to half or a quarter
+      of its speed command with the same turn; where neither keeps it, the robot takes
+      the scripted controller's action for the next second (a stop with the least
+      drifting turn where even that would not). A robot already farther off (a new path,
+      a contact) may take any action that gets it no farther. The network alone is
+      beyond the 0.1 m tolerance in about 2 % of its robot-steps (max 0.24 m).
+
+    :attr:`track_codes` holds, per robot, what the tracking shield did at the last call: 0
+    kept, 1 slowed, 2 the scripted action, 3 stopped.
 
     Parameters
     ----------
     model : stable_baselines3.PPO
         Any SB3 on-policy model whose observation is one robot's fleet observation.
     shield : bool
-        Cap each robot's speed command at the scripted controller's (default False here,
-        as in training; :meth:`load` turns it on).
+        Put the shields between the network and the robots (default False here, as in
+        training; :meth:`load` turns them on).
+    track : bool
+        With ``shield``: the tracking shield too (default True).
+    track_margin : float
+        [m] kept inside the coordinator's tolerance by the tracking shield (default 0:
+        its prediction is the env's own motion model, step for step).
 
     Examples
     --------
@@ -76,18 +95,27 @@ class FleetPolicy:
     >>> run_fleet_episode(env, 1000, controller=pol)  # doctest: +SKIP
     """
 
-    def __init__(self, model: Any, shield: bool = False) -> None:
+    def __init__(self, model: Any, shield: bool = False, track: bool = True,
+                 track_margin: float = 0.0) -> None:
         import torch
 
         self.model = model
         self.shield = bool(shield)
+        self.track = bool(track)
+        self.track_margin = float(track_margin)
+        if not self.track_margin >= 0.0:
+            raise ValueError(f"track_margin must be >= 0 [m], got {track_margin!r}")
+        self._expert: FleetController | None = None
+        self._recover = np.zeros(0, np.int64)  # per robot: steps left on the fallback
+        self.track_codes = np.zeros(0, np.int64)  # per robot: what the shield did last
+        self._last_time = -1.0
         self._torch = torch
         model.policy.set_training_mode(False)
 
     @classmethod
     def load(cls, path: str | Path | None = None, shield: bool = True) -> FleetPolicy:
         """Load a PPO zip (CPU); by default the shipped one, :data:`SHIPPED`, behind the
-        speed shield (see the class).
+        shields (see the class).
 
         Raises
         ------
@@ -126,12 +154,42 @@ class FleetPolicy:
         actions = self.predict(w.obs)
         if self.shield:
             np.minimum(actions[:, 0], _stopping_cap(w), out=actions[:, 0])
+            limit = getattr(env.coordinator, "tolerance", None) if self.track else None
+            if limit is not None:
+                self._track(env, actions, float(limit) - self.track_margin)
         return actions
+
+    def _track(self, env: Any, actions: NDArray[np.float64], limit: float) -> None:
+        """The tracking shield (see the class), in place on ``actions``."""
+        n = len(actions)
+        if (self._expert is None or self._expert.env is not env
+                or env.time <= self._last_time or len(self._recover) != n):
+            self._expert = FleetController(env)  # a new env, or a new episode of it
+            self._recover = np.zeros(n, np.int64)
+            self.track_codes = np.zeros(n, np.int64)
+        self._last_time = env.time
+        expert = self._expert.array()
+        on = self._recover > 0
+        actions[on] = expert[on]
+        w = env.world
+        d = env.directives  # one released point: the path runs from the robot to it
+        to_end = (np.zeros(n, np.bool_) if d is None else
+                  np.array([len(p) == 1 for p in d.waypoints], np.bool_))
+        FK.track_shield(w.state, w.params, w.pts, w.arc, w.off, to_end, actions, expert,
+                        limit, self.track_codes)
+        self._recover[on] -= 1
+        self._recover[self.track_codes >= 2] = _RECOVER_STEPS
 
     def __call__(self, env: Any) -> dict[str, NDArray[np.float32]]:
         """The actions keyed by agent (a ``controller`` of :func:`run_fleet_episode`)."""
         a = self.array(env).astype(np.float32)
         return {name: a[i] for i, name in enumerate(env.possible_agents)}
+
+
+#: Control periods a robot stays on the scripted fallback once the tracking shield has
+#: handed it over (mixing the two every period lets them undo each other's turn: seed
+#: 6108, 10 robots, a robot at rest on the tolerance dithered for 30 s).
+_RECOVER_STEPS = 10
 
 
 def _stopping_cap(w: Any, margin: float = 0.02) -> NDArray[np.float64]:

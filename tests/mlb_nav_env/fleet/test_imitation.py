@@ -169,6 +169,38 @@ def test_cli_fleet_policy(tmp_path, capsys):
     assert "seed 0 policy" in capsys.readouterr().out
 
 
+@pytest.mark.parametrize("turn", [0.6, -0.35])
+def test_the_shield_keeps_every_robot_within_the_tracking_tolerance(turn):
+    # A network that drives at full speed while it turns one way: on its own it leaves
+    # the released polylines by more than the coordinator's tolerance (what the
+    # dependency graph's safety needs); behind the shield no robot ever does, and the
+    # fleet still gets on with its tasks.
+    def run(track):
+        env = fleet.parallel_env(robots=6, coordination="mapf", time_limit=60.0)
+        env.reset(seed=3)
+        w = env.unwrapped.world
+        tol = env.unwrapped.coordinator.tolerance
+        pol = FleetPolicy(new_model({"robots": 6}), shield=True, track=track)
+        pol.predict = lambda obs: np.tile([1.0, turn], (len(obs), 1))  # type: ignore[method-assign]
+        worst = 0.0
+        moved = np.zeros(6)
+        while env.agents:
+            before = w.state[:, :2].copy()
+            env.step_array(pol.array(env))
+            moved += np.hypot(*(w.state[:, :2] - before).T)
+            worst = max(worst, float(np.abs(w.state[:, 7]).max()))
+        return worst, tol, moved, env.unwrapped
+
+    worst, tol, _, _ = run(track=False)
+    assert worst > tol + 0.05  # the test's network does leave the polylines
+    worst, tol, moved, env = run(track=True)
+    assert worst <= tol + 1e-9
+    # Every robot drove, mostly on the scripted fallback (the scripted controller alone
+    # drives these robots 22-44 m in this minute).
+    assert (moved > 2.0).all()
+    assert env.robot_pairs == 0 and int(env.counts["collisions_shelf"].sum()) == 0
+
+
 def test_the_shield_stops_a_robot_before_the_end_of_its_path():
     # A network that always asks for full speed, straight on, behind FleetPolicy's shield:
     # the robot comes to rest before the end of its path, however fast it arrives.
