@@ -154,6 +154,7 @@ class Navigator:
         self._last = 0.0
         self._repairs: _Timed | None = None
         self._checked = 0.0  # [s] when a periodic replan was last found not worth it
+        self._movers_only = False  # every lidar mark is of a moving agent (see reset)
         #: The running recovery behaviour's name, or "".
         self.recovery = ""
         #: (speed action, turn action, reverse speed [m/s]) while a recovery drives the
@@ -198,6 +199,12 @@ class Navigator:
                                   landmarks=landmarks,
                                   band=Band.INSCRIBED, margin=cfg.obstacle_margin)
         self.local.persistence = cfg.mark_persistence if cfg.mark_persistence > 0 else None
+        # With static_only knowledge every pallet is known: a lidar mark off the known map
+        # is a person or forklift, however still it stood when first seen (they stop
+        # while the robot stands in their way). Such marks still last as long as steady
+        # ones: at mark_persistence, seeds 999100, 999112, 999138, 999141 and 999199
+        # (10 agents) went back to agents they had forgotten and timed out.
+        self._movers_only = cfg.map_knowledge is MapKnowledge.STATIC_ONLY
         if self.local.persistence is not None:
             self.local.steady_persistence = _STEADY_FACTOR * self.local.persistence
         model = self.local.replanner.model
@@ -521,8 +528,9 @@ class Navigator:
         """Should the robot wait instead of following ``result``, the plan made because
         its path ahead is blocked? Yes (and the wait starts) when the new plan is a long
         detour (1.25 times the rest of the current plan and 2 m more) and what blocks the
-        path ahead moved in (lidar marks on cells seen free shortly before, or the
-        agents tracked with full knowledge) rather than a shelf or pallet: agents pause,
+        path ahead moved in (lidar marks on cells seen free shortly before, any lidar mark
+        with static_only knowledge, or the agents tracked with full knowledge) rather than
+        a shelf or pallet: agents pause,
         turn and give way within seconds. At most :data:`_HOLD` seconds, once per place."""
         if self._hold_since is not None or len(self._cells) < 2:
             return False
@@ -579,7 +587,10 @@ class Navigator:
 
     def _moved_in_ahead(self, arc: float) -> bool:
         """Is every impassable cell of the plan within ``replan_horizon`` ahead made so
-        by marks of things that moved in (or by tracked agents), none of a steady one?"""
+        by marks of things that moved in (or by tracked agents), none of a steady one?
+        With static_only knowledge every lidar mark counts as a mover: a person who stood
+        in the one aisle to the goal, first seen standing, sent the robot round the
+        warehouse and back until the time was up (seed 999149, 10 agents)."""
         lc = self.local
         costs = lc.costs
         h, w = costs.shape
@@ -601,7 +612,8 @@ class Navigator:
                 return False
             win = (slice(r0, r0 + 2 * k + 1), slice(c0, c0 + 2 * k + 1))
             occ = lc.occupancy[win] & disc
-            moving = occ & ((kind[win] == _MOVED_IN) | (tracked[win] > 0))
+            mover = (kind[win] > 0) if self._movers_only else (kind[win] == _MOVED_IN)
+            moving = occ & (mover | (tracked[win] > 0))
             if not moving.any() or (occ & ~moving & ~lc.known[win]).any():
                 return False
         return True

@@ -580,3 +580,32 @@ def test_a_full_knowledge_map_holds_the_agents_within_the_replan_horizon():
     nav.update(0.1, pose, u.world.ranges, u.world.ray_angles, 0.0, agents)
     marked = {tuple(c) for c in np.argwhere(lc.occupancy & ~lc.known).tolist()}
     assert marked == near - {tuple(c) for c in np.argwhere(lc.known).tolist()}
+
+
+@pytest.mark.parametrize("knowledge, mover", [("static_only", True), ("partial", False)])
+def test_with_static_only_knowledge_a_steady_mark_ahead_is_a_mover(knowledge, mover):
+    # Every pallet is known with static_only knowledge: a mark off the known map is an
+    # agent, even one first seen standing, and the robot may wait for it to go. With
+    # partial knowledge it may be a pallet.
+    env = gym.make(mlb_nav_env.DYNAMIC_ENV_ID, layout="open", dynamic_obstacles=0, pallets=0,
+                   map_knowledge=knowledge)
+    env.reset(seed=1)
+    u = env.unwrapped
+    nav, cfg = u.navigator, u.config
+    lc = nav.local
+    x, y, th = u.world.pose
+    i = int(np.searchsorted(nav._arc_cells, 2.0))  # a cell of the plan 2 m along it
+    px, py = lc.origin + (nav._cells[i, ::-1] + 0.5) * lc.resolution
+    dist, bearing = math.hypot(px - x, py - y), math.atan2(py - y, px - x) - th
+    lc.observe((x, y, th), [dist], [bearing], cfg.lidar_range, t=20.0)  # not seen free
+    assert lc.marks == 1 and lc.costs[tuple(nav._cells[i])] >= planners.INSCRIBED
+    assert nav._moved_in_ahead(0.0) is mover
+
+
+@pytest.mark.parametrize("seed", [999149, 999042])
+def test_with_static_only_knowledge_the_robot_waits_for_a_standing_agent(seed):
+    # Held-out seeds (10 agents, static_only): a person standing in the one aisle to the
+    # goal (999149), a forklift at an aisle's end (999042), both first seen standing,
+    # sent the robot round the warehouse and back until the time was up.
+    cell = study_episode(10, "static_only", seed)
+    assert cell.success == 1 and cell.collisions == 0
