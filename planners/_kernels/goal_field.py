@@ -23,24 +23,14 @@ from numba import njit
 
 from .heap import heap_pop, heap_push
 from .search import (
-    SQRT2M1,
     STATUS_BUDGET,
     STATUS_FOUND,
     STATUS_HEAP_FULL,
     STATUS_NO_PATH,
     edge_weight,
+    landmark_bound,
+    octile,
 )
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _octile(u, t, W):  # pragma: no cover - compiled
-    ru = u // W
-    rt = t // W
-    dr = abs(ru - rt)
-    dc = abs((u - ru * W) - (t - rt * W))
-    if dr > dc:
-        return dr + SQRT2M1 * dc
-    return dc + SQRT2M1 * dr
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -53,8 +43,8 @@ def field_bound(v, t, s0, W, table, dt, ds0, gb, cb, fid, F, hl, ls,
         return hl[v]
     if cb[v] == fid:
         return gb[v]
-    a = _octile(v, t, W)
-    b = _octile(v, s0, W)
+    a = octile(v, t, W)
+    b = octile(v, s0, W)
     row = table[v]
     for k in range(row.shape[0]):
         x = row[k]
@@ -196,14 +186,7 @@ def field_build(
     st[t] = fid
     gb[t] = 0.0
     par[t] = -1
-    h0 = _octile(t, s0, W)
-    row = table[t]
-    for k in range(row.shape[0]):
-        y = row[k] - ds0[k]
-        if y < 0.0:
-            y = -y
-        if y > h0:
-            h0 = y
+    h0 = max(octile(t, s0, W), landmark_bound(table, t, ds0))
     hc[t] = h0
     n = heap_push(hk, hv, 0, h0, t)
     expansions = 0
@@ -234,15 +217,7 @@ def field_build(
             ng = gu + edge_weight(steps[d], cu, cval[v], ha, beta)
             if st[v] != fid:
                 st[v] = fid
-                a = _octile(v, s0, W)
-                row = table[v]
-                for j in range(row.shape[0]):
-                    y = row[j] - ds0[j]
-                    if y < 0.0:
-                        y = -y
-                    if y > a:
-                        a = y
-                hc[v] = a
+                hc[v] = max(octile(v, s0, W), landmark_bound(table, v, ds0))
             elif ng >= gb[v]:
                 continue
             gb[v] = ng

@@ -177,36 +177,12 @@ def smooth(
     other lines are walked on ``zero`` and ``clearance`` (:func:`zero_line_of_sight`),
     about 2x faster.
     """
-    on_zero = use_clear and theta == 0.0
-    n = path_rc.shape[0]
-    keep = np.empty(n, dtype=np.int64)
-    if n <= 2:
-        for i in range(n):
-            keep[i] = i
-        return keep[:n]
-    keep[0] = 0
-    k = 1
-    a = 0
-    for i in range(1, n - 1):
-        if use_clear and box_is_clear(
-            path_rc[a, 0], path_rc[a, 1], path_rc[i + 1, 0], path_rc[i + 1, 1], clear
-        ):
-            continue
-        r0, c0, r1, c1 = path_rc[a, 0], path_rc[a, 1], path_rc[i + 1, 0], path_rc[i + 1, 1]
-        if on_zero:
-            seen = zero_line_of_sight(r0, c0, r1, c1, W, passable, zero, corner_cutting,
-                                      clearance)
-        else:
-            seen = line_of_sight(r0, c0, r1, c1, W, passable, cval, theta, corner_cutting)
-        if not seen:
-            keep[k] = i
-            k += 1
-            a = i
-    keep[k] = n - 1
-    return keep[: k + 1]
+    return _greedy(path_rc, W, passable, cval, theta, corner_cutting, use_clear, clear, zero,
+                   clearance, _NO_TILES, False)
 
 
 TILE_SHIFT = 4  # [cells] log2 of the side of the tiles :func:`smooth_rising` counts in
+_NO_TILES = np.zeros((1, 1), np.int32)  # :func:`smooth` reads no tiles
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -220,16 +196,14 @@ def _tiles_empty(r0, c0, r1, c1, tiles):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def smooth_rising(
-    path_rc, W, passable, cval, theta, corner_cutting, clear, zero, clearance, tiles
+def _greedy(
+    path_rc, W, passable, cval, theta, corner_cutting, use_clear, clear, zero, clearance,
+    tiles, rising
 ):  # pragma: no cover - compiled
-    """:func:`smooth` on a map that is a base map with some of its passable cells made
-    impassable (and no other change): ``clear``, ``zero`` and ``clearance`` are the base
-    map's tables (``smooth``'s), ``tiles`` counts the cells made impassable per tile of
-    2**TILE_SHIFT cells. A line whose bounding box touches no counted tile has the same
-    cells as on the base map (the cells beside its diagonal steps lie in the box too), so
-    it is judged on the base's tables; the others are walked on the map as it is
-    (``passable``, ``cval``). The same indices as ``smooth`` on the map as it is."""
+    """The pass of :func:`smooth` and :func:`smooth_rising`: a line is judged on the
+    tables (``clear``, then ``zero`` and ``clearance`` at theta = 0) with ``use_clear``,
+    and with ``rising`` only where its box touches no counted tile; else it is walked on
+    ``passable`` and ``cval``."""
     n = path_rc.shape[0]
     keep = np.empty(n, dtype=np.int64)
     if n <= 2:
@@ -242,7 +216,7 @@ def smooth_rising(
     a = 0
     for i in range(1, n - 1):
         r0, c0, r1, c1 = path_rc[a, 0], path_rc[a, 1], path_rc[i + 1, 0], path_rc[i + 1, 1]
-        if _tiles_empty(r0, c0, r1, c1, tiles):
+        if use_clear and (not rising or _tiles_empty(r0, c0, r1, c1, tiles)):
             if box_is_clear(r0, c0, r1, c1, clear):
                 continue
             if on_zero:
@@ -258,6 +232,21 @@ def smooth_rising(
             a = i
     keep[k] = n - 1
     return keep[: k + 1]
+
+
+@njit(cache=True, nogil=True)
+def smooth_rising(
+    path_rc, W, passable, cval, theta, corner_cutting, clear, zero, clearance, tiles
+):  # pragma: no cover - compiled
+    """:func:`smooth` on a map that is a base map with some of its passable cells made
+    impassable (and no other change): ``clear``, ``zero`` and ``clearance`` are the base
+    map's tables (``smooth``'s), ``tiles`` counts the cells made impassable per tile of
+    2**TILE_SHIFT cells. A line whose bounding box touches no counted tile has the same
+    cells as on the base map (the cells beside its diagonal steps lie in the box too), so
+    it is judged on the base's tables; the others are walked on the map as it is
+    (``passable``, ``cval``). The same indices as ``smooth`` on the map as it is."""
+    return _greedy(path_rc, W, passable, cval, theta, corner_cutting, True, clear, zero,
+                   clearance, tiles, True)
 
 
 @njit(cache=True, nogil=True)
