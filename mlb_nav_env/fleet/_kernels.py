@@ -771,30 +771,17 @@ def _drift(st, pr, ppts, parc, a0, a1, to_end):  # pragma: no cover - compiled
     (``ppts``, ``parc``) over one control period under the action (a0, a1), then braking
     to rest at its deceleration with the turn command a1 held. With ``to_end`` the
     distance to the path's last point instead."""
-    dt = pr[K.P_DT]
-    dv = pr[K.P_ACC] * dt
-    dw = pr[K.P_ANG_ACC] * dt
-    w_cmd = a1 * pr[K.P_WMAX]
-    v_cmd = 0.5 * (a0 + 1.0) * pr[K.P_VMAX]
-    x = st[K.S_X]
-    y = st[K.S_Y]
-    th = st[K.S_THETA]
-    v = st[K.S_V]
-    w = st[K.S_W]
+    q = st.copy()  # the robot as it would move
     seg = int(st[K.S_SEG])
     worst = 0.0
     first = True
-    while first or v > 0.0:
-        v += min(max(v_cmd - v, -dv), dv)
-        w += min(max(w_cmd - w, -dw), dw)
-        th1 = th + w * dt
-        if abs(w) > 1e-9:
-            x += v / w * (math.sin(th1) - math.sin(th))
-            y -= v / w * (math.cos(th1) - math.cos(th))
-        else:
-            x += v * dt * math.cos(th)
-            y += v * dt * math.sin(th)
-        th = th1
+    while first or q[K.S_V] > 0.0:
+        x, y, th, v, w = _integrate(q, a0, a1, 0.0, pr)
+        q[K.S_X] = x
+        q[K.S_Y] = y
+        q[K.S_THETA] = th
+        q[K.S_V] = v
+        q[K.S_W] = w
         if to_end:
             cross = math.hypot(x - ppts[-1, 0], y - ppts[-1, 1])
         else:
@@ -802,7 +789,7 @@ def _drift(st, pr, ppts, parc, a0, a1, to_end):  # pragma: no cover - compiled
                                        pr[K.P_WINDOW_AHEAD])
         worst = max(worst, abs(cross))
         first = False
-        v_cmd = 0.0
+        a0 = -1.0  # then braking to rest
     return worst
 
 
